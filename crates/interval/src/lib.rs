@@ -1,0 +1,1 @@
+//! Sound interval arithmetic over `f64` (work in progress: see issue 2).
