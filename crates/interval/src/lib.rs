@@ -1,1 +1,125 @@
-//! Sound interval arithmetic over `f64` (work in progress: see issue 2).
+//! Sound interval arithmetic over `f64`: every operation returns an interval that contains the
+//! exact real result, or an error value; never a bogus interval.
+//!
+//! # Idea
+//!
+//! An [`Interval`] `[lo, hi]` stands for every real number between its bounds. Applying a
+//! function to intervals gives an interval enclosing all results, so a computation done once in
+//! interval arithmetic bounds the same computation for every input in the boxes: this is how
+//! the interval predictor bounds all trajectories of an uncertain system at once.
+//!
+//! ```
+//! use interval::{Interval, IntervalError};
+//!
+//! let v = Interval::new(9.0, 11.0)?;        // speed, m/s
+//! let psi = Interval::new(-0.1, 0.1)?;      // heading, rad
+//! let dt = 0.1;
+//! let dx = dt * (v * psi.cos());             // x-displacement over one step
+//! let dy = dt * (v * psi.sin());
+//! for (s, h) in [(9.0, -0.1), (11.0, 0.0), (10.0, 0.07)] {
+//!     assert!(dx.contains(dt * (s * f64::cos(h))));
+//!     assert!(dy.contains(dt * (s * f64::sin(h))));
+//! }
+//! // Invalid input is an error value, not a silent NaN.
+//! assert_eq!(Interval::new(2.0, 1.0), Err(IntervalError::InvalidBounds { lo: 2.0, hi: 1.0 }));
+//! assert!(matches!(Interval::new(1.0, f64::NAN), Err(IntervalError::InvalidBounds { .. })));
+//! assert!(matches!(v / psi, Err(IntervalError::DivisionByZero { .. })));
+//! # Ok::<(), IntervalError>(())
+//! ```
+//!
+//! # Rounding policy
+//!
+//! Plain `f64` pairs on stable Rust, no rounding-mode switches: each primitive (`+ − × ÷ √`) is
+//! computed in round-to-nearest and the bound is moved one floating-point number outwards with
+//! [`f64::next_down`] / [`f64::next_up`]. These primitives are correctly rounded, so one step
+//! encloses the exact value, including on overflow (`next_down(+inf) = f64::MAX`) and
+//! underflow. Compound formulas are widened after **every** primitive. Results are therefore at
+//! most one ulp per primitive looser than the tightest possible enclosure. Operations that only
+//! select or negate bounds (negation, `abs`, `min`, `max`, hull, intersection, clamp, positive
+//! and negative parts) are exact and are not widened; so are multiplication by the scalar 0 and
+//! addition of the scalar 0, and the lower bounds of `sqr`, `sqrt` and products of
+//! non-negative terms are clamped at 0.
+//!
+//! Elementary functions use the platform libm, which is not correctly rounded: endpoint values
+//! of `sin`, `cos`, `tan`, `atan`, `asin`, `acos` and `exp` are widened by
+//! [`LIBM_ULPS`]` = 2` ulps in each direction (glibc documents ≤ 1 ulp), then clamped to the
+//! function's range. `sin`/`cos` locate their extrema with a quadrant scan against a rigorous
+//! enclosure of π (the two doubles around it), so they are sound for **any** input, unlike the
+//! paper's rule (see [`Interval::cos`]).
+//!
+//! # Soundness guarantees and domain
+//!
+//! * Bounds may be infinite (half-lines, the entire line), so overflow is represented soundly;
+//!   NaN bounds and the empty set never appear as intervals. Empty intersections are `None`;
+//!   division by an interval containing 0, `sqrt` of negative numbers, `asin` outside
+//!   `[−1, 1]`, `tan` across a pole, … are [`IntervalError`]s.
+//! * Products use the interval convention `0 · ∞ = 0`.
+//! * Mixed `Interval ∘ f64` operators treat the scalar as a point; a NaN or infinite scalar is
+//!   not a real number and gives [`Interval::ENTIRE`] (division returns an error instead).
+//! * The libm assumption: the platform's `sin`, `cos`, `tan`, `atan`, `asin`, `acos`, `exp` are
+//!   within 2 ulps of the exact value (glibc: ≤ 1 ulp).
+//!
+//! # The paper's helpers
+//!
+//! [`p`] and [`n`] are the positive and negative parts of the 2018 paper's appendix, and
+//! [`Interval::paper_product`] / [`Interval::paper_product_raw`] its p/n product, kept beside
+//! the tight product so that the predictor can reproduce the reference simulator. `n` is read as
+//! `max(−x, 0)`; the paper's text ("projection onto ℝ⁻") would make the formula wrong (see the
+//! `paper` module docs on [`n`]).
+//!
+//! # Vectors
+//!
+//! [`IntervalVec<N>`] is a box in struct-of-arrays layout with glam conversions
+//! ([`IntervalVec2::from_corners`] from a `DVec2` pair and back); [`PointMatrix`] times an
+//! interval vector uses the exact per-row p/n form `A⁺x̲ − A⁻x̄ ≤ Ax ≤ A⁺x̄ − A⁻x̲`.
+//!
+//! # Verification
+//!
+//! * proptest containment properties for every operation (10 000 cases per operator, inputs
+//!   biased towards 0, multiples of π/2, huge and tiny magnitudes and straddling intervals),
+//!   with exact oracles for `+ − × ÷ √` (error-free transforms) and dyadic data for vector
+//!   operations.
+//! * The ITF1788 conformance vectors (MPFI, FI_LIB, C-XSC and libieeep1788 suites, vendored in
+//!   `tests/data/itf1788`) are a held-out containment oracle: every bare vector of the operations
+//!   below whose operands are non-empty intervals (infinite bounds included) is run, and our
+//!   result must contain the expected tightest interval (0 failures). "ulps" is the distance of
+//!   our result from the tightest one, summed over both bounds (so 2 = one ulp per bound, the
+//!   price of the rounding policy on an exact result). Vectors where our operation returns an
+//!   error by design (division by an interval containing 0, `sqrt`/`asin`/`acos` outside the
+//!   domain, `tan` across a pole) are skipped and counted; 1–11 per operation have an empty
+//!   operand, which is not representable here.
+//!
+//!   | op | run | mean ulps | max | skipped (error by design) |
+//!   |---|---:|---:|---:|---|
+//!   | add | 98 | 1.24 | 2 | |
+//!   | sub | 130 | 1.23 | 2 | |
+//!   | mul | 263 | 1.45 | 2 | |
+//!   | div | 173 | 1.54 | 2 | 311 (divisor contains 0) |
+//!   | recip | 9 | 1.22 | 2 | 20 (contains 0) |
+//!   | sqr | 55 | 0.71 | 2 | |
+//!   | sqrt | 46 | 1.04 | 2 | 6 (negative part) |
+//!   | neg | 19 | 0 | 0 | |
+//!   | sin | 209 | 1.60 | 4 | |
+//!   | cos | 127 | 1.16 | 4 | |
+//!   | tan | 73 | 3.16 | 4 | 117 (pole inside) |
+//!   | atan | 58 | 2.19 | 4 | |
+//!   | asin | 46 | 2.54 | 4 | 9 (outside \[−1, 1\]) |
+//!   | acos | 46 | 2.74 | 4 | 9 (outside \[−1, 1\]) |
+//!   | exp | 56 | 2.41 | 4 | |
+//!   | abs, min, max | 23, 11, 11 | 0 | 0 | |
+//!   | convexHull (hull) | 44 | 0 | 0 | |
+//!   | intersection | 35 | 0 | 0 | |
+
+mod arith;
+mod elementary;
+mod error;
+mod interval;
+mod paper;
+mod round;
+mod vector;
+
+pub use elementary::{LIBM_ULPS, REDUCTION_LIMIT};
+pub use error::IntervalError;
+pub use interval::Interval;
+pub use paper::{n, p};
+pub use vector::{IntervalVec, IntervalVec2, IntervalVec3, IntervalVec4, PointMatrix, dot};

@@ -1,0 +1,287 @@
+//! Elementary functions: `sin`, `cos`, `tan`, `atan`, `asin`, `acos`, `exp`, and the generic
+//! domain-checked monotone helpers [`Interval::map_increasing`] / [`Interval::map_decreasing`].
+//!
+//! Endpoints are evaluated with the platform libm (`f64::sin`, …), which is *not* correctly
+//! rounded, and then widened by [`LIBM_ULPS`] floating-point numbers in each direction (glibc
+//! documents at most 1 ulp of error for these functions; the second ulp is a safety margin for
+//! other libms). Results of `sin`/`cos` are clamped to `[−1, 1]`, those of `atan`/`asin` to
+//! the enclosure of `[−π/2, π/2]`.
+//!
+//! # sin and cos: quadrant scan with a rigorous π enclosure
+//!
+//! The extrema of `cos` are at `m·π/2` for even `m` (`+1` if `m ≡ 0 mod 4`, `−1` if
+//! `m ≡ 2 mod 4`), those of `sin` at odd `m` (`+1` if `m ≡ 1`, `−1` if `m ≡ 3`). For every
+//! candidate `m` near `[lo, hi]` the crate encloses `m·π/2` in `[m·π̲/2, m·π̄/2]` (`π̲`, `π̄`
+//! the doubles around π, products rounded in the safe direction) and sets the bound to `±1`
+//! whenever that enclosure meets `[lo, hi]`. Otherwise the function is monotone on the
+//! interval and the widened endpoint values bound it. This is sound for every input, unlike
+//! the paper's rule, which only looks at `0, ±π/2, π`:
+//!
+//! * unbounded intervals, and intervals of width ≥ 2π, give `[−1, 1]`;
+//! * point intervals are evaluated directly at any magnitude (a double is never a multiple of
+//!   π/2 except 0);
+//! * other intervals with `max(|lo|, |hi|) > 2^48` ([`REDUCTION_LIMIT`]) give `[−1, 1]`: the
+//!   candidate-`m` computation is only proved accurate below that.
+
+use crate::round::{down_by, mul_down, mul_up, rd, ru, up_by};
+use crate::{Interval, IntervalError};
+
+/// How many floating-point numbers libm endpoint values are widened by, in each direction.
+pub const LIBM_ULPS: u32 = 2;
+
+/// Above this magnitude, non-point `sin`/`cos` give `[−1, 1]` and non-point `tan` an error.
+pub const REDUCTION_LIMIT: f64 = 281_474_976_710_656.0; // 2^48
+
+const HALF_PI_LO: f64 = std::f64::consts::FRAC_PI_2;
+const HALF_PI_HI: f64 = std::f64::consts::FRAC_PI_2.next_up();
+
+/// Whether the exact `m·π/2` may lie in `[lo, hi]` (never false when it does).
+#[inline]
+fn multiple_of_half_pi_may_meet(m: f64, lo: f64, hi: f64) -> bool {
+    // Cheap outward test first, then an exact directed-product test to avoid false alarms when
+    // a bound is the double nearest to m·π/2.
+    let (a, b) = (m * HALF_PI_LO, m * HALF_PI_HI);
+    let (elo, ehi) = if m >= 0.0 { (a, b) } else { (b, a) };
+    if rd(elo) > hi || ru(ehi) < lo {
+        return false;
+    }
+    let (elo, ehi) = if m >= 0.0 {
+        (mul_down(m, HALF_PI_LO), mul_up(m, HALF_PI_HI))
+    } else {
+        (mul_down(m, HALF_PI_HI), mul_up(m, HALF_PI_LO))
+    };
+    elo <= hi && lo <= ehi
+}
+
+/// For `m·π/2` with `m ≡ parity (mod 2)` inside `[lo, hi]` (finite, `|·| ≤ REDUCTION_LIMIT`),
+/// reports whether one with `m − parity ≡ 0 (mod 4)` (a maximum) and one with
+/// `m − parity ≡ 2 (mod 4)` (a minimum) may be inside.
+fn scan_extrema(lo: f64, hi: f64, parity: i64) -> (bool, bool) {
+    // |lo·2/π| < 2^48, so the rounded quotient is off by < 0.1: one unit of padding suffices.
+    #[expect(clippy::cast_possible_truncation, reason = "|x·2/π| < 2^48 fits in i64")]
+    let (m0, m1) = (
+        (lo * std::f64::consts::FRAC_2_PI).floor() as i64 - 1,
+        (hi * std::f64::consts::FRAC_2_PI).ceil() as i64 + 1,
+    );
+    let (mut has_max, mut has_min) = (false, false);
+    for m in m0..=m1 {
+        let k = (m - parity).rem_euclid(4);
+        if k % 2 != 0 {
+            continue;
+        }
+        #[expect(clippy::cast_precision_loss, reason = "|m| < 2^53 is exact")]
+        if multiple_of_half_pi_may_meet(m as f64, lo, hi) {
+            if k == 0 {
+                has_max = true;
+            } else {
+                has_min = true;
+            }
+        }
+    }
+    (has_max, has_min)
+}
+
+/// Shared body of `sin` (parity 1) and `cos` (parity 0).
+fn sin_cos(x: Interval, parity: i64, f: fn(f64) -> f64) -> Interval {
+    let (lo, hi) = x.bounds();
+    let clamp = |a: f64, b: f64| Interval::new_unchecked(a.max(-1.0), b.min(1.0));
+    if !x.is_bounded() {
+        return Interval::UNIT;
+    }
+    if x.is_point() {
+        let v = f(lo);
+        return clamp(down_by(v, LIBM_ULPS), up_by(v, LIBM_ULPS));
+    }
+    if hi - lo >= std::f64::consts::TAU || x.mag() > REDUCTION_LIMIT {
+        return Interval::UNIT;
+    }
+    let (fl, fh) = (f(lo), f(hi));
+    let (mut rlo, mut rhi) = (down_by(fl.min(fh), LIBM_ULPS), up_by(fl.max(fh), LIBM_ULPS));
+    let (has_max, has_min) = scan_extrema(lo, hi, parity);
+    if has_max {
+        rhi = 1.0;
+    }
+    if has_min {
+        rlo = -1.0;
+    }
+    clamp(rlo, rhi)
+}
+
+impl Interval {
+    /// `{sin x : x ∈ self}`, enclosed for any input (see the module docs).
+    ///
+    /// ```
+    /// use interval::Interval;
+    /// // The paper's rule misses the minimum at 3π/2 ≈ 4.712 here.
+    /// let s = Interval::new(0.0, 8.0)?.sin();
+    /// assert_eq!(s.bounds(), (-1.0, 1.0));
+    /// # Ok::<(), interval::IntervalError>(())
+    /// ```
+    #[must_use]
+    pub fn sin(self) -> Self {
+        sin_cos(self, 1, f64::sin)
+    }
+
+    /// `{cos x : x ∈ self}`, enclosed for any input (see the module docs).
+    ///
+    /// ```
+    /// use interval::Interval;
+    /// // [−3.2, −2.9] contains −π, so the lower bound is −1 (the paper's rule says ≈ −0.998).
+    /// let c = Interval::new(-3.2, -2.9)?.cos();
+    /// assert_eq!(c.lo(), -1.0);
+    /// # Ok::<(), interval::IntervalError>(())
+    /// ```
+    #[must_use]
+    pub fn cos(self) -> Self {
+        sin_cos(self, 0, f64::cos)
+    }
+
+    /// `{tan x : x ∈ self}` for an interval between two consecutive poles.
+    ///
+    /// # Errors
+    /// [`IntervalError::OutOfDomain`] if the interval is unbounded, may contain a pole
+    /// `(k + ½)π`, or is not a point and exceeds [`REDUCTION_LIMIT`] in magnitude (where no pole
+    /// can be excluded cheaply).
+    pub fn tan(self) -> Result<Self, IntervalError> {
+        let (lo, hi) = self.bounds();
+        let err = || IntervalError::OutOfDomain {
+            op: "tan",
+            input: self,
+            domain: "an interval strictly between two consecutive poles (k + 1/2)π",
+        };
+        if !self.is_bounded() {
+            return Err(err());
+        }
+        if self.is_point() {
+            let t = lo.tan();
+            return Ok(Self::new_unchecked(down_by(t, LIBM_ULPS), up_by(t, LIBM_ULPS)));
+        }
+        if hi - lo >= std::f64::consts::PI || self.mag() > REDUCTION_LIMIT {
+            return Err(err());
+        }
+        // Poles are the odd multiples of π/2: parity 1, either kind of "extremum".
+        let (a, b) = scan_extrema(lo, hi, 1);
+        if a || b {
+            return Err(err());
+        }
+        Self::new(down_by(lo.tan(), LIBM_ULPS), up_by(hi.tan(), LIBM_ULPS)).map_err(|_| err())
+    }
+
+    /// `{atan x : x ∈ self}` (monotone on ℝ), clamped to the enclosure of `[−π/2, π/2]`.
+    #[must_use]
+    pub fn atan(self) -> Self {
+        let (lo, hi) = self.bounds();
+        Self::new_unchecked(
+            down_by(lo.atan(), LIBM_ULPS).max(-HALF_PI_HI),
+            up_by(hi.atan(), LIBM_ULPS).min(HALF_PI_HI),
+        )
+    }
+
+    /// `{asin x : x ∈ self}`, clamped to the enclosure of `[−π/2, π/2]`.
+    ///
+    /// # Errors
+    /// [`IntervalError::OutOfDomain`] unless `self ⊆ [−1, 1]`.
+    pub fn asin(self) -> Result<Self, IntervalError> {
+        let (lo, hi) = self.bounds();
+        if !Self::UNIT.contains_interval(self) {
+            return Err(IntervalError::OutOfDomain { op: "asin", input: self, domain: "[-1, 1]" });
+        }
+        Ok(Self::new_unchecked(
+            down_by(lo.asin(), LIBM_ULPS).max(-HALF_PI_HI),
+            up_by(hi.asin(), LIBM_ULPS).min(HALF_PI_HI),
+        ))
+    }
+
+    /// `{acos x : x ∈ self}` (decreasing), clamped to the enclosure of `[0, π]`.
+    ///
+    /// # Errors
+    /// [`IntervalError::OutOfDomain`] unless `self ⊆ [−1, 1]`.
+    pub fn acos(self) -> Result<Self, IntervalError> {
+        let (lo, hi) = self.bounds();
+        if !Self::UNIT.contains_interval(self) {
+            return Err(IntervalError::OutOfDomain { op: "acos", input: self, domain: "[-1, 1]" });
+        }
+        Ok(Self::new_unchecked(
+            down_by(hi.acos(), LIBM_ULPS).max(0.0),
+            up_by(lo.acos(), LIBM_ULPS).min(Self::PI.hi()),
+        ))
+    }
+
+    /// `{eˣ : x ∈ self}` (monotone on ℝ; overflow gives `+inf` as upper bound).
+    #[must_use]
+    pub fn exp(self) -> Self {
+        let (lo, hi) = self.bounds();
+        Self::new_unchecked(down_by(lo.exp(), LIBM_ULPS).max(0.0), up_by(hi.exp(), LIBM_ULPS))
+    }
+
+    /// Applies a non-decreasing function `f` that is declared on `domain`, evaluating it at the
+    /// two endpoints and widening the values by `ulps` floating-point numbers each way.
+    ///
+    /// This replaces the paper's "any other function is increasing": the caller states where
+    /// `f` is monotone and how accurate its implementation is (`ulps` must bound the error of
+    /// `f` in units in the last place; [`LIBM_ULPS`] for libm functions), and the helper checks
+    /// the argument against the domain.
+    ///
+    /// # Errors
+    /// [`IntervalError::NotInDomain`] unless `self ⊆ domain`; [`IntervalError::NanResult`] if `f`
+    /// returns NaN at an endpoint; [`IntervalError::InvalidBounds`] if `f(lo) > f(hi)` (so `f`
+    /// is not non-decreasing after all).
+    ///
+    /// ```
+    /// use interval::{Interval, IntervalError, LIBM_ULPS};
+    /// let pos = Interval::new(0.0, f64::INFINITY)?;
+    /// let y = Interval::new(1.0, 4.0)?.map_increasing("cbrt", pos, LIBM_ULPS, f64::cbrt)?;
+    /// assert!(y.contains(1.0) && y.contains(4f64.cbrt()));
+    /// let bad = Interval::new(-1.0, 4.0)?;
+    /// assert_eq!(
+    ///     bad.map_increasing("cbrt", pos, LIBM_ULPS, f64::cbrt),
+    ///     Err(IntervalError::NotInDomain { op: "cbrt", input: bad, domain: pos })
+    /// );
+    /// # Ok::<(), IntervalError>(())
+    /// ```
+    pub fn map_increasing(
+        self,
+        op: &'static str,
+        domain: Self,
+        ulps: u32,
+        f: impl Fn(f64) -> f64,
+    ) -> Result<Self, IntervalError> {
+        let (a, b) = self.eval_endpoints(op, domain, &f)?;
+        Self::new(down_by(a, ulps), up_by(b, ulps))
+    }
+
+    /// Like [`Interval::map_increasing`] for a non-increasing `f`: the result is
+    /// `[f(hi), f(lo)]` widened by `ulps`.
+    ///
+    /// # Errors
+    /// As [`Interval::map_increasing`] (`InvalidBounds` if `f(hi) > f(lo)`).
+    pub fn map_decreasing(
+        self,
+        op: &'static str,
+        domain: Self,
+        ulps: u32,
+        f: impl Fn(f64) -> f64,
+    ) -> Result<Self, IntervalError> {
+        let (a, b) = self.eval_endpoints(op, domain, &f)?;
+        Self::new(down_by(b, ulps), up_by(a, ulps))
+    }
+
+    fn eval_endpoints(
+        self,
+        op: &'static str,
+        domain: Self,
+        f: &impl Fn(f64) -> f64,
+    ) -> Result<(f64, f64), IntervalError> {
+        if !domain.contains_interval(self) {
+            return Err(IntervalError::NotInDomain { op, input: self, domain });
+        }
+        let (lo, hi) = self.bounds();
+        let (a, b) = (f(lo), f(hi));
+        for (x, v) in [(lo, a), (hi, b)] {
+            if v.is_nan() {
+                return Err(IntervalError::NanResult { op, x, domain });
+            }
+        }
+        Ok((a, b))
+    }
+}

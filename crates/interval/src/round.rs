@@ -1,0 +1,77 @@
+//! Outward rounding helpers (crate-internal).
+//!
+//! Policy ("mode A" of the design notes): every arithmetic primitive is evaluated in the default
+//! round-to-nearest mode and the result is then moved one floating-point number outwards with
+//! [`f64::next_down`] / [`f64::next_up`]. IEEE 754 `+ − × ÷ √` are correctly rounded (error at
+//! most half a unit in the last place), so one step encloses the exact value, also across binade
+//! boundaries and on overflow (`next_down(+inf) = f64::MAX`) or underflow.
+
+/// Rounds a round-to-nearest result of a correctly rounded operation downwards.
+#[inline(always)]
+pub(crate) fn rd(x: f64) -> f64 {
+    x.next_down()
+}
+
+/// Rounds a round-to-nearest result of a correctly rounded operation upwards.
+#[inline(always)]
+pub(crate) fn ru(x: f64) -> f64 {
+    x.next_up()
+}
+
+/// Moves `x` down by `n` floating-point numbers (used for libm results).
+#[inline]
+pub(crate) fn down_by(mut x: f64, n: u32) -> f64 {
+    for _ in 0..n {
+        x = x.next_down();
+    }
+    x
+}
+
+/// Moves `x` up by `n` floating-point numbers (used for libm results).
+#[inline]
+pub(crate) fn up_by(mut x: f64, n: u32) -> f64 {
+    for _ in 0..n {
+        x = x.next_up();
+    }
+    x
+}
+
+/// Product of two bounds with the interval convention `0 · ∞ = 0`.
+#[inline(always)]
+pub(crate) fn mul0(a: f64, b: f64) -> f64 {
+    let p = a * b;
+    // NaN only arises from 0 · ±inf here (bounds are never NaN).
+    if p.is_nan() { 0.0 } else { p }
+}
+
+/// Veltkamp split constant `2^27 + 1`.
+const SPLIT: f64 = 134_217_729.0;
+
+/// The exact error `a·b − fl(a·b)` by Dekker's algorithm (no FMA needed). Exact as long as
+/// nothing overflows or underflows (|a|, |b| well inside the normal range), which holds for
+/// the moderate arguments it is used on (multiples of π/2 below the reduction limit).
+#[inline]
+fn two_product_err(a: f64, b: f64, p: f64) -> f64 {
+    let split = |x: f64| {
+        let c = SPLIT * x;
+        let hi = c - (c - x);
+        (hi, x - hi)
+    };
+    let (ah, al) = split(a);
+    let (bh, bl) = split(b);
+    ((ah * bh - p) + ah * bl + al * bh) + al * bl
+}
+
+/// `a·b` rounded downwards exactly (the largest double ≤ a·b), for moderate `a`, `b`.
+#[inline]
+pub(crate) fn mul_down(a: f64, b: f64) -> f64 {
+    let p = a * b;
+    if two_product_err(a, b, p) < 0.0 { rd(p) } else { p }
+}
+
+/// `a·b` rounded upwards exactly (the smallest double ≥ a·b), for moderate `a`, `b`.
+#[inline]
+pub(crate) fn mul_up(a: f64, b: f64) -> f64 {
+    let p = a * b;
+    if two_product_err(a, b, p) > 0.0 { ru(p) } else { p }
+}

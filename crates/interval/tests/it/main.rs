@@ -1,0 +1,6 @@
+//! Integration tests of the `interval` crate: ITF1788 conformance vectors and proptest
+//! containment properties.
+
+#![allow(clippy::float_cmp)]
+
+mod itf1788;
