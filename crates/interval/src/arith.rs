@@ -339,3 +339,97 @@ impl std::iter::Sum for Interval {
         iter.reduce(|acc, x| acc + x).unwrap_or(Self::ZERO)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::float_cmp)]
+
+    use super::*;
+
+    fn iv(lo: f64, hi: f64) -> Interval {
+        Interval::new(lo, hi).expect("valid test interval")
+    }
+
+    #[test]
+    fn division_by_an_interval_containing_zero_is_an_error() {
+        let a = iv(1.0, 2.0);
+        for d in [iv(-1.0, 1.0), iv(0.0, 1.0), iv(-1.0, 0.0), Interval::ZERO, Interval::ENTIRE] {
+            assert_eq!(a / d, Err(IntervalError::DivisionByZero { divisor: d }));
+            assert_eq!(d.recip(), Err(IntervalError::DivisionByZero { divisor: d }));
+            assert_eq!(1.0 / d, Err(IntervalError::DivisionByZero { divisor: d }));
+        }
+        assert_eq!(a / 0.0, Err(IntervalError::DivisionByZero { divisor: Interval::ZERO }));
+        assert!(matches!(a / f64::NAN, Err(IntervalError::InvalidBounds { .. })));
+        assert!(matches!(f64::INFINITY / a, Err(IntervalError::InvalidBounds { .. })));
+        let msg = IntervalError::DivisionByZero { divisor: iv(-1.0, 2.0) }.to_string();
+        assert!(msg.contains("[-1, 2]") && msg.contains("contains 0"), "{msg}");
+    }
+
+    #[test]
+    fn sqrt_of_a_negative_part_is_an_error() {
+        let x = iv(-1.0, 4.0);
+        assert_eq!(
+            x.sqrt(),
+            Err(IntervalError::OutOfDomain { op: "sqrt", input: x, domain: "[0, +inf]" })
+        );
+        assert!(iv(-0.0, 4.0).sqrt().is_ok_and(|r| r.contains(0.0) && r.contains(2.0)));
+        let msg = x.sqrt().unwrap_err().to_string();
+        assert!(
+            msg.contains("sqrt") && msg.contains("[-1, 4]") && msg.contains("[0, +inf]"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn products_are_tight_and_outward() {
+        let r = iv(-1.0, 2.0) * iv(-3.0, 4.0);
+        assert!(r.contains(-6.0) && r.contains(8.0));
+        assert_eq!((r.lo().next_up(), r.hi().next_down()), (-6.0, 8.0));
+        // 0 · ∞ = 0.
+        assert_eq!(Interval::ZERO * Interval::ENTIRE, iv(0.0f64.next_down(), 0.0f64.next_up()));
+        assert_eq!(iv(0.0, 1.0) * iv(1.0, f64::INFINITY), iv(0.0f64.next_down(), f64::INFINITY));
+        // Overflow goes to infinity, never to NaN or a wrong finite value.
+        let big = iv(f64::MAX, f64::MAX);
+        assert_eq!(big * big, iv(f64::MAX, f64::INFINITY));
+        assert_eq!(big + big, iv(f64::MAX, f64::INFINITY));
+    }
+
+    #[test]
+    fn exact_operations_are_not_widened() {
+        let x = iv(-1.5, 2.0);
+        assert_eq!(-x, iv(-2.0, 1.5));
+        assert_eq!(x.abs(), iv(0.0, 2.0));
+        assert_eq!(x * 0.0, Interval::ZERO);
+        assert_eq!(x + 0.0, x);
+        assert_eq!(x.pos_part(), iv(0.0, 2.0));
+        assert_eq!(x.neg_part(), iv(0.0, 1.5));
+        assert_eq!(x.min(Interval::ZERO), iv(-1.5, 0.0));
+        assert_eq!(x.max(Interval::ZERO), iv(0.0, 2.0));
+        assert_eq!(x.sqr().lo(), 0.0);
+    }
+
+    #[test]
+    fn non_finite_scalars_give_the_entire_line() {
+        let x = iv(1.0, 2.0);
+        assert_eq!(x * f64::NAN, Interval::ENTIRE);
+        assert_eq!(f64::INFINITY * x, Interval::ENTIRE);
+        assert_eq!(x + f64::NEG_INFINITY, Interval::ENTIRE);
+        assert_eq!(f64::NAN - x, Interval::ENTIRE);
+    }
+
+    #[test]
+    fn recip_keeps_its_sign() {
+        let r = iv(10.0, f64::INFINITY).recip().expect("positive");
+        assert_eq!(r.lo(), 0.0);
+        assert!(r.contains(0.1));
+        let r = iv(f64::NEG_INFINITY, -10.0).recip().expect("negative");
+        assert_eq!(r.hi(), 0.0);
+        let mut y = iv(1.0, 2.0);
+        y += iv(1.0, 1.0);
+        y -= 1.0;
+        y *= 2.0;
+        assert!(y.contains(2.0) && y.contains(4.0) && y.width() < 2.0 + 1e-14);
+        let s: Interval = [iv(1.0, 1.0), iv(2.0, 2.0)].into_iter().sum();
+        assert!(s.contains(3.0) && s.width() < 1e-15);
+    }
+}

@@ -35,22 +35,29 @@ pub const REDUCTION_LIMIT: f64 = 281_474_976_710_656.0; // 2^48
 const HALF_PI_LO: f64 = std::f64::consts::FRAC_PI_2;
 const HALF_PI_HI: f64 = std::f64::consts::FRAC_PI_2.next_up();
 
-/// Whether the exact `m·π/2` may lie in `[lo, hi]` (never false when it does).
+/// Whether the exact `m·π/2` lies in `[lo, hi]` (decided exactly for |m| < 2^50).
+///
+/// For `m ≠ 0`, `m·π/2` lies strictly inside `(m·π̲/2, m·π̄/2)` (π is irrational), and for a
+/// double `d` and a real `v`, `v < d ⟺ RD(v) < d` because no double lies in `(RD(v), v)`. So
+/// the test below is exact given exactly rounded products.
 #[inline]
 fn multiple_of_half_pi_may_meet(m: f64, lo: f64, hi: f64) -> bool {
-    // Cheap outward test first, then an exact directed-product test to avoid false alarms when
-    // a bound is the double nearest to m·π/2.
+    if m == 0.0 {
+        return lo <= 0.0 && 0.0 <= hi;
+    }
+    // Cheap outward test first (false only if surely disjoint).
     let (a, b) = (m * HALF_PI_LO, m * HALF_PI_HI);
-    let (elo, ehi) = if m >= 0.0 { (a, b) } else { (b, a) };
+    let (elo, ehi) = if m > 0.0 { (a, b) } else { (b, a) };
     if rd(elo) > hi || ru(ehi) < lo {
         return false;
     }
-    let (elo, ehi) = if m >= 0.0 {
+    // Exact test with directed products: the open enclosure meets [lo, hi].
+    let (elo, ehi) = if m > 0.0 {
         (mul_down(m, HALF_PI_LO), mul_up(m, HALF_PI_HI))
     } else {
         (mul_down(m, HALF_PI_HI), mul_up(m, HALF_PI_LO))
     };
-    elo <= hi && lo <= ehi
+    elo < hi && lo < ehi
 }
 
 /// For `m·π/2` with `m ≡ parity (mod 2)` inside `[lo, hi]` (finite, `|·| ≤ REDUCTION_LIMIT`),
@@ -283,5 +290,100 @@ impl Interval {
             }
         }
         Ok((a, b))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::float_cmp)]
+
+    use super::*;
+
+    fn iv(lo: f64, hi: f64) -> Interval {
+        Interval::new(lo, hi).expect("valid test interval")
+    }
+
+    #[test]
+    fn sin_cos_find_extrema_the_paper_misses() {
+        assert_eq!(iv(-3.2, -2.9).cos().lo(), -1.0); // −π
+        assert_eq!(iv(5.0, 7.0).cos().hi(), 1.0); // 2π
+        assert_eq!(iv(-7.0, -4.0).cos().hi(), 1.0); // −2π
+        assert_eq!(iv(0.0, 8.0).sin().lo(), -1.0); // 3π/2
+        assert_eq!(iv(7.0, 8.0).sin().hi(), 1.0); // 5π/2 ≈ 7.85
+        // Monotone pieces are not inflated to ±1.
+        let c = iv(0.5, 1.0).cos();
+        assert!(c.contains(0.5f64.cos()) && c.contains(1.0f64.cos()) && c.hi() < 0.9);
+        // A point interval is evaluated at any magnitude; a wide huge one gives [−1, 1].
+        let p = Interval::point(1e300).expect("finite").sin();
+        assert!(p.contains(1e300f64.sin()) && p.width() < 1e-15);
+        assert_eq!(iv(1e300, 1e300 * 2.0).sin(), Interval::UNIT);
+        assert_eq!(iv(0.0, 7.0).cos(), Interval::UNIT);
+        assert_eq!(iv(f64::NEG_INFINITY, 0.0).sin(), Interval::UNIT);
+        // A bound equal to the double nearest π/2 (just below it) does not contain the pole/max.
+        let s = iv(1.0, std::f64::consts::FRAC_PI_2).sin();
+        assert!(s.hi() == 1.0 && s.lo() < 1.0f64.sin());
+    }
+
+    #[test]
+    fn tan_rejects_poles_and_unbounded_input() {
+        for x in
+            [iv(1.0, 2.0), iv(-2.0, -1.5), iv(0.0, 4.0), iv(0.0, f64::INFINITY), iv(1e300, 2e300)]
+        {
+            assert_eq!(
+                x.tan(),
+                Err(IntervalError::OutOfDomain {
+                    op: "tan",
+                    input: x,
+                    domain: "an interval strictly between two consecutive poles (k + 1/2)π",
+                }),
+                "{x}"
+            );
+        }
+        let t = iv(0.0, std::f64::consts::FRAC_PI_2).tan().expect("below the pole");
+        assert!(t.hi() > 1e16);
+        let t = iv(3.0, 3.5).tan().expect("inside (π/2, 3π/2)");
+        assert!(t.contains(3f64.tan()) && t.contains(3.5f64.tan()));
+    }
+
+    #[test]
+    fn asin_acos_check_their_domain() {
+        let x = iv(0.5, 1.5);
+        assert_eq!(
+            x.asin(),
+            Err(IntervalError::OutOfDomain { op: "asin", input: x, domain: "[-1, 1]" })
+        );
+        assert_eq!(
+            x.acos(),
+            Err(IntervalError::OutOfDomain { op: "acos", input: x, domain: "[-1, 1]" })
+        );
+        let a = Interval::UNIT.asin().expect("in domain");
+        assert!(a.lo() >= -HALF_PI_HI && a.hi() <= HALF_PI_HI && a.contains(-FRAC_PI_2_F64));
+        let t = Interval::ENTIRE.atan();
+        assert_eq!(t.bounds(), (-HALF_PI_HI, HALF_PI_HI));
+    }
+
+    const FRAC_PI_2_F64: f64 = std::f64::consts::FRAC_PI_2;
+
+    #[test]
+    fn monotone_helpers_report_their_errors() {
+        let dom = iv(0.0, f64::INFINITY);
+        let x = iv(-1.0, 1.0);
+        assert_eq!(
+            x.map_increasing("ln", dom, LIBM_ULPS, f64::ln),
+            Err(IntervalError::NotInDomain { op: "ln", input: x, domain: dom })
+        );
+        assert_eq!(
+            x.map_increasing("nan", Interval::ENTIRE, 1, |_| f64::NAN),
+            Err(IntervalError::NanResult { op: "nan", x: -1.0, domain: Interval::ENTIRE })
+        );
+        // A function that is not increasing is caught by the bounds check.
+        assert!(matches!(
+            x.map_increasing("neg", Interval::ENTIRE, 0, |v| -v),
+            Err(IntervalError::InvalidBounds { .. })
+        ));
+        let r = x.map_decreasing("neg", Interval::ENTIRE, 0, |v| -v).expect("decreasing");
+        assert_eq!(r, x);
+        let msg = x.map_increasing("ln", dom, 1, f64::ln).unwrap_err().to_string();
+        assert!(msg.contains("ln") && msg.contains("[-1, 1]") && msg.contains("[0, inf]"), "{msg}");
     }
 }

@@ -3,7 +3,7 @@
 use std::fmt;
 
 use crate::IntervalError;
-use crate::round::{rd, ru};
+use crate::round::{rd, ru, sub_up};
 
 /// A closed, non-empty interval `[lo, hi]` of real numbers with `f64` bounds.
 ///
@@ -129,15 +129,7 @@ impl Interval {
     #[inline]
     #[must_use]
     pub fn width(self) -> f64 {
-        let (a, b) = (self.hi, -self.lo);
-        let w = a + b;
-        if !w.is_finite() {
-            return w;
-        }
-        // TwoSum (Knuth): the exact rounding error of a + b.
-        let bb = w - a;
-        let err = (a - (w - bb)) + (b - bb);
-        if err > 0.0 { ru(w) } else { w }
+        sub_up(self.hi, self.lo)
     }
 
     /// A point of the interval near its centre (not rounded in any direction; always inside).
@@ -165,7 +157,7 @@ impl Interval {
             return 0.0;
         }
         let m = self.mid();
-        ru((m - self.lo).max(self.hi - m))
+        sub_up(m, self.lo).max(sub_up(self.hi, m))
     }
 
     /// Magnitude: `max |x|` over the interval (exact).
@@ -300,5 +292,87 @@ impl TryFrom<f64> for Interval {
 impl From<Interval> for (f64, f64) {
     fn from(x: Interval) -> Self {
         x.bounds()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::float_cmp)]
+
+    use super::*;
+
+    #[test]
+    fn invalid_bounds_are_errors_naming_them() {
+        let inf = f64::INFINITY;
+        assert_eq!(Interval::new(2.0, 1.0), Err(IntervalError::InvalidBounds { lo: 2.0, hi: 1.0 }));
+        assert_eq!(Interval::new(inf, inf), Err(IntervalError::InvalidBounds { lo: inf, hi: inf }));
+        assert_eq!(
+            Interval::new(-inf, -inf),
+            Err(IntervalError::InvalidBounds { lo: -inf, hi: -inf })
+        );
+        for (lo, hi) in [(f64::NAN, 1.0), (0.0, f64::NAN), (f64::NAN, f64::NAN)] {
+            assert!(matches!(Interval::new(lo, hi), Err(IntervalError::InvalidBounds { .. })));
+        }
+        assert_eq!(Interval::point(inf), Err(IntervalError::InvalidBounds { lo: inf, hi: inf }));
+        assert!(matches!(Interval::point(f64::NAN), Err(IntervalError::InvalidBounds { .. })));
+        assert!(matches!(Interval::try_from(f64::NAN), Err(IntervalError::InvalidBounds { .. })));
+        assert_eq!(
+            Interval::try_from((3.0, 1.0)),
+            Err(IntervalError::InvalidBounds { lo: 3.0, hi: 1.0 })
+        );
+        let msg = IntervalError::InvalidBounds { lo: 2.5, hi: 1.5 }.to_string();
+        assert!(msg.contains("2.5") && msg.contains("1.5") && msg.contains("lo <= hi"), "{msg}");
+    }
+
+    #[test]
+    fn half_lines_and_entire_are_valid() {
+        let inf = f64::INFINITY;
+        assert!(Interval::new(-inf, 3.0).is_ok());
+        assert!(Interval::new(3.0, inf).is_ok());
+        assert_eq!(Interval::new(-inf, inf), Ok(Interval::ENTIRE));
+        assert_eq!(Interval::ENTIRE.mid(), 0.0);
+        assert_eq!(Interval::new(-inf, 3.0).map(Interval::mid), Ok(-f64::MAX));
+        assert_eq!(Interval::ENTIRE.width(), inf);
+    }
+
+    #[test]
+    fn hull_of_checks_its_input() {
+        assert_eq!(Interval::hull_of(&[]), Err(IntervalError::EmptyHull));
+        assert!(matches!(
+            Interval::hull_of(&[1.0, f64::NAN]),
+            Err(IntervalError::InvalidBounds { .. })
+        ));
+        assert_eq!(Interval::hull_of(&[3.0, -1.0, 2.0]), Interval::new(-1.0, 3.0));
+    }
+
+    #[test]
+    fn inflate_rejects_negative_and_nan_radii() {
+        let x = Interval::UNIT;
+        assert_eq!(x.inflate(-0.5), Err(IntervalError::InvalidRadius { eps: -0.5 }));
+        assert!(matches!(x.inflate(f64::NAN), Err(IntervalError::InvalidRadius { .. })));
+        assert_eq!(x.inflate(0.0), Ok(x));
+        assert_eq!(x.inflate(f64::INFINITY), Ok(Interval::ENTIRE));
+        let y = x.inflate(0.5).expect("valid");
+        assert!(y.lo() < -1.5 && y.hi() > 1.5 && y.hi() < 1.5 + 1e-15);
+    }
+
+    #[test]
+    fn accessors_and_set_operations() {
+        let x = Interval::new(-1.0, 3.0).expect("valid");
+        assert_eq!((x.lo(), x.hi(), x.width(), x.mid(), x.rad()), (-1.0, 3.0, 4.0, 1.0, 2.0));
+        assert_eq!((x.mag(), x.mig()), (3.0, 0.0));
+        assert!(x.contains(0.0) && !x.contains(3.5) && !x.contains(f64::NAN));
+        let y = Interval::new(2.0, 5.0).expect("valid");
+        assert_eq!(x.hull(y), Interval::new(-1.0, 5.0).expect("valid"));
+        assert_eq!(x.intersect(y), Some(Interval::new(2.0, 3.0).expect("valid")));
+        assert_eq!(x.intersect(Interval::new(4.0, 5.0).expect("valid")), None);
+        assert_eq!(y.mig(), 2.0);
+        assert_eq!(x.clamp(Interval::UNIT), Interval::UNIT);
+        assert_eq!(format!("{x}"), "[-1, 3]");
+        assert_eq!(format!("{:.2}", Interval::PI), "[3.14, 3.14]");
+        assert_eq!(std::mem::size_of::<Interval>(), 16);
+        // The π enclosure is rigorous: the two doubles around π.
+        assert!(Interval::PI.lo() < Interval::PI.hi());
+        assert_eq!(Interval::PI.lo().next_up(), Interval::PI.hi());
     }
 }

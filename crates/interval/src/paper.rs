@@ -85,3 +85,47 @@ impl Interval {
         Self::new(lo, hi)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::float_cmp)]
+
+    use super::*;
+
+    fn iv(lo: f64, hi: f64) -> Interval {
+        Interval::new(lo, hi).expect("valid test interval")
+    }
+
+    #[test]
+    fn p_and_n_split_a_number() {
+        for x in [-2.5, 0.0, 3.0] {
+            assert_eq!(p(x) - n(x), x);
+            assert!(p(x) >= 0.0 && n(x) >= 0.0);
+        }
+        assert_eq!((p(-2.0), n(-2.0)), (0.0, 2.0));
+    }
+
+    #[test]
+    fn raw_product_matches_the_appendix_formula() {
+        assert_eq!(iv(-1.0, 2.0).paper_product_raw(iv(3.0, 4.0)), Ok(iv(-4.0, 8.0)));
+        // Loose when both straddle 0.
+        assert_eq!(iv(-1.0, 2.0).paper_product_raw(iv(-3.0, 4.0)), Ok(iv(-10.0, 11.0)));
+        // The literal reading n = min(x, 0) would give [4, 8] here; ours contains the truth.
+        assert!(iv(-1.0, 2.0).paper_product(iv(3.0, 4.0)).contains(-4.0));
+        // 0 · ∞ is NaN in plain arithmetic: an error value, not a NaN interval.
+        assert!(matches!(
+            iv(1.0, f64::INFINITY).paper_product_raw(iv(1.0, 2.0)),
+            Err(IntervalError::InvalidBounds { .. })
+        ));
+        let r = iv(1.0, f64::INFINITY).paper_product(iv(1.0, 2.0));
+        assert!(r.contains(1.0) && r.hi() == f64::INFINITY);
+    }
+
+    #[test]
+    fn rounded_product_encloses_the_raw_one() {
+        let (a, b) = (iv(0.1, 0.7), iv(-0.3, 0.9));
+        let raw = a.paper_product_raw(b).expect("finite");
+        let r = a.paper_product(b);
+        assert!(r.contains_interval(raw) && r.lo() < raw.lo() && r.hi() > raw.hi());
+    }
+}

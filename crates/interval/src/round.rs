@@ -75,3 +75,16 @@ pub(crate) fn mul_up(a: f64, b: f64) -> f64 {
     let p = a * b;
     if two_product_err(a, b, p) > 0.0 { ru(p) } else { p }
 }
+
+/// `a − b` rounded upwards exactly (TwoSum decides whether the rounded difference is low).
+#[inline]
+pub(crate) fn sub_up(a: f64, b: f64) -> f64 {
+    let b = -b;
+    let s = a + b;
+    if !s.is_finite() {
+        return s;
+    }
+    let bb = s - a;
+    let err = (a - (s - bb)) + (b - bb);
+    if err > 0.0 { ru(s) } else { s }
+}

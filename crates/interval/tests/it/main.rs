@@ -3,4 +3,7 @@
 
 #![allow(clippy::float_cmp)]
 
+mod containment;
 mod itf1788;
+mod strategies;
+mod vectors;
