@@ -3,6 +3,17 @@
 //! expansion should grow linearly in M.
 //!
 //! `cargo bench -p drop --bench planner -- --warm-up-time 1 --measurement-time 2`
+//!
+//! Measured 2026-12-14 on the 2-core development machine (other builds running), 200 expansions
+//! (1001 nodes) per decision, time per expansion:
+//!
+//! | MDP | M = 1 | M = 2 | M = 8 | bytes/node (M = 1, 2, 8) |
+//! |---|---|---|---|---|
+//! | hash (8-byte state, ns per step) | 0.29 µs | 0.33 µs | 0.61 µs | 83, 108, 262 |
+//! | heavy (256-byte state, 15 sub-steps) | 30 µs | 63 µs | 214 µs | 337, 616, 2292 |
+//!
+//! With a cheap step, the fixed per-expansion work (node and heap bookkeeping, O(depth · K)
+//! back-up) dominates; with a step that costs something, time grows as M (×2.1 and ×7.1).
 
 use std::hint::black_box;
 
@@ -39,20 +50,52 @@ impl DeterministicMdp for Synthetic {
     }
 }
 
+/// A costlier model, closer to a traffic scene: a 256-byte state (32 numbers) integrated
+/// through 15 sub-steps per transition.
+struct Heavy {
+    salt: u64,
+}
+
+impl DeterministicMdp for Heavy {
+    type State = [f64; 32];
+    type Action = u8;
+
+    fn actions(&self, _: &[f64; 32], out: &mut Vec<u8>) {
+        out.extend(0..5);
+    }
+
+    fn step(&self, state: &mut [f64; 32], action: u8) -> Outcome {
+        let push = f64::from(action) * 0.1 + (self.salt % 7) as f64 * 0.01;
+        for _ in 0..15 {
+            for i in 0..32 {
+                let next = state[(i + 1) % 32];
+                state[i] = 0.9 * state[i] + 0.1 * next.sin() + push;
+            }
+        }
+        Outcome { reward: 0.5 + 0.5 * state[0].tanh(), terminal: false }
+    }
+}
+
 fn planner(c: &mut Criterion) {
-    let mut group = c.benchmark_group("plan_200_expansions_k5");
+    bench_models(c, "plan_200_expansions_k5", 0u64, |salt| Synthetic { salt: mix(salt + 1) });
+    bench_models(c, "plan_200_expansions_k5_heavy", [0.0; 32], |salt| Heavy { salt });
+}
+
+fn bench_models<P, F>(c: &mut Criterion, name: &str, state: P::State, make: F)
+where
+    P: DeterministicMdp,
+    F: Fn(u64) -> P,
+{
+    let mut group = c.benchmark_group(name);
     group.throughput(Throughput::Elements(EXPANSIONS as u64));
     for m in [1usize, 2, 8] {
-        let mdps: Vec<Synthetic> =
-            (0..m as u64).map(|salt| Synthetic { salt: mix(salt + 1) }).collect();
-        let state = 0u64;
-        let models: Vec<Model<'_, Synthetic>> =
-            mdps.iter().map(|mdp| Model::new(mdp, &state)).collect();
+        let mdps: Vec<P> = (0..m as u64).map(&make).collect();
+        let models: Vec<Model<'_, P>> = mdps.iter().map(|mdp| Model::new(mdp, &state)).collect();
         let config = PlannerConfig::new(0.9, Budget::Expansions(EXPANSIONS));
         let mut planner = Planner::new(config).expect("valid config");
         let decision = planner.plan(&models).expect("plans");
         eprintln!(
-            "M = {m}: {} nodes, depth {}, {:.1} bytes/node",
+            "{name} M = {m}: {} nodes, depth {}, {:.1} bytes/node",
             decision.nodes,
             decision.depth,
             planner.tree_bytes() as f64 / decision.nodes as f64

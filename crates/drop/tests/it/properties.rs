@@ -12,6 +12,23 @@ fn planner(case: &Case, budget: usize) -> Planner<crate::common::TableMdp> {
     Planner::new(config).expect("valid config")
 }
 
+fn check_regret_bound(case: &Case) -> Result<(), TestCaseError> {
+    let mut planner = planner(case, case.budget);
+    let decision = planner.plan(&case.models()).expect("plans");
+    let v = exact_value(case, &[]);
+    let v_a = exact_value(case, &[decision.action]);
+    let bound = case.gamma.powi(decision.depth as i32) / (1.0 - case.gamma);
+    prop_assert!(
+        v - v_a <= bound + TOL,
+        "regret {} > bound {bound} (depth {})",
+        v - v_a,
+        decision.depth
+    );
+    prop_assert!(decision.u <= v_a + TOL && v <= decision.b + TOL);
+    prop_assert!(decision.depth < decision.expansions);
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2500))]
 
@@ -45,16 +62,16 @@ proptest! {
     }
 
     /// Theorem: the simple regret v − v_a of the returned action is at most γ^{d_n} / (1 − γ).
+    /// Small budgets, where the returned action is most often suboptimal.
     #[test]
-    fn regret_is_bounded_by_the_depth_reached(case in cases(4, 100)) {
-        let mut planner = planner(&case, case.budget);
-        let decision = planner.plan(&case.models()).expect("plans");
-        let v = exact_value(&case, &[]);
-        let v_a = exact_value(&case, &[decision.action]);
-        let bound = case.gamma.powi(decision.depth as i32) / (1.0 - case.gamma);
-        prop_assert!(v - v_a <= bound + TOL, "regret {} > bound {bound} (depth {})", v - v_a, decision.depth);
-        prop_assert!(decision.u <= v_a + TOL && v <= decision.b + TOL);
-        prop_assert!(decision.depth < decision.expansions);
+    fn regret_is_bounded_by_the_depth_reached(case in cases(4, 12)) {
+        check_regret_bound(&case)?;
+    }
+
+    /// The same with budgets up to 100 expansions (deeper trees, tighter bounds).
+    #[test]
+    fn regret_is_bounded_with_larger_budgets(case in cases(4, 100)) {
+        check_regret_bound(&case)?;
     }
 
     /// Consistency: with the horizon terminal and a budget that can expand every non-terminal
