@@ -115,6 +115,15 @@
 //! bound holds for both: if a closed leaf has the largest b, then the root's b equals its u and
 //! the returned action is exactly optimal.
 //!
+//! # Cost and memory
+//!
+//! Nodes live in an append-only arena (a `Vec` with `u32` index links; siblings are
+//! contiguous). The M per-model states, path sums and terminal flags of node `i` sit at
+//! `i * M .. (i + 1) * M` in flat vectors; a node's states are dropped once it is expanded (its
+//! last child takes them over instead of cloning). One expansion costs K × M transitions plus
+//! O(depth × K) back-up and an O(log L) heap update. The [`Planner`] keeps its buffers between
+//! decisions. `benches/planner.rs` measures time per expansion and bytes per node.
+//!
 //! # Errors
 //!
 //! [`PlanError`] reports zero models, zero budgets, γ outside (0, 1), models whose action sets
