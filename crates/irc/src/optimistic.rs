@@ -1,0 +1,103 @@
+//! Optimistic planning over action sequences on the interval system: what the authors ran.
+//!
+//! [`IntervalMdp`] views an [`IntervalSystem`] with finite actions as a deterministic MDP whose
+//! state is the predicted hull and whose reward is the reward lower bound over it. A
+//! possibly-terminal hull is terminal, and the planner treats terminal states as absorbing with
+//! zero reward, so every path's discounted sum is the surrogate value of that action sequence.
+//! OPD on that MDP (the `drop` planner with one model) is then a policy search over open-loop
+//! sequences: its robust u-value at the root is the best surrogate value found.
+
+use drop::{Budget, Model, Planner, PlannerConfig};
+use mdp::{DeterministicMdp, Outcome};
+
+use crate::{
+    ActionSequence, FiniteActions, IrcError, PolicySearch, SearchOutcome, SurrogateConfig, evaluate,
+};
+
+/// An [`IntervalSystem`](crate::IntervalSystem) with finite actions, seen as a deterministic MDP
+/// on hulls.
+#[derive(Debug)]
+pub struct IntervalMdp<'a, S> {
+    system: &'a S,
+}
+
+impl<'a, S> IntervalMdp<'a, S> {
+    /// Wraps `system`.
+    pub fn new(system: &'a S) -> Self {
+        Self { system }
+    }
+}
+
+impl<S> DeterministicMdp for IntervalMdp<'_, S>
+where
+    S: FiniteActions,
+    S::Action: Eq,
+{
+    type State = S::Hull;
+    type Action = S::Action;
+
+    fn actions(&self, hull: &S::Hull, out: &mut Vec<S::Action>) {
+        self.system.actions(hull, out);
+    }
+
+    fn step(&self, hull: &mut S::Hull, action: S::Action) -> Outcome {
+        let bound = self.system.predict(hull, action);
+        Outcome { reward: bound.reward_lower, terminal: bound.maybe_terminal }
+    }
+}
+
+/// Optimistic planning (OPD, Hren & Munos 2008) on the interval MDP, as a [`PolicySearch`].
+///
+/// The returned policy is the planner's best action sequence (the max-u path), and its
+/// surrogate value is re-evaluated with [`evaluate`] so that it carries the downward rounding
+/// that makes Property 1 exact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OptimisticSearch {
+    config: PlannerConfig,
+}
+
+impl OptimisticSearch {
+    /// Optimistic planning with discount `gamma` and `expansions` node expansions.
+    ///
+    /// # Errors
+    /// [`IrcError::Planner`] if `gamma` is outside (0, 1) or `expansions` is 0.
+    pub fn new(gamma: f64, expansions: usize) -> Result<Self, IrcError> {
+        Self::with_config(PlannerConfig::new(gamma, Budget::Expansions(expansions)))
+    }
+
+    /// Optimistic planning with a full planner configuration (authors' budget, tie-breaking, …).
+    ///
+    /// # Errors
+    /// [`IrcError::Planner`] if the configuration is invalid.
+    pub fn with_config(config: PlannerConfig) -> Result<Self, IrcError> {
+        config.validate()?;
+        Ok(Self { config })
+    }
+
+    /// The planner configuration.
+    pub fn config(&self) -> &PlannerConfig {
+        &self.config
+    }
+}
+
+impl<S> PolicySearch<S> for OptimisticSearch
+where
+    S: FiniteActions,
+    S::Action: Eq,
+{
+    type Policy = ActionSequence<S::Action>;
+
+    fn search(
+        &mut self,
+        system: &S,
+        initial: &S::Hull,
+    ) -> Result<SearchOutcome<Self::Policy>, IrcError> {
+        let mdp = IntervalMdp::new(system);
+        let mut planner = Planner::new(self.config)?;
+        let decision = planner.plan(&[Model::new(&mdp, initial)])?;
+        let policy = ActionSequence::new(decision.sequence).map_err(|_| IrcError::NoActions)?;
+        let config = SurrogateConfig::new(self.config.gamma, policy.actions().len())?;
+        let surrogate = evaluate(system, initial, &policy, config)?.value;
+        Ok(SearchOutcome { policy, surrogate, evaluations: decision.expansions })
+    }
+}
