@@ -91,7 +91,7 @@ impl Div for Interval {
 impl Interval {
     /// `s · self` for a finite scalar, rounded outwards (exactly `[0, 0]` for `s = 0`).
     ///
-    /// A NaN or infinite `s` gives [`Interval::ENTIRE`] (see the module docs).
+    /// A NaN or infinite `s` gives [`Interval::ENTIRE`] (see the crate docs).
     #[inline]
     #[must_use]
     pub fn scale(self, s: f64) -> Self {
@@ -108,7 +108,7 @@ impl Interval {
 
     /// `self + s` for a finite scalar, rounded outwards (exactly `self` for `s = 0`).
     ///
-    /// A NaN or infinite `s` gives [`Interval::ENTIRE`] (see the module docs).
+    /// A NaN or infinite `s` gives [`Interval::ENTIRE`] (see the crate docs).
     #[inline]
     #[must_use]
     pub fn shift(self, s: f64) -> Self {

@@ -7,21 +7,7 @@
 //! other libms). Results of `sin`/`cos` are clamped to `[−1, 1]`, those of `atan`/`asin` to
 //! the enclosure of `[−π/2, π/2]`.
 //!
-//! # sin and cos: quadrant scan with a rigorous π enclosure
-//!
-//! The extrema of `cos` are at `m·π/2` for even `m` (`+1` if `m ≡ 0 mod 4`, `−1` if
-//! `m ≡ 2 mod 4`), those of `sin` at odd `m` (`+1` if `m ≡ 1`, `−1` if `m ≡ 3`). For every
-//! candidate `m` near `[lo, hi]` the crate encloses `m·π/2` in `[m·π̲/2, m·π̄/2]` (`π̲`, `π̄`
-//! the doubles around π, products rounded in the safe direction) and sets the bound to `±1`
-//! whenever that enclosure meets `[lo, hi]`. Otherwise the function is monotone on the
-//! interval and the widened endpoint values bound it. This is sound for every input, unlike
-//! the paper's rule, which only looks at `0, ±π/2, π`:
-//!
-//! * unbounded intervals, and intervals of width ≥ 2π, give `[−1, 1]`;
-//! * point intervals are evaluated directly at any magnitude (a double is never a multiple of
-//!   π/2 except 0);
-//! * other intervals with `max(|lo|, |hi|) > 2^48` ([`REDUCTION_LIMIT`]) give `[−1, 1]`: the
-//!   candidate-`m` computation is only proved accurate below that.
+//! The sin/cos algorithm is described on the crate front page.
 
 use crate::round::{down_by, mul_down, mul_up, rd, ru, up_by};
 use crate::{Interval, IntervalError};
@@ -115,7 +101,7 @@ fn sin_cos(x: Interval, parity: i64, f: fn(f64) -> f64) -> Interval {
 }
 
 impl Interval {
-    /// `{sin x : x ∈ self}`, enclosed for any input (see the module docs).
+    /// `{sin x : x ∈ self}`, enclosed for any input (see the crate docs).
     ///
     /// ```
     /// use interval::Interval;
@@ -129,7 +115,7 @@ impl Interval {
         sin_cos(self, 1, f64::sin)
     }
 
-    /// `{cos x : x ∈ self}`, enclosed for any input (see the module docs).
+    /// `{cos x : x ∈ self}`, enclosed for any input (see the crate docs).
     ///
     /// ```
     /// use interval::Interval;

@@ -47,6 +47,24 @@
 //! enclosure of π (the two doubles around it), so they are sound for **any** input, unlike the
 //! paper's rule (see [`Interval::cos`]).
 //!
+//! # sin and cos: quadrant scan with a rigorous π enclosure
+//!
+//! The extrema of `cos` are at `m·π/2` for even `m` (`+1` if `m ≡ 0 mod 4`, `−1` if
+//! `m ≡ 2 mod 4`), those of `sin` at odd `m` (`+1` if `m ≡ 1`, `−1` if `m ≡ 3`). For every
+//! candidate `m` near `[lo, hi]`, `m·π/2` is enclosed in the open interval between `m·π̲/2` and
+//! `m·π̄/2` (`π̲`, `π̄` the doubles around π, products rounded exactly in the safe direction), and
+//! the bound becomes `±1` whenever that enclosure meets `[lo, hi]`. Otherwise the function is
+//! monotone on the interval and the widened endpoint values bound it. This is sound for every
+//! input, unlike the paper's rule, which only looks at `0, ±π/2, π`:
+//!
+//! * unbounded intervals, and intervals of width ≥ 2π, give `[−1, 1]`;
+//! * point intervals are evaluated directly at any magnitude (a double is never a non-zero
+//!   multiple of π/2);
+//! * other intervals with `max(|lo|, |hi|) > 2^48` ([`REDUCTION_LIMIT`]) give `[−1, 1]`: the
+//!   candidate-`m` computation is only proved accurate below that.
+//!
+//! `tan` uses the same scan to reject intervals that contain a pole.
+//!
 //! # Soundness guarantees and domain
 //!
 //! * Bounds may be infinite (half-lines, the entire line), so overflow is represented soundly;
@@ -64,8 +82,8 @@
 //! [`p`] and [`n`] are the positive and negative parts of the 2018 paper's appendix, and
 //! [`Interval::paper_product`] / [`Interval::paper_product_raw`] its p/n product, kept beside
 //! the tight product so that the predictor can reproduce the reference simulator. `n` is read as
-//! `max(−x, 0)`; the paper's text ("projection onto ℝ⁻") would make the formula wrong (see the
-//! `paper` module docs on [`n`]).
+//! `max(−x, 0)`; the paper's text ("projection onto ℝ⁻") would make the formula wrong (see
+//! [`n`]).
 //!
 //! # Vectors
 //!
@@ -101,7 +119,7 @@
 //!   | neg | 19 | 0 | 0 | |
 //!   | sin | 209 | 1.60 | 4 | |
 //!   | cos | 127 | 1.16 | 4 | |
-//!   | tan | 73 | 3.16 | 4 | 117 (pole inside) |
+//!   | tan | 75 | 3.19 | 4 | 115 (pole inside, or not excluded) |
 //!   | atan | 58 | 2.19 | 4 | |
 //!   | asin | 46 | 2.54 | 4 | 9 (outside \[−1, 1\]) |
 //!   | acos | 46 | 2.74 | 4 | 9 (outside \[−1, 1\]) |
@@ -109,6 +127,13 @@
 //!   | abs, min, max | 23, 11, 11 | 0 | 0 | |
 //!   | convexHull (hull) | 44 | 0 | 0 | |
 //!   | intersection | 35 | 0 | 0 | |
+//!
+//! # Performance
+//!
+//! Measured with `cargo bench -p interval -- --warm-up-time 1 --measurement-time 2` (release,
+//! a shared 2-core machine, so ±20 %): `+` ≈ 3 ns, tight `×` ≈ 6 ns, paper p/n product ≈ 29 ns,
+//! `recip` ≈ 5 ns, `cos` ≈ 30 ns (≈ 48 ns when the interval straddles an extremum), `sin`
+//! ≈ 58 ns, and one LPV-like Euler step `x ← x + dt·(A x)` with a point 4×4 matrix ≈ 120 ns.
 
 mod arith;
 mod elementary;

@@ -1,30 +1,6 @@
-//! The 2018 paper's own helpers: the positive part `p`, the negative part `n`, and the
-//! appendix's p/n product, kept for reproducing the reference simulator.
-//!
-//! # The ambiguity of `n`
-//!
-//! The appendix defines the product with "`p(·)` and `n(·)` the projections onto ℝ⁺ and ℝ⁻".
-//! Read literally, `n(x) = min(x, 0)` (which is also how the paper's features use `n`). With
-//! that reading the product formula is **wrong**: the cross terms get the wrong sign, e.g.
-//! `[−1, 2] × [3, 4]` comes out as `[4, 8]` instead of `[−4, 8]`. The formula is valid only for
-//! the non-negative magnitude `n(x) = max(−x, 0)` (so that `x = p(x) − n(x)`), which is what
-//! highway-env implements and what [`n`] computes. The literal `min(x, 0)` is available as
-//! `x.min(0.0)` or, on intervals, `x.min(Interval::ZERO)`.
-//!
-//! # The appendix product
-//!
-//! ```text
-//! [a]×[b] = [ p(a̲)p(b̲) − p(ā)n(b̲) − n(a̲)p(b̄) + n(ā)n(b̄),
-//!             p(ā)p(b̄) − p(a̲)n(b̄) − n(ā)p(b̲) + n(a̲)n(b̲) ]
-//! ```
-//!
-//! It is sound (each of the four terms of `ab = (p(a) − n(a))(p(b) − n(b))` is bounded
-//! separately) but **not tight** when both operands straddle 0: `[−1, 2] × [−3, 4]` gives
-//! `[−10, 11]` where the tight product ([`std::ops::Mul`] on [`Interval`]) gives `[−6, 8]`.
-//! [`Interval::paper_product`] evaluates it with outward rounding (an enclosure);
-//! [`Interval::paper_product_raw`] evaluates it exactly as highway-env does (round to nearest,
-//! left to right), to reproduce that simulator bit for bit (up to the sign of zero results). The
-//! raw form is **not** a rigorous enclosure.
+//! The 2018 paper's own helpers: the positive part [`p`], the negative part [`n`], and the
+//! appendix's p/n product ([`Interval::paper_product`], [`Interval::paper_product_raw`]), kept
+//! for reproducing the reference simulator. The public items carry the full discussion.
 
 use crate::round::{mul0, rd, ru};
 use crate::{Interval, IntervalError};
@@ -37,7 +13,17 @@ pub fn p(x: f64) -> f64 {
 }
 
 /// The paper's negative part, read as the non-negative magnitude `n(x) = max(−x, 0)`, so that
-/// `x = p(x) − n(x)` (see the [module docs](crate#the-papers-helpers) for the ambiguity).
+/// `x = p(x) − n(x)`.
+///
+/// # The ambiguity of `n`
+///
+/// The appendix defines its product with "`p(·)` and `n(·)` the projections onto ℝ⁺ and ℝ⁻".
+/// Read literally, `n(x) = min(x, 0)` (which is also how the paper's features use `n`). With
+/// that reading the product formula is **wrong**: the cross terms get the wrong sign, e.g.
+/// `[−1, 2] × [3, 4]` comes out as `[4, 8]` instead of `[−4, 8]`. The formula is valid only for
+/// the non-negative magnitude `n(x) = max(−x, 0)`, which is what highway-env implements and
+/// what this function computes. The literal `min(x, 0)` is `x.min(0.0)` or, on intervals,
+/// `x.min(Interval::ZERO)`.
 #[inline]
 #[must_use]
 pub fn n(x: f64) -> f64 {
@@ -47,6 +33,19 @@ pub fn n(x: f64) -> f64 {
 impl Interval {
     /// The appendix's p/n product with every operation rounded outwards: a sound, but not tight,
     /// enclosure of `{ab : a ∈ self, b ∈ rhs}` (`0 · ∞` counts as 0).
+    ///
+    /// The appendix formula, with [`p`] and [`n`]:
+    ///
+    /// ```text
+    /// [a]×[b] = [ p(a̲)p(b̲) − p(ā)n(b̲) − n(a̲)p(b̄) + n(ā)n(b̄),
+    ///             p(ā)p(b̄) − p(a̲)n(b̄) − n(ā)p(b̲) + n(a̲)n(b̲) ]
+    /// ```
+    ///
+    /// It is sound (each of the four terms of `ab = (p(a) − n(a))(p(b) − n(b))` is bounded
+    /// separately) but **not tight** when both operands straddle 0: `[−1, 2] × [−3, 4]` gives
+    /// `[−10, 11]` where the tight product ([`std::ops::Mul`] on [`Interval`]) gives `[−6, 8]`.
+    /// Use it only to follow the reference predictor; [`Interval::paper_product_raw`] evaluates
+    /// the same formula exactly as highway-env does.
     ///
     /// ```
     /// use interval::Interval;
@@ -71,9 +70,10 @@ impl Interval {
         Self::new_unchecked(lo, hi)
     }
 
-    /// The appendix's p/n product evaluated in plain round-to-nearest arithmetic, left to right,
-    /// exactly as highway-env's `intervals_product` does. **Not rigorous**: use it only to
-    /// reproduce the reference simulator.
+    /// The appendix's p/n product (see [`Interval::paper_product`]) evaluated in plain
+    /// round-to-nearest arithmetic, left to right, exactly as highway-env's `intervals_product`
+    /// does, to reproduce that simulator bit for bit (up to the sign of zero results).
+    /// **Not rigorous**: rounding errors are not accounted for.
     ///
     /// # Errors
     /// [`IntervalError::InvalidBounds`] if the raw formula produces NaN (`0 · ∞` with unbounded

@@ -376,7 +376,7 @@ const MIN_RUN: [(&str, usize); 20] = [
     ("neg", 19),
     ("sin", 209),
     ("cos", 127),
-    ("tan", 73),
+    ("tan", 75),
     ("atan", 58),
     ("asin", 46),
     ("acos", 46),
