@@ -1,0 +1,2 @@
+//! Criterion benchmarks of the roundabout (filled in below).
+fn main() {}

@@ -1,0 +1,61 @@
+//! What a caller of this crate can get wrong.
+
+/// Errors of the traffic crate.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TrafficError {
+    /// A lane index names a road or lane that the network does not have.
+    #[error("unknown lane ({from}, {to}, {id}): {reason}")]
+    UnknownLane {
+        /// From node.
+        from: String,
+        /// To node.
+        to: String,
+        /// Lane id, as text (`none` for an unspecified lane).
+        id: String,
+        /// What is missing.
+        reason: String,
+    },
+    /// A lane was added with an id other than the next free one on its road.
+    #[error(
+        "lane ({from}, {to}, {id}) added out of order: the road has {count} lanes, so the next id is {count}"
+    )]
+    LaneOutOfOrder {
+        /// From node.
+        from: String,
+        /// To node.
+        to: String,
+        /// The id given.
+        id: usize,
+        /// Lanes already on the road.
+        count: usize,
+    },
+    /// A route longer than the compact route storage holds.
+    #[error("route of {len} steps is longer than the {max} steps a vehicle can store")]
+    RouteTooLong {
+        /// Steps requested.
+        len: usize,
+        /// Capacity.
+        max: usize,
+    },
+    /// A recording file is malformed: names the file and the JSON path of the field.
+    #[error("{file}: field `{field}`: {reason}")]
+    BadRecording {
+        /// File name (or `<memory>`).
+        file: String,
+        /// JSON path of the offending field, e.g. `initial[2].route[1]`.
+        field: String,
+        /// What was expected.
+        reason: String,
+    },
+    /// A configuration value is out of its domain.
+    #[error("bad config `{field}` = {value}: expected {expected}")]
+    BadConfig {
+        /// The field.
+        field: &'static str,
+        /// The value given, as text.
+        value: String,
+        /// The domain.
+        expected: &'static str,
+    },
+}

@@ -1,0 +1,545 @@
+//! The road network: a graph from node to node to a list of lanes, with highway-env's
+//! insertion-order semantics (spec §3), compact lane indices and compact routes.
+
+use glam::DVec2;
+
+use crate::{Lane, Profile, TrafficError};
+
+/// A node of the road graph, by position in the network's node table.
+pub type NodeId = u16;
+
+/// A lane: road (by position in the network's road table) and lane id on that road.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub struct LaneIndex {
+    /// Road id.
+    pub road: u16,
+    /// Lane id on the road (0 = first inserted, the left-most in highway-env's convention).
+    pub id: u16,
+}
+
+/// One step of a route: a road and optionally a specific lane on it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct RouteStep {
+    /// Road id.
+    pub road: u16,
+    /// Lane id, or `None` for "any lane of that road".
+    pub lane: Option<u16>,
+}
+
+/// Routes hold at most this many steps (the longest roundabout route has 11).
+pub const ROUTE_CAPACITY: usize = 14;
+
+/// A compact, fixed-capacity route (a queue of road steps), `Copy` so that vehicles are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Route {
+    steps: [RouteStep; ROUTE_CAPACITY],
+    start: u8,
+    end: u8,
+}
+
+impl Route {
+    /// A route from steps.
+    ///
+    /// # Errors
+    /// [`TrafficError::RouteTooLong`] beyond [`ROUTE_CAPACITY`] steps.
+    pub fn new(steps: &[RouteStep]) -> Result<Self, TrafficError> {
+        if steps.len() > ROUTE_CAPACITY {
+            return Err(TrafficError::RouteTooLong { len: steps.len(), max: ROUTE_CAPACITY });
+        }
+        let mut route = Self::default();
+        route.steps[..steps.len()].copy_from_slice(steps);
+        route.end = steps.len() as u8;
+        Ok(route)
+    }
+
+    /// Steps in order.
+    #[must_use]
+    pub fn steps(&self) -> &[RouteStep] {
+        &self.steps[usize::from(self.start)..usize::from(self.end)]
+    }
+
+    /// Number of steps.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        usize::from(self.end - self.start)
+    }
+
+    /// Whether the route is empty (highway-env treats `None` and `[]` alike).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.start == self.end
+    }
+
+    /// First step.
+    #[must_use]
+    pub fn first(&self) -> Option<RouteStep> {
+        self.steps().first().copied()
+    }
+
+    pub(crate) fn pop_front(&mut self) {
+        if self.start < self.end {
+            self.start += 1;
+        }
+    }
+
+    /// Keeps the first `keep` steps and appends `step` (capacity permitting: the last step is
+    /// overwritten when full, which cannot happen for `keep` < 3 used by the intersection rule).
+    pub(crate) fn truncate_and_push(&mut self, keep: usize, step: RouteStep) {
+        let len = self.len().min(keep);
+        // Compact to the front first so that capacity is not lost to popped steps.
+        let start = usize::from(self.start);
+        self.steps.copy_within(start..start + len, 0);
+        self.start = 0;
+        let at = len.min(ROUTE_CAPACITY - 1);
+        self.steps[at] = step;
+        self.end = (at + 1) as u8;
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Road {
+    from: NodeId,
+    to: NodeId,
+    lanes: Vec<Lane>,
+}
+
+/// The road graph. Build with [`RoadNetwork::add_lane`]; share behind an `Arc`.
+#[derive(Clone, Debug, Default)]
+pub struct RoadNetwork {
+    nodes: Vec<String>,
+    roads: Vec<Road>,
+    lane_total: usize,
+    // Outgoing roads of each node in insertion order of their to-node.
+    out: Vec<Vec<u16>>,
+    // Nodes in order of their first use as a from-node (Python dict order of `graph`).
+    from_order: Vec<NodeId>,
+    // Every lane in graph iteration order (the closest-lane scan order).
+    scan: Vec<LaneIndex>,
+}
+
+impl RoadNetwork {
+    /// An empty network.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The id of a node name, adding it if new.
+    fn intern(&mut self, name: &str) -> NodeId {
+        if let Some(i) = self.nodes.iter().position(|n| n == name) {
+            return i as NodeId;
+        }
+        self.nodes.push(name.to_owned());
+        self.out.push(Vec::new());
+        (self.nodes.len() - 1) as NodeId
+    }
+
+    /// The id of a node by name.
+    #[must_use]
+    pub fn node(&self, name: &str) -> Option<NodeId> {
+        self.nodes.iter().position(|n| n == name).map(|i| i as NodeId)
+    }
+
+    /// Name of a node.
+    #[must_use]
+    pub fn node_name(&self, node: NodeId) -> &str {
+        &self.nodes[usize::from(node)]
+    }
+
+    /// Appends `lane` to road `from → to` (creating the road if needed) and returns its index.
+    pub fn add_lane(&mut self, from: &str, to: &str, lane: Lane) -> LaneIndex {
+        let f = self.intern(from);
+        let t = self.intern(to);
+        if !self.from_order.contains(&f) {
+            self.from_order.push(f);
+        }
+        let road = match self.road_between(f, t) {
+            Some(r) => r,
+            None => {
+                self.roads.push(Road { from: f, to: t, lanes: Vec::new() });
+                let r = (self.roads.len() - 1) as u16;
+                self.out[usize::from(f)].push(r);
+                r
+            }
+        };
+        let lanes = &mut self.roads[usize::from(road)].lanes;
+        lanes.push(lane);
+        let id = (lanes.len() - 1) as u16;
+        self.lane_total += 1;
+        self.rebuild_scan();
+        LaneIndex { road, id }
+    }
+
+    fn rebuild_scan(&mut self) {
+        self.scan.clear();
+        for &f in &self.from_order {
+            for &road in &self.out[usize::from(f)] {
+                for id in 0..self.roads[usize::from(road)].lanes.len() {
+                    self.scan.push(LaneIndex { road, id: id as u16 });
+                }
+            }
+        }
+    }
+
+    /// The road from `f` to `t`, if any.
+    #[must_use]
+    pub fn road_between(&self, f: NodeId, t: NodeId) -> Option<u16> {
+        self.out.get(usize::from(f))?.iter().copied().find(|&r| self.roads[usize::from(r)].to == t)
+    }
+
+    /// Looks a lane up by node names and id.
+    ///
+    /// # Errors
+    /// [`TrafficError::UnknownLane`] if the road or the lane does not exist.
+    pub fn lane_index(&self, from: &str, to: &str, id: usize) -> Result<LaneIndex, TrafficError> {
+        let unknown = |reason: String| TrafficError::UnknownLane {
+            from: from.to_owned(),
+            to: to.to_owned(),
+            id: id.to_string(),
+            reason,
+        };
+        let f = self.node(from).ok_or_else(|| unknown(format!("no node `{from}`")))?;
+        let t = self.node(to).ok_or_else(|| unknown(format!("no node `{to}`")))?;
+        let road = self
+            .road_between(f, t)
+            .ok_or_else(|| unknown(format!("no road `{from}` -> `{to}`")))?;
+        let count = self.lane_count(road);
+        if id >= count {
+            return Err(unknown(format!("the road has {count} lanes")));
+        }
+        Ok(LaneIndex { road, id: id as u16 })
+    }
+
+    /// Looks a road up by node names.
+    ///
+    /// # Errors
+    /// [`TrafficError::UnknownLane`] if there is no such road.
+    pub fn road_index(&self, from: &str, to: &str) -> Result<u16, TrafficError> {
+        self.node(from).zip(self.node(to)).and_then(|(f, t)| self.road_between(f, t)).ok_or_else(
+            || TrafficError::UnknownLane {
+                from: from.to_owned(),
+                to: to.to_owned(),
+                id: "none".to_owned(),
+                reason: format!("no road `{from}` -> `{to}`"),
+            },
+        )
+    }
+
+    /// The lane at an index (indices come from this network, so this cannot fail).
+    #[must_use]
+    pub fn lane(&self, index: LaneIndex) -> &Lane {
+        &self.roads[usize::from(index.road)].lanes[usize::from(index.id)]
+    }
+
+    /// Number of lanes on a road.
+    #[must_use]
+    pub fn lane_count(&self, road: u16) -> usize {
+        self.roads[usize::from(road)].lanes.len()
+    }
+
+    /// From and to nodes of a road.
+    #[must_use]
+    pub fn road_nodes(&self, road: u16) -> (NodeId, NodeId) {
+        let r = &self.roads[usize::from(road)];
+        (r.from, r.to)
+    }
+
+    /// Outgoing roads of a node, in insertion order.
+    #[must_use]
+    pub fn outgoing(&self, node: NodeId) -> &[u16] {
+        &self.out[usize::from(node)]
+    }
+
+    /// Every lane in graph iteration order (from-nodes in order of first use, then roads, then ids).
+    #[must_use]
+    pub fn lanes_in_order(&self) -> &[LaneIndex] {
+        &self.scan
+    }
+
+    /// Number of lanes.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.lane_total
+    }
+
+    /// Whether the network has no lane.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.lane_total == 0
+    }
+
+    /// `(from, to, id)` names of a lane index.
+    #[must_use]
+    pub fn describe(&self, index: LaneIndex) -> (String, String, usize) {
+        let (f, t) = self.road_nodes(index.road);
+        (self.node_name(f).to_owned(), self.node_name(t).to_owned(), usize::from(index.id))
+    }
+
+    /// The closest lane to a point: the first minimum, in graph order, of the L1 lane distance
+    /// plus (1.12.1 only, when `heading` is given) the heading mismatch. `hint` (typically the
+    /// previous lane) only speeds the search up: lanes whose cheap lower bound exceeds the
+    /// hint's distance cannot be the minimum and are skipped. Returns the first lane of an empty
+    /// network's default index if the network is empty.
+    #[must_use]
+    pub fn closest_lane(
+        &self,
+        p: DVec2,
+        heading: Option<f64>,
+        hint: Option<LaneIndex>,
+    ) -> LaneIndex {
+        let metric = |l: &Lane| match heading {
+            Some(h) => l.distance_with_heading(p, h),
+            None => l.distance(p),
+        };
+        let cap = hint.map_or(f64::INFINITY, |h| metric(self.lane(h)) * (1.0 + 1e-12) + 1e-9);
+        let mut best = f64::INFINITY;
+        let mut best_index = self.scan.first().copied().unwrap_or_default();
+        for &index in &self.scan {
+            let lane = self.lane(index);
+            if lane.distance_lower_bound(p) > cap {
+                continue;
+            }
+            let d = metric(lane);
+            if d < best {
+                best = d;
+                best_index = index;
+            }
+        }
+        best_index
+    }
+
+    /// `side_lanes`: the lower id first, then the higher id.
+    #[must_use]
+    pub fn side_lanes(&self, index: LaneIndex) -> ([LaneIndex; 2], usize) {
+        let mut out = [index; 2];
+        let mut n = 0;
+        if index.id > 0 {
+            out[n] = LaneIndex { road: index.road, id: index.id - 1 };
+            n += 1;
+        }
+        if usize::from(index.id) + 1 < self.lane_count(index.road) {
+            out[n] = LaneIndex { road: index.road, id: index.id + 1 };
+            n += 1;
+        }
+        (out, n)
+    }
+
+    /// Breadth-first shortest path from `start` to `goal` as a node list (empty if none).
+    /// Successors are visited in sorted order of node name (1.12.1; the 2018 set order is
+    /// irrelevant where paths are unique), skipping nodes already on the path.
+    #[must_use]
+    pub fn shortest_path(&self, start: NodeId, goal: NodeId) -> Vec<NodeId> {
+        let mut queue = std::collections::VecDeque::from([(start, vec![start])]);
+        while let Some((node, path)) = queue.pop_front() {
+            let mut next: Vec<NodeId> = self
+                .outgoing(node)
+                .iter()
+                .map(|&r| self.roads[usize::from(r)].to)
+                .filter(|n| !path.contains(n))
+                .collect();
+            next.sort_by(|a, b| self.node_name(*a).cmp(self.node_name(*b)));
+            for n in next {
+                let mut p = path.clone();
+                p.push(n);
+                if n == goal {
+                    return p;
+                }
+                if !self.outgoing(n).is_empty() {
+                    queue.push_back((n, p));
+                }
+            }
+        }
+        Vec::new()
+    }
+
+    /// The route `plan_route_to` builds: the current lane, then every road of the shortest path
+    /// from its end node to `destination` (lane unspecified).
+    #[must_use]
+    pub fn plan_route(&self, current: LaneIndex, destination: NodeId) -> Vec<RouteStep> {
+        let mut steps = vec![RouteStep { road: current.road, lane: Some(current.id) }];
+        let path = self.shortest_path(self.road_nodes(current.road).1, destination);
+        for w in path.windows(2) {
+            if let Some(road) = self.road_between(w[0], w[1]) {
+                steps.push(RouteStep { road, lane: None });
+            }
+        }
+        steps
+    }
+
+    /// `next_lane`: the lane to follow once `current` is finished, per profile (spec §3). Pops
+    /// the route's first step when it is the current road. In the 2018 profile an unknown next
+    /// road is drawn uniformly with `draw(n)` (one draw even for a single successor).
+    pub fn next_lane(
+        &self,
+        current: LaneIndex,
+        route: &mut Route,
+        position: DVec2,
+        profile: Profile,
+        draw: &mut dyn FnMut(usize) -> usize,
+    ) -> LaneIndex {
+        let (_, to) = self.road_nodes(current.road);
+        let mut next: Option<(u16, Option<u16>)> = None;
+        if !route.is_empty() {
+            if route.first().map(|s| s.road) == Some(current.road) {
+                route.pop_front();
+            }
+            if let Some(step) = route.first()
+                && self.road_nodes(step.road).0 == to
+            {
+                next = Some((step.road, step.lane));
+            }
+        }
+        let successors = self.outgoing(to);
+        let current_count = self.lane_count(current.road);
+        match profile {
+            Profile::V2018 => {
+                let road = match next {
+                    Some((road, _)) => road,
+                    None => {
+                        if successors.is_empty() {
+                            return current;
+                        }
+                        successors[draw(successors.len()).min(successors.len() - 1)]
+                    }
+                };
+                // The route's lane id is ignored; the true position is used for distances.
+                let id = if self.lane_count(road) == current_count {
+                    current.id
+                } else {
+                    self.closest_id_on(road, position)
+                };
+                LaneIndex { road, id }
+            }
+            Profile::V1_12 => {
+                let lane = self.lane(current);
+                let (s, _) = lane.local_coordinates(position);
+                let projected = lane.position(s, 0.0);
+                let pick = |road: u16, given: Option<u16>| -> (u16, f64) {
+                    let id = if self.lane_count(road) == current_count {
+                        given.unwrap_or(current.id)
+                    } else {
+                        self.closest_id_on(road, projected)
+                    };
+                    let d = self.lane(LaneIndex { road, id }).distance(projected);
+                    (id, d)
+                };
+                match next {
+                    Some((road, given)) => LaneIndex { road, id: pick(road, given).0 },
+                    None => {
+                        let mut best: Option<(u16, u16, f64)> = None;
+                        for &road in successors {
+                            let (id, d) = pick(road, None);
+                            if best.is_none_or(|b| d < b.2) {
+                                best = Some((road, id, d));
+                            }
+                        }
+                        best.map_or(current, |(road, id, _)| LaneIndex { road, id })
+                    }
+                }
+            }
+        }
+    }
+
+    fn closest_id_on(&self, road: u16, p: DVec2) -> u16 {
+        let mut best = (0u16, f64::INFINITY);
+        for id in 0..self.lane_count(road) {
+            let d = self.lane(LaneIndex { road, id: id as u16 }).distance(p);
+            if d < best.1 {
+                best = (id as u16, d);
+            }
+        }
+        best.0
+    }
+
+    /// `set_route_at_intersection(k)`: in the first three route steps find the first whose end
+    /// node has at least two outgoing roads; keep the route up to that step and append that
+    /// node's outgoing road number `k mod count` (insertion order: in the roundabout 0 = stay in
+    /// the ring, 1 = take the exit). Returns whether the route changed.
+    pub fn set_route_at_intersection(&self, route: &mut Route, branch: usize) -> bool {
+        let steps = route.steps();
+        let Some(index) =
+            steps.iter().take(3).position(|s| self.outgoing(self.road_nodes(s.road).1).len() >= 2)
+        else {
+            return false;
+        };
+        let step = steps[index];
+        let outgoing = self.outgoing(self.road_nodes(step.road).1);
+        let road = outgoing[branch % outgoing.len()];
+        route.truncate_and_push(index + 1, RouteStep { road, lane: step.lane });
+        true
+    }
+
+    /// Number of outgoing roads at the first intersection of a route (0 if none within three steps).
+    #[must_use]
+    pub fn branches_at_next_intersection(&self, route: &Route) -> usize {
+        route
+            .steps()
+            .iter()
+            .take(3)
+            .map(|s| self.outgoing(self.road_nodes(s.road).1).len())
+            .find(|&n| n >= 2)
+            .unwrap_or(0)
+    }
+
+    /// `straight_road_network`: `lanes` parallel lanes along +x at y = 4k on nodes "0" → "1".
+    #[must_use]
+    pub fn straight_road(lanes: usize, length: f64, speed_limit: Option<f64>) -> Self {
+        use crate::lane::{LineType, Shape};
+        let mut net = Self::new();
+        for k in 0..lanes {
+            let y = 4.0 * k as f64;
+            let left = if k == 0 { LineType::ContinuousLine } else { LineType::Striped };
+            let right = if k + 1 == lanes { LineType::ContinuousLine } else { LineType::None };
+            let shape = Shape::Straight { start: DVec2::new(0.0, y), end: DVec2::new(length, y) };
+            net.add_lane("0", "1", Lane::new(shape, 4.0, speed_limit, false, [left, right]));
+        }
+        net
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ring() -> RoadNetwork {
+        let mut net = RoadNetwork::new();
+        let l = |x: f64| Lane::straight(DVec2::new(x, 0.0), DVec2::new(x + 10.0, 0.0));
+        net.add_lane("a", "b", l(0.0));
+        net.add_lane("b", "c", l(10.0));
+        net.add_lane("b", "x", l(10.0));
+        net.add_lane("a", "b", l(0.0));
+        net.add_lane("c", "a", l(20.0));
+        net
+    }
+
+    #[test]
+    fn insertion_order_and_lane_ids() {
+        let net = ring();
+        let order: Vec<_> = net.lanes_in_order().iter().map(|&i| net.describe(i)).collect();
+        let names: Vec<_> = order.iter().map(|(f, t, i)| format!("{f}{t}{i}")).collect();
+        assert_eq!(names, ["ab0", "ab1", "bc0", "bx0", "ca0"]);
+        let ab1 = net.lane_index("a", "b", 1).unwrap();
+        assert_eq!(net.side_lanes(ab1).1, 1);
+        assert!(matches!(net.lane_index("a", "b", 2), Err(TrafficError::UnknownLane { .. })));
+        assert!(matches!(net.lane_index("a", "q", 0), Err(TrafficError::UnknownLane { .. })));
+    }
+
+    #[test]
+    fn shortest_path_and_intersection_routes() {
+        let net = ring();
+        let a = net.node("a").unwrap();
+        let x = net.node("x").unwrap();
+        let path: Vec<_> =
+            net.shortest_path(a, x).iter().map(|&n| net.node_name(n).to_owned()).collect();
+        assert_eq!(path, ["a", "b", "x"]);
+        let ab0 = net.lane_index("a", "b", 0).unwrap();
+        let mut route = Route::new(&net.plan_route(ab0, x)).unwrap();
+        assert_eq!(route.len(), 2);
+        assert_eq!(net.branches_at_next_intersection(&route), 2);
+        assert!(net.set_route_at_intersection(&mut route, 0));
+        let bc = net.road_index("b", "c").unwrap();
+        assert_eq!(route.steps()[1].road, bc);
+        assert!(net.set_route_at_intersection(&mut route, 3));
+        assert_eq!(route.steps()[1].road, net.road_index("b", "x").unwrap());
+    }
+}

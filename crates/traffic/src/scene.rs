@@ -1,0 +1,665 @@
+//! A scene: the shared road network, the vehicles in list order (ego first) and the scene's RNG;
+//! decisions (IDM/MOBIL, linear laws, ego meta-actions), stepping in each profile's order, and
+//! collisions (spec §4, §5.1, §5.2, §8, §14).
+
+use std::sync::Arc;
+
+use glam::DVec2;
+use rand::rngs::ChaCha8Rng;
+use rand::{Rng, SeedableRng};
+
+use crate::network::{LaneIndex, RoadNetwork};
+use crate::profile::{DriverParams, Profile};
+use crate::vehicle::{Behavior, LENGTH, MetaAction, SpeedGrid, Vehicle, WIDTH};
+
+/// A traffic scene. Cloning copies the vehicles and the RNG and shares the network.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    network: Arc<RoadNetwork>,
+    profile: Profile,
+    vehicles: Vec<Vehicle>,
+    grid: SpeedGrid,
+    rng: SceneRng,
+    /// Decisions taken so far (the env's step counter).
+    pub(crate) decisions: u32,
+}
+
+/// A clonable handle on a ChaCha8 stream (rand 0.10's `ChaCha8Rng` is not `Clone`): the seed
+/// and the word position. Draws are rare (2018 next-road draws, hooks, spawning), so the
+/// generator is rebuilt at the stored position for each batch of draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SceneRng {
+    seed: [u8; 32],
+    word_pos: u128,
+}
+
+impl SceneRng {
+    /// The stream of `ChaCha8Rng::seed_from_u64(seed)`.
+    #[must_use]
+    pub fn seed_from_u64(seed: u64) -> Self {
+        Self { seed: ChaCha8Rng::seed_from_u64(seed).get_seed(), word_pos: 0 }
+    }
+
+    /// Runs `f` on the generator at the current position and advances the position.
+    pub fn with<R>(&mut self, f: impl FnOnce(&mut ChaCha8Rng) -> R) -> R {
+        let mut rng = ChaCha8Rng::from_seed(self.seed);
+        rng.set_word_pos(self.word_pos);
+        let out = f(&mut rng);
+        self.word_pos = rng.get_word_pos();
+        out
+    }
+}
+
+/// Uniform draw in [0, 1) with 53 random bits.
+pub(crate) fn unit(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Uniform integer in 0..n (n ≥ 1).
+pub(crate) fn below(rng: &mut ChaCha8Rng, n: usize) -> usize {
+    ((unit(rng) * n as f64) as usize).min(n.saturating_sub(1))
+}
+
+/// Standard normal by the Box–Muller transform (two uniforms per draw).
+pub(crate) fn normal(rng: &mut ChaCha8Rng) -> f64 {
+    let u1 = 1.0 - unit(rng); // (0, 1]
+    let u2 = unit(rng);
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+impl Scene {
+    /// An empty scene on `network`.
+    #[must_use]
+    pub fn new(network: Arc<RoadNetwork>, profile: Profile, grid: SpeedGrid, seed: u64) -> Self {
+        Self {
+            network,
+            profile,
+            vehicles: Vec::with_capacity(8),
+            grid,
+            rng: SceneRng::seed_from_u64(seed),
+            decisions: 0,
+        }
+    }
+
+    /// The shared network.
+    #[must_use]
+    pub fn network(&self) -> &Arc<RoadNetwork> {
+        &self.network
+    }
+
+    /// The profile.
+    #[must_use]
+    pub fn profile(&self) -> Profile {
+        self.profile
+    }
+
+    /// The ego's speed grid.
+    #[must_use]
+    pub fn grid(&self) -> &SpeedGrid {
+        &self.grid
+    }
+
+    /// Vehicles in list order.
+    #[must_use]
+    pub fn vehicles(&self) -> &[Vehicle] {
+        &self.vehicles
+    }
+
+    /// Mutable vehicles (for hooks and tests).
+    pub fn vehicles_mut(&mut self) -> &mut [Vehicle] {
+        &mut self.vehicles
+    }
+
+    /// The scene's RNG (2018 next-road draws, route and behaviour redraws).
+    pub fn rng_mut(&mut self) -> &mut SceneRng {
+        &mut self.rng
+    }
+
+    /// Decisions taken so far.
+    #[must_use]
+    pub fn decisions(&self) -> u32 {
+        self.decisions
+    }
+
+    /// Appends a vehicle (road.vehicles order).
+    pub fn push(&mut self, vehicle: Vehicle) {
+        self.vehicles.push(vehicle);
+    }
+
+    /// The ego: the first vehicle whose behaviour is [`Behavior::Ego`].
+    #[must_use]
+    pub fn ego(&self) -> Option<&Vehicle> {
+        self.vehicles.iter().find(|v| v.is_ego())
+    }
+
+    /// The ego's high-level action (`MDPVehicle.act(name)`), applied to the first ego vehicle.
+    pub fn ego_act(&mut self, action: MetaAction) {
+        if let Some(i) = self.vehicles.iter().position(Vehicle::is_ego) {
+            let mut v = self.vehicles[i];
+            let world = World { net: &self.network, profile: self.profile, grid: &self.grid };
+            world.mdp_act(&mut v, Some(action), &mut self.rng);
+            self.vehicles[i] = v;
+        }
+    }
+
+    /// `Road.act()`: every vehicle decides in list order; later vehicles see the set-points of
+    /// earlier ones.
+    pub fn act(&mut self) {
+        for i in 0..self.vehicles.len() {
+            let mut v = self.vehicles[i];
+            let world = World { net: &self.network, profile: self.profile, grid: &self.grid };
+            match v.behavior {
+                Behavior::Ego { .. } => world.mdp_act(&mut v, None, &mut self.rng),
+                Behavior::Idm | Behavior::Linear(_) => {
+                    world.idm_act(i, &mut v, &self.vehicles, &mut self.rng)
+                }
+            }
+            self.vehicles[i] = v;
+        }
+    }
+
+    /// `Road.step(dt)` in the profile's order: 1.12.1 steps every vehicle then checks pairs
+    /// i < j with the swept SAT test; 2018 interleaves (vehicle i steps, then checks every other
+    /// vehicle, stepped or not).
+    pub fn step(&mut self, dt: f64) {
+        let net = &*self.network;
+        match self.profile {
+            Profile::V1_12 => {
+                for v in &mut self.vehicles {
+                    v.step(dt, net, Profile::V1_12);
+                }
+                let n = self.vehicles.len();
+                for i in 0..n {
+                    for j in i + 1..n {
+                        let (a, b) = self.vehicles.split_at_mut(j);
+                        handle_collision_sat(&mut a[i], &mut b[0], dt);
+                    }
+                }
+            }
+            Profile::V2018 => {
+                let n = self.vehicles.len();
+                for i in 0..n {
+                    self.vehicles[i].step(dt, net, Profile::V2018);
+                    for j in 0..n {
+                        if i != j {
+                            let (a, b) = pair_mut(&mut self.vehicles, i, j);
+                            check_collision_2018(a, b);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Front and rear neighbours of vehicle `me` on `lane` (default: its current lane), as
+    /// indices into [`Scene::vehicles`].
+    #[must_use]
+    pub fn neighbours(&self, me: usize, lane: Option<LaneIndex>) -> (Option<usize>, Option<usize>) {
+        let v = &self.vehicles[me];
+        let world = World { net: &self.network, profile: self.profile, grid: &self.grid };
+        world.neighbours(me, v, lane.unwrap_or(v.lane), &self.vehicles)
+    }
+}
+
+fn pair_mut(v: &mut [Vehicle], i: usize, j: usize) -> (&mut Vehicle, &mut Vehicle) {
+    if i < j {
+        let (a, b) = v.split_at_mut(j);
+        (&mut a[i], &mut b[0])
+    } else {
+        let (a, b) = v.split_at_mut(i);
+        (&mut b[0], &mut a[j])
+    }
+}
+
+/// Borrowed context of a decision.
+struct World<'a> {
+    net: &'a RoadNetwork,
+    profile: Profile,
+    grid: &'a SpeedGrid,
+}
+
+impl World<'_> {
+    fn follow_road(&self, v: &mut Vehicle, rng: &mut SceneRng) {
+        if self.net.lane(v.target_lane).after_end(v.position) {
+            let mut draw = |n: usize| rng.with(|r| below(r, n));
+            v.target_lane = self.net.next_lane(
+                v.target_lane,
+                &mut v.route,
+                v.position,
+                self.profile,
+                &mut draw,
+            );
+        }
+    }
+
+    /// ControlledVehicle.act(meta) with MDPVehicle's FASTER/SLOWER on the speed grid.
+    fn mdp_act(&self, v: &mut Vehicle, action: Option<MetaAction>, rng: &mut SceneRng) {
+        let change = match action {
+            Some(MetaAction::Faster) => Some(1i64),
+            Some(MetaAction::Slower) => Some(-1i64),
+            _ => None,
+        };
+        let lateral = if let Some(delta) = change {
+            let i = self.grid.index_of(v.speed) as i64 + delta;
+            let i = i.clamp(0, self.grid.len() as i64 - 1) as usize;
+            v.behavior = Behavior::Ego { speed_index: i as u8 };
+            v.target_speed = self.grid.speeds()[i];
+            None
+        } else {
+            action
+        };
+        self.follow_road(v, rng);
+        let side = match lateral {
+            Some(MetaAction::LaneRight) => Some(1i64),
+            Some(MetaAction::LaneLeft) => Some(-1i64),
+            _ => None,
+        };
+        if let Some(delta) = side {
+            let count = self.net.lane_count(v.target_lane.road) as i64;
+            let id = (i64::from(v.target_lane.id) + delta).clamp(0, count - 1) as u16;
+            let candidate = LaneIndex { road: v.target_lane.road, id };
+            if self.net.lane(candidate).is_reachable_from(v.position) {
+                v.target_lane = candidate;
+            }
+        }
+        v.steering = v.steering_control(v.target_lane, self.net, self.profile);
+        v.acceleration = self.profile.control().kp_a * (v.target_speed - v.speed);
+    }
+
+    /// IDMVehicle.act / LinearVehicle.act.
+    fn idm_act(&self, me: usize, v: &mut Vehicle, all: &[Vehicle], rng: &mut SceneRng) {
+        if v.crashed {
+            return;
+        }
+        // 2018 quirk: the front vehicle is searched before follow_road / MOBIL, on the current
+        // lane only, and is not min-combined with the target lane.
+        let front_2018 = match self.profile {
+            Profile::V2018 => self.neighbours(me, v, v.lane, all).0,
+            Profile::V1_12 => None,
+        };
+        self.follow_road(v, rng);
+        if v.enable_lane_change {
+            self.change_lane_policy(me, v, all);
+        }
+        let steering = match v.behavior {
+            Behavior::Linear(p) => {
+                v.linear_steering(p.theta_b, v.target_lane, self.net, self.profile)
+            }
+            _ => v.steering_control(v.target_lane, self.net, self.profile),
+        };
+        let caller = *v;
+        let acc = match self.profile {
+            Profile::V2018 => {
+                self.acceleration(&caller, Some(&caller), front_2018.map(|j| &all[j]))
+            }
+            Profile::V1_12 => {
+                let (front, _) = self.neighbours(me, v, v.lane, all);
+                let mut a = self.acceleration(&caller, Some(&caller), front.map(|j| &all[j]));
+                if v.lane != v.target_lane {
+                    let (front, _) = self.neighbours(me, v, v.target_lane, all);
+                    a = a.min(self.acceleration(&caller, Some(&caller), front.map(|j| &all[j])));
+                }
+                a
+            }
+        };
+        let max = v.params.acc_max;
+        v.steering = steering;
+        v.acceleration = acc.clamp(-max, max);
+    }
+
+    /// The caller's longitudinal law applied to `ego` behind `front` (IDM or linear), with the
+    /// caller's constants.
+    fn acceleration(
+        &self,
+        caller: &Vehicle,
+        ego: Option<&Vehicle>,
+        front: Option<&Vehicle>,
+    ) -> f64 {
+        let Some(ego) = ego else { return 0.0 };
+        let p = &caller.params;
+        match caller.behavior {
+            Behavior::Linear(theta) => {
+                let vt = ego.target_speed - ego.speed;
+                let (mut dv, mut dp) = (0.0, 0.0);
+                if let Some(front) = front {
+                    let d_safe = match self.profile {
+                        Profile::V1_12 => p.distance_wanted + ego.speed.max(0.0) * p.time_wanted,
+                        Profile::V2018 => p.distance_wanted + ego.speed * p.time_wanted + LENGTH,
+                    };
+                    let d = ego.lane_distance_to(front, self.net);
+                    dv = (front.speed - ego.speed).min(0.0);
+                    dp = (d - d_safe).min(0.0);
+                }
+                theta.theta_a[0] * vt + theta.theta_a[1] * dv + theta.theta_a[2] * dp
+            }
+            _ => match self.profile {
+                Profile::V1_12 => {
+                    let mut target = ego.target_speed;
+                    if let Some(limit) = self.net.lane(ego.lane).speed_limit() {
+                        target = target.clamp(0.0, limit);
+                    }
+                    let ratio = ego.speed.max(0.0) / crate::lane::not_zero(target, true).abs();
+                    let mut a = p.comfort_acc_max * (1.0 - ratio.powf(p.delta));
+                    if let Some(front) = front {
+                        let d = ego.lane_distance_to(front, self.net);
+                        let gap = self.desired_gap(p, ego, front) / crate::lane::not_zero(d, true);
+                        a -= p.comfort_acc_max * gap.powf(2.0);
+                    }
+                    a
+                }
+                Profile::V2018 => {
+                    let ratio = ego.speed / crate::lane::not_zero(ego.target_speed, false);
+                    let mut a = p.comfort_acc_max * (1.0 - ratio.powf(p.delta));
+                    if let Some(front) = front {
+                        let d = ego.lane_distance_to(front, self.net);
+                        let gap = self.desired_gap(p, ego, front) / crate::lane::not_zero(d, false);
+                        a -= p.comfort_acc_max * gap.powf(2.0);
+                    }
+                    a
+                }
+            },
+        }
+    }
+
+    /// IDM desired gap d* with the caller's constants.
+    fn desired_gap(&self, p: &DriverParams, ego: &Vehicle, front: &Vehicle) -> f64 {
+        let ab = -p.comfort_acc_max * p.comfort_acc_min;
+        let (d0, dv) = match self.profile {
+            Profile::V1_12 => {
+                let rel = ego.velocity() - front.velocity();
+                let dir = ego.direction();
+                (p.distance_wanted, rel.x * dir.x + rel.y * dir.y)
+            }
+            Profile::V2018 => {
+                (p.distance_wanted + LENGTH / 2.0 + LENGTH / 2.0, ego.speed - front.speed)
+            }
+        };
+        d0 + ego.speed * p.time_wanted + ego.speed * dv / (2.0 * ab.sqrt())
+    }
+
+    fn change_lane_policy(&self, me: usize, v: &mut Vehicle, all: &[Vehicle]) {
+        if v.lane != v.target_lane {
+            if v.lane.road == v.target_lane.road {
+                for (j, u) in all.iter().enumerate() {
+                    if j != me && u.lane != v.target_lane && u.target_lane == v.target_lane {
+                        let d = v.lane_distance_to(u, self.net);
+                        let d_star = self.desired_gap(&v.params, v, u);
+                        if 0.0 < d && d < d_star {
+                            v.target_lane = v.lane;
+                            break;
+                        }
+                    }
+                }
+            }
+            return;
+        }
+        if v.params.lane_change_delay >= v.timer {
+            return;
+        }
+        v.timer = 0.0;
+        let (sides, n) = self.net.side_lanes(v.lane);
+        for &side in &sides[..n] {
+            if !self.net.lane(side).is_reachable_from(v.position) {
+                continue;
+            }
+            // 1.12.1 only: no lane change below 1 m/s.
+            if self.profile == Profile::V1_12 && v.speed.abs() < 1.0 {
+                continue;
+            }
+            if self.mobil(me, v, side, all) {
+                v.target_lane = side;
+            }
+        }
+    }
+
+    fn mobil(&self, me: usize, v: &Vehicle, lane: LaneIndex, all: &[Vehicle]) -> bool {
+        let p = &v.params;
+        let get = |j: Option<usize>| j.map(|j| &all[j]);
+        let (new_front, new_rear) = self.neighbours(me, v, lane, all);
+        let (new_front, new_rear) = (get(new_front), get(new_rear));
+        let new_rear_a = self.acceleration(v, new_rear, new_front);
+        let new_rear_pred_a = self.acceleration(v, new_rear, Some(v));
+        if new_rear_pred_a < -p.lane_change_max_braking_imposed {
+            return false;
+        }
+        let (old_front, old_rear) = self.neighbours(me, v, v.lane, all);
+        let (old_front, old_rear) = (get(old_front), get(old_rear));
+        let self_pred_a = self.acceleration(v, Some(v), new_front);
+        // 2018 quirk: a route lane id of 0 is falsy, so it counts as "no lane preference".
+        let preferred = v
+            .route
+            .first()
+            .and_then(|s| s.lane)
+            .filter(|&id| self.profile == Profile::V1_12 || id != 0);
+        if let Some(route_id) = preferred {
+            let sign = |x: i64| x.signum();
+            let target = i64::from(v.target_lane.id);
+            if sign(i64::from(lane.id) - target) != sign(i64::from(route_id) - target) {
+                return false;
+            }
+            if self_pred_a < -p.lane_change_max_braking_imposed {
+                return false;
+            }
+        } else {
+            let self_a = self.acceleration(v, Some(v), old_front);
+            let old_rear_a = self.acceleration(v, old_rear, Some(v));
+            let old_rear_pred_a = self.acceleration(v, old_rear, old_front);
+            let jerk = self_pred_a - self_a
+                + p.politeness * (new_rear_pred_a - new_rear_a + old_rear_pred_a - old_rear_a);
+            if jerk < p.lane_change_min_acc_gain {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// `neighbour_vehicles` (spec §4): front = smallest s ≥ s_me (ties: later wins), rear =
+    /// largest s < s_me (ties: earlier wins), among vehicles on the lane (1.12.1: margin 1;
+    /// 2018: margin 0 and the candidate's current lane must be that lane or the same id on a
+    /// downstream road).
+    fn neighbours(
+        &self,
+        me: usize,
+        v: &Vehicle,
+        lane_index: LaneIndex,
+        all: &[Vehicle],
+    ) -> (Option<usize>, Option<usize>) {
+        let lane = self.net.lane(lane_index);
+        let s = lane.local_coordinates(v.position).0;
+        let margin = match self.profile {
+            Profile::V1_12 => 1.0,
+            Profile::V2018 => 0.0,
+        };
+        let lane_end = self.net.road_nodes(lane_index.road).1;
+        let mut front: Option<(usize, f64)> = None;
+        let mut rear: Option<(usize, f64)> = None;
+        for (j, u) in all.iter().enumerate() {
+            if j == me {
+                continue;
+            }
+            if self.profile == Profile::V2018
+                && u.lane != lane_index
+                && !(u.lane.id == lane_index.id && self.net.road_nodes(u.lane.road).0 == lane_end)
+            {
+                continue;
+            }
+            let (su, ru) = lane.local_coordinates(u.position);
+            if !lane.on_lane_local(su, ru, margin) {
+                continue;
+            }
+            if s <= su && front.is_none_or(|(_, sf)| su <= sf) {
+                front = Some((j, su));
+            }
+            if su < s && rear.is_none_or(|(_, sr)| su > sr) {
+                rear = Some((j, su));
+            }
+        }
+        (front.map(|f| f.0), rear.map(|r| r.0))
+    }
+}
+
+/// Corners of a vehicle rectangle, (−,−), (−,+), (+,+), (+,−), rotated and translated.
+fn polygon(v: &Vehicle) -> [DVec2; 4] {
+    let (s, c) = v.heading.sin_cos();
+    let (hl, hw) = (LENGTH / 2.0, WIDTH / 2.0);
+    [(-hl, -hw), (-hl, hw), (hl, hw), (hl, -hw)]
+        .map(|(x, y)| DVec2::new(c * x - s * y, s * x + c * y) + v.position)
+}
+
+fn project(poly: &[DVec2; 4], axis: DVec2) -> (f64, f64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for p in poly {
+        let d = p.x * axis.x + p.y * axis.y;
+        lo = lo.min(d);
+        hi = hi.max(d);
+    }
+    (lo, hi)
+}
+
+fn interval_distance(min_a: f64, max_a: f64, min_b: f64, max_b: f64) -> f64 {
+    if min_a < min_b { min_b - max_a } else { min_a - max_b }
+}
+
+fn mean(poly: &[DVec2; 4]) -> DVec2 {
+    (poly[0] + poly[1] + poly[2] + poly[3]) / 4.0
+}
+
+/// 1.12.1 `handle_collisions`: coarse circle test, then the separating-axis test with swept
+/// displacement; impacts are applied at the next step (which also sets `crashed`), current
+/// overlaps crash both at once.
+fn handle_collision_sat(a: &mut Vehicle, b: &mut Vehicle, dt: f64) {
+    let diagonal = (LENGTH * LENGTH + WIDTH * WIDTH).sqrt();
+    let d = b.position - a.position;
+    if (d.x * d.x + d.y * d.y).sqrt() > diagonal + a.speed * dt {
+        return;
+    }
+    let pa = polygon(a);
+    let pb = polygon(b);
+    let disp = a.velocity() * dt - b.velocity() * dt;
+    let mut intersecting = true;
+    let mut will_intersect = true;
+    let mut min_distance = f64::INFINITY;
+    let mut axis_best = DVec2::ZERO;
+    let centre = mean(&pa) - mean(&pb);
+    for poly in [&pa, &pb] {
+        for k in 0..4 {
+            let (p1, p2) = (poly[k], poly[(k + 1) % 4]);
+            let normal = DVec2::new(-p2.y + p1.y, p2.x - p1.x);
+            let normal = normal / (normal.x * normal.x + normal.y * normal.y).sqrt();
+            let (mut min_a, mut max_a) = project(&pa, normal);
+            let (min_b, max_b) = project(&pb, normal);
+            if interval_distance(min_a, max_a, min_b, max_b) > 0.0 {
+                intersecting = false;
+            }
+            let vp = normal.x * disp.x + normal.y * disp.y;
+            if vp < 0.0 {
+                min_a += vp;
+            } else {
+                max_a += vp;
+            }
+            let distance = interval_distance(min_a, max_a, min_b, max_b);
+            if distance > 0.0 {
+                will_intersect = false;
+            }
+            if !intersecting && !will_intersect {
+                break;
+            }
+            if distance.abs() < min_distance {
+                min_distance = distance.abs();
+                axis_best =
+                    if centre.x * normal.x + centre.y * normal.y > 0.0 { normal } else { -normal };
+            }
+        }
+    }
+    if will_intersect {
+        let translation = min_distance * axis_best;
+        a.impact = Some(translation / 2.0);
+        b.impact = Some(-translation / 2.0);
+    }
+    if intersecting {
+        a.crashed = true;
+        b.crashed = true;
+    }
+}
+
+/// 2018 `check_collision`: skip if `a` is crashed or farther than L; rectangles scaled to 0.9;
+/// on a hit both speeds become the minimum and both crash.
+fn check_collision_2018(a: &mut Vehicle, b: &mut Vehicle) {
+    if a.crashed {
+        return;
+    }
+    let d = b.position - a.position;
+    if (d.x * d.x + d.y * d.y).sqrt() > LENGTH {
+        return;
+    }
+    let ra = (a.position, 0.9 * LENGTH, 0.9 * WIDTH, a.heading);
+    let rb = (b.position, 0.9 * LENGTH, 0.9 * WIDTH, b.heading);
+    if rotated_rectangles_intersect(ra, rb, Profile::V2018) {
+        let v = a.speed.min(b.speed);
+        a.speed = v;
+        b.speed = v;
+        a.crashed = true;
+        b.crashed = true;
+    }
+}
+
+type Rect = (DVec2, f64, f64, f64);
+
+/// highway-env's `rotated_rectangles_intersect`: a test point of one rectangle inside the other,
+/// or vice versa.
+pub(crate) fn rotated_rectangles_intersect(r1: Rect, r2: Rect, profile: Profile) -> bool {
+    has_point_inside(r1, r2, profile) || has_point_inside(r2, r1, profile)
+}
+
+fn has_point_inside(r1: Rect, r2: Rect, profile: Profile) -> bool {
+    let (c1, l1, w1, a1) = r1;
+    let (l, w) = (l1 / 2.0, w1 / 2.0);
+    // 2018 quirk: the (0, −w/2) midpoint is missing and (0, +w/2) is listed twice.
+    let lower_mid = match profile {
+        Profile::V2018 => (0.0, w),
+        Profile::V1_12 => (0.0, -w),
+    };
+    let points =
+        [(0.0, 0.0), (-l, 0.0), (l, 0.0), (0.0, w), lower_mid, (-l, -w), (-l, w), (l, -w), (l, w)];
+    let (s, c) = a1.sin_cos();
+    points.iter().any(|&(x, y)| {
+        let p = c1 + DVec2::new(c * x - s * y, s * x + c * y);
+        point_in_rotated_rectangle(p, r2)
+    })
+}
+
+/// Quirk (both profiles): the point is rotated by R(+α) rather than R(−α), so the test is
+/// against the rectangle mirrored about its own axis.
+fn point_in_rotated_rectangle(p: DVec2, r: Rect) -> bool {
+    let (center, length, width, angle) = r;
+    let (s, c) = angle.sin_cos();
+    let d = p - center;
+    let ru = DVec2::new(c * d.x - s * d.y, s * d.x + c * d.y);
+    -length / 2.0 <= ru.x && ru.x <= length / 2.0 && -width / 2.0 <= ru.y && ru.y <= width / 2.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mirrored_rectangle_quirk() {
+        let rect = (DVec2::ZERO, 10.0, 2.0, std::f64::consts::FRAC_PI_4);
+        assert!(!point_in_rotated_rectangle(DVec2::new(3.0, 3.0), rect));
+        assert!(point_in_rotated_rectangle(DVec2::new(3.0, -3.0), rect));
+    }
+
+    #[test]
+    fn rng_helpers_stay_in_range() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut sum = 0.0;
+        for _ in 0..2000 {
+            let u = unit(&mut rng);
+            assert!((0.0..1.0).contains(&u));
+            assert!(below(&mut rng, 3) < 3);
+            sum += normal(&mut rng);
+        }
+        assert!((sum / 2000.0).abs() < 0.1, "{sum}");
+    }
+}
