@@ -3,9 +3,12 @@
 //! Tasks:
 //! * `experiment`: the main job, the paper's Table 1 (the harness lands with issue 6; until then
 //!   this prints what it will run);
+//! * `replay FILE...`: replays highway-env reference recordings with the `traffic` crate and
+//!   prints per file the maximum errors (exit status 1 when one exceeds `--tolerance`);
 //! * `ci`: the checks `.ci/run` performs, runnable locally.
 
-use std::process::Command;
+use std::path::PathBuf;
+use std::process::{Command, ExitCode};
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
@@ -21,18 +24,104 @@ struct Cli {
 enum Task {
     /// Reproduce the paper's Table 1 on the roundabout.
     Experiment,
+    /// Replay highway-env reference recordings and compare every frame.
+    Replay {
+        /// Recording files (reference schema: straight-road, roundabout and interval files).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Profile to replay with (`2018` or `1.12`); default: read from the file's `versions`.
+        #[arg(long, value_parser = parse_profile)]
+        profile: Option<traffic::Profile>,
+        /// Print the reports as JSON (one array).
+        #[arg(long)]
+        json: bool,
+        /// Largest acceptable absolute error of x, y, heading, speed and reward.
+        #[arg(long, default_value_t = 1e-6)]
+        tolerance: f64,
+    },
     /// Run the CI checks locally (fmt, clippy, tests, bench smoke run, layering).
     Ci,
 }
 
-fn main() -> Result<()> {
+fn main() -> Result<ExitCode> {
     match Cli::parse().task {
         Task::Experiment => {
             experiment_plan();
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
-        Task::Ci => ci(),
+        Task::Replay { files, profile, json, tolerance } => {
+            replay(&files, profile, json, tolerance)
+        }
+        Task::Ci => ci().map(|()| ExitCode::SUCCESS),
     }
+}
+
+fn parse_profile(s: &str) -> Result<traffic::Profile, String> {
+    match s {
+        "2018" | "v2018" | "V2018" => Ok(traffic::Profile::V2018),
+        "1.12" | "1.12.1" | "v1.12" | "V1_12" => Ok(traffic::Profile::V1_12),
+        other => Err(format!("unknown profile `{other}`: expected `2018` or `1.12`")),
+    }
+}
+
+#[allow(clippy::print_stdout)]
+fn replay(
+    files: &[PathBuf],
+    profile: Option<traffic::Profile>,
+    json: bool,
+    tolerance: f64,
+) -> Result<ExitCode> {
+    if !(tolerance.is_finite() && tolerance >= 0.0) {
+        bail!("--tolerance must be a non-negative number, got {tolerance}");
+    }
+    let mut reports = Vec::with_capacity(files.len());
+    for file in files {
+        let text =
+            std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+        let report = traffic::replay_text(&file.display().to_string(), &text, profile)?;
+        reports.push(report);
+    }
+    let failed = reports.iter().filter(|r| !r.passes(tolerance)).count();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&reports)?);
+    } else {
+        println!(
+            "{:<50} {:>7} {:>6} {:>9} {:>9} {:>9} {:>9} {:>5} {:>5} {:>9}  verdict",
+            "file",
+            "profile",
+            "frames",
+            "max|dx|",
+            "max|dy|",
+            "max|dpsi|",
+            "max|dv|",
+            "lane",
+            "crash",
+            "reward"
+        );
+        for r in &reports {
+            let e = &r.max_error;
+            println!(
+                "{:<50} {:>7} {:>6} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>5} {:>5} {:>9.2e}  {}",
+                r.file,
+                r.profile.name(),
+                r.frames,
+                e.x,
+                e.y,
+                e.heading,
+                e.speed,
+                r.lane_mismatches,
+                r.crash_mismatches,
+                r.max_reward_error,
+                if r.passes(tolerance) { "ok" } else { "FAIL" }
+            );
+        }
+        println!(
+            "{} file(s), {} within tolerance {tolerance:e}, {failed} beyond",
+            reports.len(),
+            reports.len() - failed
+        );
+    }
+    Ok(if failed == 0 { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
 #[allow(clippy::print_stdout)]
