@@ -6,11 +6,9 @@ use std::path::PathBuf;
 
 use traffic::{ReplayReport, replay_text};
 
-const TOLERANCE: f64 = 1e-6;
+use super::data_dir;
 
-fn data_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/reference")
-}
+const TOLERANCE: f64 = 1e-6;
 
 fn files() -> Vec<PathBuf> {
     let mut out = Vec::new();

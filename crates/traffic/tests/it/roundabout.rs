@@ -1,0 +1,268 @@
+//! The roundabout: geometry against the recorded roads, spawning, the MDP loop (rewards,
+//! termination, available actions) and the ambiguity hooks.
+
+use std::sync::Arc;
+
+use mdp::{DeterministicMdp, checked_step};
+use traffic::{
+    Behavior, MetaAction, OtherVehicles, ParamBox, Profile, Roundabout, RoundaboutConfig, SceneRng,
+    Shape, roundabout_network,
+};
+
+use super::recording;
+
+fn c_file(profile: Profile) -> traffic::Recording {
+    match profile {
+        Profile::V2018 => recording("highway-env-2018", "c_roundabout_idm_seed2.json"),
+        Profile::V1_12 => recording("highway-env-1.12", "c_roundabout_idm_seed2_default.json"),
+    }
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * (1.0 + a.abs())
+}
+
+fn same_shape(a: &Shape, b: &Shape) -> bool {
+    match (a, b) {
+        (Shape::Straight { start: s1, end: e1 }, Shape::Straight { start: s2, end: e2 }) => {
+            s1.abs_diff_eq(*s2, 1e-12) && e1.abs_diff_eq(*e2, 1e-12)
+        }
+        (
+            Shape::Sine { start: s1, end: e1, amplitude: a1, pulsation: w1, phase: p1 },
+            Shape::Sine { start: s2, end: e2, amplitude: a2, pulsation: w2, phase: p2 },
+        ) => {
+            s1.abs_diff_eq(*s2, 1e-12)
+                && e1.abs_diff_eq(*e2, 1e-12)
+                && close(*a1, *a2)
+                && close(*w1, *w2)
+                && close(*p1, *p2)
+        }
+        (
+            Shape::Circular {
+                center: c1,
+                radius: r1,
+                start_phase: a1,
+                end_phase: b1,
+                direction: d1,
+            },
+            Shape::Circular {
+                center: c2,
+                radius: r2,
+                start_phase: a2,
+                end_phase: b2,
+                direction: d2,
+            },
+        ) => {
+            c1.abs_diff_eq(*c2, 1e-12)
+                && close(*r1, *r2)
+                && close(*a1, *a2)
+                && close(*b1, *b2)
+                && close(*d1, *d2)
+        }
+        _ => false,
+    }
+}
+
+#[test]
+fn code_built_networks_match_the_recorded_roads_lane_by_lane() {
+    for profile in Profile::ALL {
+        let recorded = c_file(profile);
+        let recorded = recorded.scene.network();
+        let built = roundabout_network(profile);
+        assert_eq!(built.len(), recorded.len(), "{profile:?}: lane count");
+        assert_eq!(built.len(), if profile == Profile::V2018 { 28 } else { 32 });
+        for (a, b) in built.lanes_in_order().iter().zip(recorded.lanes_in_order()) {
+            assert_eq!(built.describe(*a), recorded.describe(*b), "{profile:?}: graph order");
+            let (la, lb) = (built.lane(*a), recorded.lane(*b));
+            assert!(
+                same_shape(la.shape(), lb.shape()),
+                "{profile:?} {:?}: {:?} vs {:?}",
+                built.describe(*a),
+                la,
+                lb
+            );
+            assert_eq!(la.speed_limit(), lb.speed_limit());
+            assert_eq!(la.line_types(), lb.line_types(), "{:?}", built.describe(*a));
+            assert!(close(la.width(), lb.width()));
+        }
+        // Exit nodes list the ring continuation first, the exit spur second.
+        let ex = built.node("ex").unwrap();
+        let names: Vec<_> = built
+            .outgoing(ex)
+            .iter()
+            .map(|&r| built.node_name(built.road_nodes(r).1).to_owned())
+            .collect();
+        assert_eq!(names, ["ee", "exs"]);
+    }
+}
+
+#[test]
+fn reset_places_the_ego_as_the_env_does_and_is_seeded() {
+    for profile in Profile::ALL {
+        let env = Roundabout::new(RoundaboutConfig {
+            other_vehicles: OtherVehicles::Idm,
+            ..RoundaboutConfig::paper(profile)
+        })
+        .unwrap();
+        let scene = env.reset(3);
+        let recorded = c_file(profile);
+        let (ego, rec) = (&scene.vehicles()[0], &recorded.scene.vehicles()[0]);
+        assert!(
+            ego.position.abs_diff_eq(rec.position, 1e-12),
+            "{profile:?}: {} vs {}",
+            ego.position,
+            rec.position
+        );
+        assert!(
+            close(ego.heading, rec.heading)
+                && close(ego.speed, rec.speed)
+                && close(ego.target_speed, rec.target_speed)
+        );
+        assert_eq!(ego.behavior, rec.behavior);
+        assert_eq!(ego.route.len(), rec.route.len());
+        assert_eq!(scene.vehicles().len(), 5);
+        // Same seed, same scene; another seed, another one.
+        assert_eq!(env.reset(3).vehicles(), scene.vehicles());
+        assert_ne!(env.reset(4).vehicles()[1].position, scene.vehicles()[1].position);
+        // Every other vehicle has a route to one of the three destinations.
+        let net = env.network();
+        for v in &scene.vehicles()[1..] {
+            let last = v.route.steps().last().expect("a planned route");
+            let end = net.node_name(net.road_nodes(last.road).1).to_owned();
+            assert!(traffic::DESTINATIONS.contains(&end.as_str()), "{end}");
+        }
+    }
+}
+
+#[test]
+fn linear_traffic_gets_parameters_inside_the_box() {
+    for profile in Profile::ALL {
+        let env = Roundabout::new(RoundaboutConfig::paper(profile)).unwrap();
+        let bounds = ParamBox::nominal(profile);
+        for seed in 0..20 {
+            let params = env.reset(seed).true_parameters();
+            assert_eq!(params[0], None);
+            for p in &params[1..] {
+                assert!(bounds.contains(&p.expect("linear")), "{p:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn episodes_end_after_the_duration_and_2018_rewards_stay_in_the_unit_interval() {
+    for profile in Profile::ALL {
+        let env = Roundabout::new(RoundaboutConfig::paper(profile)).unwrap();
+        for seed in 0..10 {
+            let mut scene = env.reset(seed);
+            let mut buf = Vec::new();
+            let mut decisions = 0;
+            loop {
+                buf.clear();
+                env.actions(&scene, &mut buf);
+                assert_eq!(buf[0], MetaAction::Idle, "IDLE first");
+                let outcome = match profile {
+                    Profile::V2018 => checked_step(&env, &mut scene, MetaAction::Idle)
+                        .expect("2018 rewards lie in [0, 1]"),
+                    Profile::V1_12 => env.step(&mut scene, MetaAction::Idle),
+                };
+                decisions += 1;
+                let crashed = scene.ego().unwrap().crashed;
+                if outcome.terminal || env.is_truncated(&scene) {
+                    assert!(
+                        crashed || decisions == 11,
+                        "{profile:?} seed {seed}: ended after {decisions}"
+                    );
+                    break;
+                }
+                assert!(decisions < 11);
+            }
+        }
+    }
+}
+
+#[test]
+fn available_actions_follow_the_env_order() {
+    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).unwrap();
+    let mut scene = env.reset(0);
+    let mut buf = Vec::new();
+    env.actions(&scene, &mut buf);
+    assert_eq!(buf, [MetaAction::Idle, MetaAction::Faster, MetaAction::Slower]);
+    // At the top speed there is no FASTER.
+    env.step(&mut scene, MetaAction::Faster);
+    buf.clear();
+    env.actions(&scene, &mut buf);
+    assert_eq!(buf, [MetaAction::Idle, MetaAction::Slower]);
+}
+
+#[test]
+fn route_models_set_the_branch_at_the_next_exit() {
+    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V2018)).unwrap();
+    let net = env.network();
+    let scene = env.reset(1);
+    let stay = scene.with_route_branch(0);
+    let leave = scene.with_route_branch(1);
+    assert!(Arc::ptr_eq(stay.network(), scene.network()), "the network is shared, not copied");
+    let mut changed = 0;
+    for ((s, l), orig) in stay.vehicles().iter().zip(leave.vehicles()).zip(scene.vehicles()).skip(1)
+    {
+        if net.branches_at_next_intersection(&orig.route) == 0 {
+            continue;
+        }
+        let end = |r: &traffic::Route| {
+            net.node_name(net.road_nodes(r.steps().last().unwrap().road).1).to_owned()
+        };
+        let (es, el) = (end(&s.route), end(&l.route));
+        // Branch 0 continues on the ring (a two-letter ring node), branch 1 takes the spur.
+        assert_eq!(es.len(), 2, "{es}");
+        assert!(el.ends_with('s') && el.len() == 3, "{el}");
+        changed += 1;
+    }
+    assert!(changed > 0);
+    // The ego's route is never touched.
+    assert_eq!(stay.vehicles()[0].route, scene.vehicles()[0].route);
+    // Random routes: each vehicle picks one of the branches.
+    let mut rng = SceneRng::seed_from_u64(9);
+    let random = scene.with_random_routes(&mut rng);
+    for (r, (s, l)) in
+        random.vehicles().iter().zip(stay.vehicles().iter().zip(leave.vehicles())).skip(1)
+    {
+        assert!(r.route == s.route || r.route == l.route);
+    }
+}
+
+#[test]
+fn resampled_behaviours_stay_in_the_box_and_change() {
+    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).unwrap();
+    let scene = env.reset(5);
+    let bounds = ParamBox::nominal(Profile::V1_12);
+    let mut rng = SceneRng::seed_from_u64(1);
+    let other = scene.with_resampled_behaviors(&mut rng, &bounds);
+    for (a, b) in other.true_parameters().iter().zip(scene.true_parameters()).skip(1) {
+        let (a, b) = (a.unwrap(), b.unwrap());
+        assert!(bounds.contains(&a));
+        assert_ne!(a, b);
+    }
+    // Positions are untouched; only parameters moved.
+    assert_eq!(other.vehicles()[1].position, scene.vehicles()[1].position);
+    let nominal = scene.with_parameters(traffic::LinearParams::nominal(Profile::V1_12));
+    assert!(nominal.vehicles()[1..].iter().all(|v| v.behavior == Behavior::Linear(traffic::LinearParams::nominal(Profile::V1_12))));
+}
+
+#[test]
+fn clones_replay_identically() {
+    for profile in Profile::ALL {
+        let env = Roundabout::new(RoundaboutConfig::paper(profile)).unwrap();
+        let scene = env.reset(11);
+        let (mut a, mut b) = (scene.clone(), scene.clone());
+        for action in
+            [MetaAction::Faster, MetaAction::Idle, MetaAction::LaneLeft, MetaAction::Slower]
+        {
+            let oa = env.step(&mut a, action);
+            let ob = env.step(&mut b, action);
+            assert_eq!(oa, ob);
+        }
+        assert_eq!(a.vehicles(), b.vehicles());
+        assert_ne!(a.vehicles(), scene.vehicles());
+    }
+}
