@@ -1,2 +1,86 @@
-//! The experiment harness: the five agents of the paper's Table 1, TOML configs, seeded parallel
-//! episodes, resumable JSONL records, summaries and plots (issue 6).
+//! The experiment harness: TOML configs of the paper's Table 1, seeded parallel episodes,
+//! resumable JSONL records, shards and merges, summaries (Markdown, CSV, JSON, terminal) and
+//! SVG plots (issue 6).
+//!
+//! Table 1 of the paper runs five agents on the roundabout for 100 episodes each and reports the
+//! worst-case and mean return. The harness does everything around the episodes and nothing
+//! inside them: an [`EpisodeRunner`] plays one episode of one agent from a seed, and the harness
+//!
+//! 1. reads an [`ExperimentConfig`] (built-in [`TABLE1_TOML`] and [`TABLE1_FAIR_TOML`], or a
+//!    file), validating every key into typed values;
+//! 2. seeds episode `i` with [`episode_seed`]`(master, i)`, the same for every agent, so all
+//!    agents face the same scenes and nothing depends on the thread count;
+//! 3. runs the pending (agent, episode) pairs on a rayon pool ([`run_experiment`]), appending one
+//!    JSON line per finished episode to `records.jsonl`, resuming after an interruption, and
+//!    optionally only one [`Shard`] of the episodes ([`merge`] joins shards);
+//! 4. once every pair is recorded, writes a [`Summary`] (worst, mean ± std, a 95 % Student t
+//!    interval of the mean, crash rate, time per decision, the paper's numbers) and
+//!    `returns.svg`, drawn with the small [`svg`] builder.
+//!
+//! # Example
+//!
+//! A toy runner whose return depends on the seed, two episodes per agent of the built-in config:
+//!
+//! ```
+//! use harness::{
+//!     Episode, EpisodeOutcome, ExperimentConfig, Overrides, Progress, RunOptions, Shard,
+//!     run_experiment,
+//! };
+//!
+//! let config = ExperimentConfig::builtin("table1")?
+//!     .with_overrides(&Overrides { episodes: Some(2), ..Overrides::default() })?;
+//! assert_eq!(config.agents.len(), 5);
+//! assert_eq!(config.agents[0].budget.expansions(), 15); // "Oracle": budget 75 / 5 actions
+//!
+//! let toy = |ep: &Episode<'_>| -> Result<EpisodeOutcome, std::io::Error> {
+//!     let reward = (ep.seed % 100) as f64 / 100.0 * ep.agent.gamma;
+//!     Ok(EpisodeOutcome { rewards: vec![reward; ep.decisions], crashed: false, planning_seconds: 0.01 })
+//! };
+//! let out = std::env::temp_dir().join(format!("harness-doctest-{}", std::process::id()));
+//! # let _ = std::fs::remove_dir_all(&out);
+//! let options = RunOptions { threads: 2, shard: Shard::ALL, progress: Progress::Hidden };
+//! let report = run_experiment(&config, &toy, &out, &options)?;
+//! assert_eq!((report.ran, report.recorded, report.expected), (10, 10, 10));
+//! let summary = report.summary.as_ref().expect("complete run");
+//! assert_eq!(summary.agents[0].agent, "Oracle");
+//! assert!(summary.format_table().contains("Continuous / IRC"));
+//! assert!(out.join("summary.md").exists() && out.join("returns.svg").exists());
+//!
+//! // Running again resumes: nothing is left to run.
+//! let again = run_experiment(&config, &toy, &out, &options)?;
+//! assert_eq!((again.ran, again.reused), (0, 10));
+//! # std::fs::remove_dir_all(&out).ok();
+//! # Ok::<(), harness::HarnessError>(())
+//! ```
+//!
+//! # Output folder
+//!
+//! * `run.json`: the [`Manifest`] (format version, config fingerprint, normalised config TOML).
+//! * `records.jsonl`: one [`EpisodeRecord`] per line, in completion order.
+//! * `summary.md`, `summary.csv`, `summary.json`, `returns.svg`: only for a complete run.
+
+mod config;
+mod episode;
+mod error;
+mod plot;
+mod records;
+mod run;
+mod stats;
+mod summary;
+pub mod svg;
+
+pub use config::{
+    AUTHORS_ACTIONS, AgentSpec, BUILTIN_CONFIGS, Budget, BudgetUnit, ExperimentConfig,
+    ExperimentSettings, ModelSet, Overrides, PaperReference, Planner, Profile, TABLE1_FAIR_TOML,
+    TABLE1_TOML,
+};
+pub use episode::{Episode, EpisodeOutcome, EpisodeRunner, episode_seed, splitmix64};
+pub use error::{ConfigError, HarnessError};
+pub use plot::returns_svg;
+pub use records::{
+    EpisodeRecord, FORMAT_VERSION, MANIFEST_FILE, Manifest, RECORDS_FILE, read_records,
+    write_atomic,
+};
+pub use run::{Progress, RunOptions, RunReport, Shard, merge, run_experiment, summarize_dir};
+pub use stats::{student_t_cdf, student_t_quantile};
+pub use summary::{AgentSummary, CI_METHOD, SUMMARY_FILES, Summary};

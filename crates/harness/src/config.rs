@@ -1,0 +1,640 @@
+//! Experiment configs: the TOML schema, its validation into typed values, the built-in configs,
+//! command-line overrides and the run fingerprint.
+//!
+//! A config has one `[experiment]` table and one `[[agent]]` row per agent:
+//!
+//! ```toml
+//! [experiment]
+//! name = "table1"
+//! episodes = 100        # per agent
+//! seed = 2018           # master seed: episode i gets episode_seed(seed, i)
+//! profile = "v2018"     # "v2018" | "v1.12"
+//! decisions = 11        # decisions per episode (an episode ends earlier on a crash)
+//!
+//! [[agent]]
+//! name = "Oracle"
+//! planner = "opd"       # "opd" | "drop" | "irc"
+//! models = "true"       # "true" | "random-routes" | "route-branches" | "random-behaviour" | "interval-behaviour"
+//! budget = 75
+//! budget_unit = "authors" # optional: "authors" (default, expansions = budget / 5) | "expansions"
+//! gamma = 0.9
+//! profile = "v1.12"     # optional: overrides experiment.profile for this agent
+//! paper = { worst = 9.83, mean = 10.84, std = 0.16 } # optional reference numbers
+//! ```
+//!
+//! Parsing is in two steps. serde (with `deny_unknown_fields` on every table) reads the text into
+//! raw structs whose enum-like fields are strings, so that toml reports unknown keys, missing
+//! fields and wrong types with its own message naming the key and line. The raw values are then
+//! converted into typed enums and checked ([`ExperimentConfig::validate`]); each failure is a
+//! [`ConfigError`] variant naming the key and the value.
+
+use std::fmt;
+use std::path::Path;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ConfigError, HarnessError};
+
+/// Actions per expansion in the authors' budget convention: rl-agents' OPD turns a budget into
+/// `budget // n_actions` expansions, and the roundabout has 5 actions.
+pub const AUTHORS_ACTIONS: u64 = 5;
+
+/// The config the paper's Table 1 was run with (budgets and discounts as the authors set them).
+pub const TABLE1_TOML: &str = include_str!("../experiments/table1.toml");
+
+/// The same five agents with equal budgets (75, authors' units) and γ = 0.9 for all: the fair
+/// comparison the paper did not make.
+pub const TABLE1_FAIR_TOML: &str = include_str!("../experiments/table1-fair.toml");
+
+/// The built-in configs, by name.
+pub const BUILTIN_CONFIGS: [(&str, &str); 2] =
+    [("table1", TABLE1_TOML), ("table1-fair", TABLE1_FAIR_TOML)];
+
+/// Which highway-env code base the scene behaves like.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Profile {
+    /// The paper-era tree (autumn 2018).
+    V2018,
+    /// highway-env 1.12.1.
+    V1_12,
+}
+
+/// Which planner an agent runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Planner {
+    /// Optimistic planning for deterministic systems on one model.
+    Opd,
+    /// DROP (Algorithm 1): optimistic planning on the worst of M models.
+    Drop,
+    /// IRC (Algorithm 2): optimistic planning on an interval prediction.
+    Irc,
+}
+
+/// What the agent's planner is told about the other vehicles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ModelSet {
+    /// The true scene (routes and behaviour parameters): the oracle.
+    True,
+    /// One model with every other vehicle's next branch redrawn at random.
+    RandomRoutes,
+    /// M models, model m sending every vehicle to branch m (DROP's finite set).
+    RouteBranches,
+    /// One model with every vehicle's behaviour parameters redrawn from their box.
+    RandomBehaviour,
+    /// The interval scene: nominal parameters plus their box (IRC).
+    IntervalBehaviour,
+}
+
+/// The unit of an agent's budget.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum BudgetUnit {
+    /// rl-agents' convention: expansions = budget / [`AUTHORS_ACTIONS`] (integer division).
+    Authors,
+    /// Tree expansions, directly.
+    Expansions,
+}
+
+macro_rules! named_enum {
+    ($ty:ident, $err:expr, { $($variant:ident => $name:literal),+ $(,)? }) => {
+        impl $ty {
+            /// Every value, in declaration order.
+            pub const ALL: &'static [Self] = &[$(Self::$variant),+];
+
+            /// The name used in configs.
+            #[must_use]
+            pub fn name(self) -> &'static str {
+                match self { $(Self::$variant => $name),+ }
+            }
+
+            fn from_name(s: &str) -> Option<Self> {
+                match s { $($name => Some(Self::$variant),)+ _ => None }
+            }
+        }
+
+        impl fmt::Display for $ty {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl FromStr for $ty {
+            type Err = ConfigError;
+
+            /// Parses the config name; the error's key is the command-line flag or a placeholder.
+            fn from_str(s: &str) -> Result<Self, ConfigError> {
+                Self::from_name(s).ok_or_else(|| ($err)(s))
+            }
+        }
+    };
+}
+
+named_enum!(Profile, |s: &str| ConfigError::UnknownProfile { key: "profile".into(), value: s.into() }, {
+    V2018 => "v2018",
+    V1_12 => "v1.12",
+});
+named_enum!(Planner, |s: &str| ConfigError::UnknownPlanner { agent: String::new(), value: s.into() }, {
+    Opd => "opd",
+    Drop => "drop",
+    Irc => "irc",
+});
+named_enum!(ModelSet, |s: &str| ConfigError::UnknownModelSet { agent: String::new(), value: s.into() }, {
+    True => "true",
+    RandomRoutes => "random-routes",
+    RouteBranches => "route-branches",
+    RandomBehaviour => "random-behaviour",
+    IntervalBehaviour => "interval-behaviour",
+});
+named_enum!(BudgetUnit, |s: &str| ConfigError::UnknownBudgetUnit { agent: String::new(), value: s.into() }, {
+    Authors => "authors",
+    Expansions => "expansions",
+});
+
+impl Planner {
+    /// The model sets this planner can use.
+    #[must_use]
+    pub fn accepts(self, models: ModelSet) -> bool {
+        match self {
+            Self::Opd => {
+                matches!(
+                    models,
+                    ModelSet::True | ModelSet::RandomRoutes | ModelSet::RandomBehaviour
+                )
+            }
+            Self::Drop => models == ModelSet::RouteBranches,
+            Self::Irc => models == ModelSet::IntervalBehaviour,
+        }
+    }
+
+    fn expected_models(self) -> &'static str {
+        match self {
+            Self::Opd => "\"true\", \"random-routes\" or \"random-behaviour\"",
+            Self::Drop => "\"route-branches\"",
+            Self::Irc => "\"interval-behaviour\"",
+        }
+    }
+}
+
+/// A planning budget and its unit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Budget {
+    /// The number given in the config.
+    pub value: u64,
+    /// Its unit.
+    pub unit: BudgetUnit,
+}
+
+impl Budget {
+    /// Tree expansions per decision: `value / 5` in the authors' units, `value` otherwise.
+    #[must_use]
+    pub fn expansions(self) -> u64 {
+        match self.unit {
+            BudgetUnit::Authors => self.value / AUTHORS_ACTIONS,
+            BudgetUnit::Expansions => self.value,
+        }
+    }
+}
+
+/// The paper's numbers for an agent (Table 1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperReference {
+    /// Worst-case return over the paper's 100 episodes.
+    pub worst: f64,
+    /// Mean return.
+    pub mean: f64,
+    /// Standard deviation of the return.
+    pub std: f64,
+}
+
+/// One agent of an experiment (a Table 1 row).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AgentSpec {
+    /// Unique name; records are keyed by it.
+    pub name: String,
+    /// The planner.
+    pub planner: Planner,
+    /// What the planner is told about the other vehicles.
+    pub models: ModelSet,
+    /// Planning budget per decision.
+    pub budget: Budget,
+    /// Discount factor, in (0, 1).
+    pub gamma: f64,
+    /// Profile override (else the experiment's).
+    pub profile: Option<Profile>,
+    /// The paper's reference numbers, if any.
+    pub paper: Option<PaperReference>,
+}
+
+impl AgentSpec {
+    /// The profile this agent runs in: its override, else `default`.
+    #[must_use]
+    pub fn profile_or(&self, default: Profile) -> Profile {
+        self.profile.unwrap_or(default)
+    }
+}
+
+/// The `[experiment]` table.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ExperimentSettings {
+    /// The experiment's name (shown in summaries).
+    pub name: String,
+    /// Episodes per agent.
+    pub episodes: u64,
+    /// Master seed; episode `i` is seeded with [`crate::episode_seed`]`(seed, i)`.
+    pub seed: u64,
+    /// Default profile of every agent.
+    pub profile: Profile,
+    /// Decisions per episode (fewer on a crash).
+    pub decisions: usize,
+}
+
+/// A validated experiment config.
+///
+/// Fields are public so that code can build or adjust a config; [`crate::run_experiment`]
+/// validates it again before running.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExperimentConfig {
+    /// The `[experiment]` table.
+    pub experiment: ExperimentSettings,
+    /// The `[[agent]]` rows, in order.
+    pub agents: Vec<AgentSpec>,
+}
+
+/// Command-line overrides of a config's `[experiment]` table.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Overrides {
+    /// Replaces `experiment.episodes`.
+    pub episodes: Option<u64>,
+    /// Replaces `experiment.seed`.
+    pub seed: Option<u64>,
+    /// Replaces `experiment.profile` (agents with their own `profile` keep it).
+    pub profile: Option<Profile>,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawConfig {
+    experiment: RawExperiment,
+    #[serde(default)]
+    agent: Vec<RawAgent>,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawExperiment {
+    name: String,
+    episodes: u64,
+    seed: u64,
+    profile: String,
+    decisions: usize,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAgent {
+    name: String,
+    planner: String,
+    models: String,
+    budget: u64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    budget_unit: Option<String>,
+    gamma: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    profile: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    paper: Option<PaperReference>,
+}
+
+fn check_name(key: &str, value: &str) -> Result<(), ConfigError> {
+    if value.trim().is_empty() || value.chars().any(char::is_control) {
+        return Err(ConfigError::InvalidName { key: key.into(), value: value.into() });
+    }
+    Ok(())
+}
+
+impl RawConfig {
+    fn into_typed(self) -> Result<ExperimentConfig, ConfigError> {
+        let e = self.experiment;
+        let profile =
+            Profile::from_name(&e.profile).ok_or_else(|| ConfigError::UnknownProfile {
+                key: "experiment.profile".into(),
+                value: e.profile.clone(),
+            })?;
+        let experiment = ExperimentSettings {
+            name: e.name,
+            episodes: e.episodes,
+            seed: e.seed,
+            profile,
+            decisions: e.decisions,
+        };
+        let agents = self.agent.into_iter().map(RawAgent::into_typed).collect::<Result<_, _>>()?;
+        let config = ExperimentConfig { experiment, agents };
+        config.validate_content()?;
+        Ok(config)
+    }
+
+    fn from_typed(config: &ExperimentConfig) -> Self {
+        let e = &config.experiment;
+        Self {
+            experiment: RawExperiment {
+                name: e.name.clone(),
+                episodes: e.episodes,
+                seed: e.seed,
+                profile: e.profile.name().into(),
+                decisions: e.decisions,
+            },
+            agent: config
+                .agents
+                .iter()
+                .map(|a| RawAgent {
+                    name: a.name.clone(),
+                    planner: a.planner.name().into(),
+                    models: a.models.name().into(),
+                    budget: a.budget.value,
+                    budget_unit: Some(a.budget.unit.name().into()),
+                    gamma: a.gamma,
+                    profile: a.profile.map(|p| p.name().into()),
+                    paper: a.paper,
+                })
+                .collect(),
+        }
+    }
+}
+
+impl RawAgent {
+    fn into_typed(self) -> Result<AgentSpec, ConfigError> {
+        let agent = self.name;
+        let planner = Planner::from_name(&self.planner).ok_or_else(|| {
+            ConfigError::UnknownPlanner { agent: agent.clone(), value: self.planner.clone() }
+        })?;
+        let models = ModelSet::from_name(&self.models).ok_or_else(|| {
+            ConfigError::UnknownModelSet { agent: agent.clone(), value: self.models.clone() }
+        })?;
+        let unit = match self.budget_unit {
+            None => BudgetUnit::Authors,
+            Some(u) => BudgetUnit::from_name(&u)
+                .ok_or_else(|| ConfigError::UnknownBudgetUnit { agent: agent.clone(), value: u })?,
+        };
+        let profile = match self.profile {
+            None => None,
+            Some(p) => Some(Profile::from_name(&p).ok_or_else(|| ConfigError::UnknownProfile {
+                key: format!("agent {agent:?}.profile"),
+                value: p,
+            })?),
+        };
+        Ok(AgentSpec {
+            name: agent,
+            planner,
+            models,
+            budget: Budget { value: self.budget, unit },
+            gamma: self.gamma,
+            profile,
+            paper: self.paper,
+        })
+    }
+}
+
+impl ExperimentConfig {
+    /// Parses and validates a config. `origin` (a file name or built-in name) prefixes every error.
+    ///
+    /// # Errors
+    /// [`HarnessError::Config`] with the [`ConfigError`] that describes the problem.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, HarnessError> {
+        let wrap = |source| HarnessError::Config { origin: origin.into(), source };
+        let raw: RawConfig = toml::from_str(text)
+            .map_err(|e| wrap(ConfigError::Toml { message: e.to_string().trim_end().into() }))?;
+        raw.into_typed().map_err(wrap)
+    }
+
+    /// Reads, parses and validates a config file.
+    ///
+    /// # Errors
+    /// [`HarnessError::Io`] if the file cannot be read, else as [`Self::from_toml_str`].
+    pub fn load(path: &Path) -> Result<Self, HarnessError> {
+        let text = std::fs::read_to_string(path).map_err(|e| HarnessError::io(path, e))?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// A built-in config by name (`table1` or `table1-fair`, see [`BUILTIN_CONFIGS`]).
+    ///
+    /// # Errors
+    /// [`ConfigError::UnknownBuiltin`] for another name.
+    pub fn builtin(name: &str) -> Result<Self, HarnessError> {
+        match BUILTIN_CONFIGS.iter().find(|(n, _)| *n == name) {
+            Some((n, text)) => Self::from_toml_str(text, &format!("built-in config {n}")),
+            None => Err(HarnessError::Config {
+                origin: "--config".into(),
+                source: ConfigError::UnknownBuiltin {
+                    name: name.into(),
+                    expected: BUILTIN_CONFIGS
+                        .iter()
+                        .map(|(n, _)| format!("{n:?}"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                },
+            }),
+        }
+    }
+
+    /// A config file if `arg` names an existing file, else a built-in config of that name.
+    ///
+    /// # Errors
+    /// As [`Self::load`] or [`Self::builtin`].
+    pub fn load_or_builtin(arg: &str) -> Result<Self, HarnessError> {
+        let path = Path::new(arg);
+        if path.is_file() { Self::load(path) } else { Self::builtin(arg) }
+    }
+
+    /// Applies command-line overrides and validates the result.
+    ///
+    /// # Errors
+    /// [`HarnessError::Config`] (origin `command line`) if an override is invalid (episodes 0).
+    pub fn with_overrides(mut self, overrides: &Overrides) -> Result<Self, HarnessError> {
+        if let Some(episodes) = overrides.episodes {
+            self.experiment.episodes = episodes;
+        }
+        if let Some(seed) = overrides.seed {
+            self.experiment.seed = seed;
+        }
+        if let Some(profile) = overrides.profile {
+            self.experiment.profile = profile;
+        }
+        self.validate_content()
+            .map_err(|source| HarnessError::Config { origin: "command line".into(), source })?;
+        Ok(self)
+    }
+
+    /// Checks every rule of the schema that the types do not enforce.
+    ///
+    /// # Errors
+    /// [`HarnessError::Config`] (origin `config`) naming the first broken rule.
+    pub fn validate(&self) -> Result<(), HarnessError> {
+        self.validate_content()
+            .map_err(|source| HarnessError::Config { origin: "config".into(), source })
+    }
+
+    fn validate_content(&self) -> Result<(), ConfigError> {
+        let e = &self.experiment;
+        check_name("experiment.name", &e.name)?;
+        if e.episodes == 0 {
+            return Err(ConfigError::ZeroEpisodes);
+        }
+        if e.decisions == 0 {
+            return Err(ConfigError::ZeroDecisions);
+        }
+        if self.agents.is_empty() {
+            return Err(ConfigError::NoAgents);
+        }
+        for (i, a) in self.agents.iter().enumerate() {
+            check_name("agent.name", &a.name)?;
+            if self.agents[..i].iter().any(|b| b.name == a.name) {
+                return Err(ConfigError::DuplicateAgent { name: a.name.clone() });
+            }
+            if !a.planner.accepts(a.models) {
+                return Err(ConfigError::IncompatibleModels {
+                    agent: a.name.clone(),
+                    planner: a.planner.name(),
+                    models: a.models.name(),
+                    expected: a.planner.expected_models(),
+                });
+            }
+            if a.budget.value == 0 {
+                return Err(ConfigError::ZeroBudget { agent: a.name.clone() });
+            }
+            if a.budget.expansions() == 0 {
+                return Err(ConfigError::BudgetTooSmall {
+                    agent: a.name.clone(),
+                    budget: a.budget.value,
+                    actions: AUTHORS_ACTIONS,
+                });
+            }
+            if !(a.gamma > 0.0 && a.gamma < 1.0) {
+                return Err(ConfigError::GammaOutOfRange { agent: a.name.clone(), gamma: a.gamma });
+            }
+            if let Some(p) = a.paper {
+                for (key, value) in [("worst", p.worst), ("mean", p.mean), ("std", p.std)] {
+                    if !value.is_finite() || (key == "std" && value < 0.0) {
+                        return Err(ConfigError::InvalidPaperReference {
+                            agent: a.name.clone(),
+                            key,
+                            value,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The config as normalised TOML (every optional key that has a default written out). It
+    /// parses back to an equal config.
+    #[must_use]
+    pub fn to_toml(&self) -> String {
+        // The raw structs hold only strings, integers, floats and tables: serialisation cannot fail.
+        toml::to_string(&RawConfig::from_typed(self)).unwrap_or_default()
+    }
+
+    /// The agent with this name.
+    #[must_use]
+    pub fn agent(&self, name: &str) -> Option<&AgentSpec> {
+        self.agents.iter().find(|a| a.name == name)
+    }
+
+    /// Number of (agent, episode) pairs of the experiment.
+    #[must_use]
+    pub fn total_episodes(&self) -> usize {
+        usize::try_from(self.experiment.episodes)
+            .unwrap_or(usize::MAX)
+            .saturating_mul(self.agents.len())
+    }
+
+    /// The run fingerprint: 16 hex digits of a 64-bit FNV-1a hash of the run-relevant, normalised
+    /// config.
+    ///
+    /// Hashed: episodes, master seed, decisions, and per agent (in order) its name, planner,
+    /// models, budget in **expansions** (so `75` authors' = `15` expansions), γ (its bits) and its
+    /// effective profile (override or experiment default). Not hashed: the experiment's name and
+    /// the paper's reference numbers, which do not change any episode.
+    #[must_use]
+    pub fn fingerprint(&self) -> String {
+        let e = &self.experiment;
+        let mut text = format!(
+            "harness-fingerprint-v1;episodes={};seed={};decisions={}",
+            e.episodes, e.seed, e.decisions
+        );
+        for a in &self.agents {
+            text.push_str(&format!(
+                ";agent={:?},planner={},models={},expansions={},gamma={:016x},profile={}",
+                a.name,
+                a.planner,
+                a.models,
+                a.budget.expansions(),
+                a.gamma.to_bits(),
+                a.profile_or(e.profile)
+            ));
+        }
+        format!("{:016x}", fnv1a64(text.as_bytes()))
+    }
+}
+
+/// 64-bit FNV-1a: tiny, stable across platforms and Rust versions (unlike `DefaultHasher`).
+pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::float_cmp)]
+    use super::*;
+
+    #[test]
+    fn budgets_convert_to_expansions() {
+        assert_eq!(Budget { value: 75, unit: BudgetUnit::Authors }.expansions(), 15);
+        assert_eq!(Budget { value: 54, unit: BudgetUnit::Authors }.expansions(), 10);
+        assert_eq!(Budget { value: 4, unit: BudgetUnit::Authors }.expansions(), 0);
+        assert_eq!(Budget { value: 4, unit: BudgetUnit::Expansions }.expansions(), 4);
+    }
+
+    #[test]
+    fn planners_accept_their_model_sets_only() {
+        let accepted: Vec<(Planner, ModelSet)> = Planner::ALL
+            .iter()
+            .flat_map(|&p| ModelSet::ALL.iter().map(move |&m| (p, m)))
+            .filter(|&(p, m)| p.accepts(m))
+            .collect();
+        assert_eq!(
+            accepted,
+            [
+                (Planner::Opd, ModelSet::True),
+                (Planner::Opd, ModelSet::RandomRoutes),
+                (Planner::Opd, ModelSet::RandomBehaviour),
+                (Planner::Drop, ModelSet::RouteBranches),
+                (Planner::Irc, ModelSet::IntervalBehaviour),
+            ]
+        );
+    }
+
+    #[test]
+    fn names_round_trip() {
+        for &p in Profile::ALL {
+            assert_eq!(p.name().parse::<Profile>(), Ok(p));
+        }
+        for &m in ModelSet::ALL {
+            assert_eq!(m.name().parse::<ModelSet>(), Ok(m));
+        }
+        assert!(matches!("v3".parse::<Profile>(), Err(ConfigError::UnknownProfile { .. })));
+    }
+
+    #[test]
+    fn fnv_matches_the_reference_vectors() {
+        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(fnv1a64(b"foobar"), 0x8594_4171_f739_67e8);
+    }
+}

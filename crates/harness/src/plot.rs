@@ -1,0 +1,239 @@
+//! `returns.svg`: the distribution of the episode returns of every agent, one row each.
+//!
+//! Each row is a strip plot over a box plot: a grey box from the first to the third quartile
+//! with the median, one dot per episode (red if it crashed, blue otherwise; spread vertically by
+//! a deterministic jitter of the episode index), a black bar at the mean and a black triangle at
+//! the worst return. The paper's mean and worst are orange ticks (a bar and a hollow triangle)
+//! above the row.
+
+use crate::config::ExperimentConfig;
+use crate::episode::splitmix64;
+use crate::records::EpisodeRecord;
+use crate::summary::group_by_agent;
+use crate::svg::{Style, Svg, Text};
+
+const WIDTH: f64 = 960.0;
+const LEFT: f64 = 210.0;
+const RIGHT: f64 = 30.0;
+const TOP: f64 = 56.0;
+const ROW: f64 = 64.0;
+const BOTTOM: f64 = 78.0;
+
+const DOT: &str = "#2f6db5";
+const CRASH: &str = "#d62728";
+const PAPER: &str = "#ff7f0e";
+
+/// Linear-interpolation quantile of sorted values.
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let pos = q * (sorted.len() - 1) as f64;
+    let i = pos.floor() as usize;
+    let j = (i + 1).min(sorted.len() - 1);
+    sorted[i] + (pos - i as f64) * (sorted[j] - sorted[i])
+}
+
+/// A tick step of 1, 2 or 5 times a power of ten giving about `target` ticks over `span`.
+fn nice_step(span: f64, target: f64) -> f64 {
+    let raw = span / target;
+    let mag = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * mag).find(|s| *s >= raw).unwrap_or(10.0 * mag)
+}
+
+/// Renders the return distributions of `records` (a run of `config`) as an SVG document.
+/// Agents without records get an empty row.
+#[must_use]
+pub fn returns_svg<'a>(
+    config: &ExperimentConfig,
+    records: impl IntoIterator<Item = &'a EpisodeRecord>,
+) -> String {
+    let groups = group_by_agent(config, records);
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for (agent, group) in config.agents.iter().zip(&groups) {
+        for r in group {
+            lo = lo.min(r.total_return);
+            hi = hi.max(r.total_return);
+        }
+        if let Some(p) = agent.paper {
+            lo = lo.min(p.worst);
+            hi = hi.max(p.mean + p.std).max(p.worst);
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        (lo, hi) = (0.0, 1.0);
+    }
+    lo = lo.min(0.0).floor();
+    hi = hi.ceil().max(lo + 1.0);
+    let plot_w = WIDTH - LEFT - RIGHT;
+    let x = |v: f64| LEFT + (v - lo) / (hi - lo) * plot_w;
+    let height = TOP + ROW * config.agents.len() as f64 + BOTTOM;
+    let bottom = TOP + ROW * config.agents.len() as f64;
+
+    let mut svg = Svg::new(0.0, 0.0, WIDTH, height).with_size(WIDTH, height);
+    svg.rect(0.0, 0.0, WIDTH, height, &Style::fill("#ffffff"));
+    let e = &config.experiment;
+    svg.text(
+        Text::new(WIDTH / 2.0, 24.0, &format!("{}: episode returns", e.name))
+            .size(17.0)
+            .middle()
+            .bold(),
+    );
+    svg.text(
+        Text::new(
+            WIDTH / 2.0,
+            42.0,
+            &format!(
+                "{} episodes per agent, seed {}, profile {}, {} decisions",
+                e.episodes, e.seed, e.profile, e.decisions
+            ),
+        )
+        .size(12.0)
+        .middle()
+        .fill("#555555"),
+    );
+
+    // Grid and axis.
+    let step = nice_step(hi - lo, 10.0);
+    let grid = Style::stroke("#e0e0e0", 1.0);
+    let mut t = (lo / step).ceil() * step;
+    while t <= hi + 1e-9 * step {
+        svg.line(x(t), TOP, x(t), bottom, &grid);
+        svg.text(Text::new(x(t), bottom + 16.0, &crate::svg::num(t)).size(11.0).middle());
+        t += step;
+    }
+    svg.line(LEFT, bottom, LEFT + plot_w, bottom, &Style::stroke("#333333", 1.0));
+    svg.text(
+        Text::new(LEFT + plot_w / 2.0, bottom + 34.0, "undiscounted return").size(12.0).middle(),
+    );
+
+    for (row, (agent, group)) in config.agents.iter().zip(&groups).enumerate() {
+        let top = TOP + ROW * row as f64;
+        let mid = top + ROW / 2.0;
+        let g = svg.group(crate::svg::Group::new());
+        g.title(&agent.name);
+        if row % 2 == 1 {
+            g.rect(LEFT, top, plot_w, ROW, &Style::fill("#f6f6f6"));
+        }
+        g.text(Text::new(LEFT - 10.0, mid - 2.0, &agent.name).size(13.0).end().bold());
+        g.text(
+            Text::new(
+                LEFT - 10.0,
+                mid + 13.0,
+                &format!(
+                    "{} {} · budget {} · γ {}",
+                    agent.planner, agent.models, agent.budget.value, agent.gamma
+                ),
+            )
+            .size(10.0)
+            .end()
+            .fill("#555555"),
+        );
+        if let Some(p) = agent.paper {
+            let py = top + 7.0;
+            g.line(x(p.mean), py - 5.0, x(p.mean), py + 5.0, &Style::stroke(PAPER, 3.0));
+            g.polygon(
+                &[
+                    (x(p.worst) - 5.0, py - 5.0),
+                    (x(p.worst) + 5.0, py - 5.0),
+                    (x(p.worst), py + 4.0),
+                ],
+                &Style::fill("none").with_stroke(PAPER, 1.5),
+            );
+        }
+        if group.is_empty() {
+            continue;
+        }
+        let mut sorted: Vec<f64> = group.iter().map(|r| r.total_return).collect();
+        sorted.sort_by(f64::total_cmp);
+        let (q1, med, q3) =
+            (quantile(&sorted, 0.25), quantile(&sorted, 0.5), quantile(&sorted, 0.75));
+        let box_h = ROW * 0.5;
+        g.rect(
+            x(q1),
+            mid - box_h / 2.0,
+            x(q3) - x(q1),
+            box_h,
+            &Style::fill("#dddddd").with_stroke("#999999", 1.0),
+        );
+        g.line(
+            x(med),
+            mid - box_h / 2.0,
+            x(med),
+            mid + box_h / 2.0,
+            &Style::stroke("#777777", 1.5),
+        );
+        for r in group {
+            let jitter = (splitmix64(r.episode) >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            let style = Style::fill(if r.crashed { CRASH } else { DOT }).with_opacity(0.7);
+            g.circle(x(r.total_return), mid + jitter * ROW * 0.55, 3.0, &style);
+        }
+        let mean = sorted.iter().sum::<f64>() / sorted.len() as f64;
+        g.line(
+            x(mean),
+            mid - ROW * 0.36,
+            x(mean),
+            mid + ROW * 0.36,
+            &Style::stroke("#000000", 2.5),
+        );
+        let worst = sorted[0];
+        let wy = mid + ROW * 0.36;
+        g.polygon(
+            &[(x(worst) - 5.0, wy + 6.0), (x(worst) + 5.0, wy + 6.0), (x(worst), wy - 2.0)],
+            &Style::fill("#000000"),
+        );
+    }
+
+    // Legend.
+    let ly = height - 18.0;
+    let mut lx = LEFT;
+    let legend = svg.group(crate::svg::Group::new());
+    legend.circle(lx, ly - 4.0, 3.5, &Style::fill(DOT));
+    legend.text(Text::new(lx + 8.0, ly, "episode").size(11.0));
+    lx += 80.0;
+    legend.circle(lx, ly - 4.0, 3.5, &Style::fill(CRASH));
+    legend.text(Text::new(lx + 8.0, ly, "crashed").size(11.0));
+    lx += 80.0;
+    legend.rect(
+        lx - 6.0,
+        ly - 10.0,
+        12.0,
+        12.0,
+        &Style::fill("#dddddd").with_stroke("#999999", 1.0),
+    );
+    legend.text(Text::new(lx + 10.0, ly, "quartiles, median").size(11.0));
+    lx += 130.0;
+    legend.line(lx, ly - 11.0, lx, ly + 2.0, &Style::stroke("#000000", 2.5));
+    legend.polygon(
+        &[(lx + 12.0, ly + 1.0), (lx + 22.0, ly + 1.0), (lx + 17.0, ly - 8.0)],
+        &Style::fill("#000000"),
+    );
+    legend.text(Text::new(lx + 28.0, ly, "mean, worst").size(11.0));
+    lx += 115.0;
+    legend.line(lx, ly - 11.0, lx, ly + 2.0, &Style::stroke(PAPER, 3.0));
+    legend.polygon(
+        &[(lx + 12.0, ly - 9.0), (lx + 22.0, ly - 9.0), (lx + 17.0, ly)],
+        &Style::fill("none").with_stroke(PAPER, 1.5),
+    );
+    legend.text(Text::new(lx + 28.0, ly, "paper: mean, worst").size(11.0));
+    svg.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_interpolate() {
+        let v = [1.0, 2.0, 3.0, 4.0];
+        assert!((quantile(&v, 0.0) - 1.0).abs() < 1e-15);
+        assert!((quantile(&v, 0.5) - 2.5).abs() < 1e-15);
+        assert!((quantile(&v, 1.0) - 4.0).abs() < 1e-15);
+        assert!((quantile(&[7.0], 0.25) - 7.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn nice_steps() {
+        assert!((nice_step(11.0, 10.0) - 2.0).abs() < 1e-12);
+        assert!((nice_step(10.0, 10.0) - 1.0).abs() < 1e-12);
+        assert!((nice_step(0.3, 10.0) - 0.05).abs() < 1e-12);
+    }
+}

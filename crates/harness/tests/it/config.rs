@@ -1,0 +1,418 @@
+//! Config parsing: the built-in configs, and one test per validation error, each asserting the
+//! error variant and that the message names the offending key or value (and the file).
+
+use harness::{
+    BudgetUnit, ConfigError, ExperimentConfig, HarnessError, ModelSet, Overrides, Planner, Profile,
+};
+use proptest::prelude::*;
+
+const BASE: &str = r#"
+[experiment]
+name = "t"
+episodes = 3
+seed = 1
+profile = "v2018"
+decisions = 11
+
+[[agent]]
+name = "A"
+planner = "opd"
+models = "true"
+budget = 75
+gamma = 0.9
+
+[[agent]]
+name = "B"
+planner = "drop"
+models = "route-branches"
+budget = 50
+gamma = 0.9
+"#;
+
+fn parse(text: &str) -> Result<ExperimentConfig, HarnessError> {
+    ExperimentConfig::from_toml_str(text, "bad.toml")
+}
+
+/// Parses `text`, expecting a config error; returns it and the full message.
+fn config_error(text: &str) -> (ConfigError, String) {
+    match parse(text) {
+        Err(e @ HarnessError::Config { .. }) => {
+            let message = e.to_string();
+            assert!(message.starts_with("bad.toml: "), "{message}");
+            let HarnessError::Config { source, .. } = e else { unreachable!() };
+            (source, message)
+        }
+        other => panic!("expected a config error, got {other:?}"),
+    }
+}
+
+fn replaced(from: &str, to: &str) -> String {
+    assert!(BASE.contains(from), "{from:?} not in BASE");
+    BASE.replacen(from, to, 1)
+}
+
+#[test]
+fn base_config_parses() {
+    let c = parse(BASE).expect("valid");
+    assert_eq!(c.agents.len(), 2);
+    assert_eq!(c.agents[1].budget.unit, BudgetUnit::Authors);
+    assert_eq!(c.agents[1].budget.expansions(), 10);
+    assert_eq!(c.agents[0].profile_or(c.experiment.profile), Profile::V2018);
+}
+
+#[test]
+fn table1_is_as_the_authors_ran_it() {
+    let c = ExperimentConfig::builtin("table1").expect("built-in parses");
+    assert_eq!(c.experiment.episodes, 100);
+    assert_eq!(c.experiment.decisions, 11);
+    assert_eq!(c.experiment.profile, Profile::V2018);
+    let rows: Vec<_> = c
+        .agents
+        .iter()
+        .map(|a| (a.name.as_str(), a.planner, a.models, a.budget.value, a.gamma))
+        .collect();
+    assert_eq!(
+        rows,
+        [
+            ("Oracle", Planner::Opd, ModelSet::True, 75, 0.9),
+            ("Discrete / Nominal", Planner::Opd, ModelSet::RandomRoutes, 50, 0.8),
+            ("Discrete / DROP", Planner::Drop, ModelSet::RouteBranches, 50, 0.9),
+            ("Continuous / Nominal", Planner::Opd, ModelSet::RandomBehaviour, 50, 0.8),
+            ("Continuous / IRC", Planner::Irc, ModelSet::IntervalBehaviour, 75, 0.9),
+        ]
+    );
+    let paper: Vec<_> =
+        c.agents.iter().map(|a| a.paper.map(|p| (p.worst, p.mean, p.std))).collect();
+    assert_eq!(
+        paper,
+        [
+            Some((9.83, 10.84, 0.16)),
+            Some((2.09, 8.85, 3.53)),
+            Some((8.99, 10.78, 0.34)),
+            Some((1.99, 9.95, 2.38)),
+            Some((7.88, 10.73, 0.61)),
+        ]
+    );
+}
+
+#[test]
+fn table1_fair_has_equal_budgets_and_discounts() {
+    let fair = ExperimentConfig::builtin("table1-fair").expect("built-in parses");
+    let table1 = ExperimentConfig::builtin("table1").expect("built-in parses");
+    assert_eq!(fair.agents.len(), 5);
+    for (f, t) in fair.agents.iter().zip(&table1.agents) {
+        assert_eq!((f.budget.value, f.budget.unit, f.gamma), (75, BudgetUnit::Authors, 0.9));
+        assert_eq!(
+            (&f.name, f.planner, f.models, f.paper),
+            (&t.name, t.planner, t.models, t.paper)
+        );
+    }
+    assert_ne!(fair.fingerprint(), table1.fingerprint());
+    for (name, text) in harness::BUILTIN_CONFIGS {
+        assert_eq!(ExperimentConfig::builtin(name).ok(), parse(text).ok(), "{name}");
+    }
+}
+
+#[test]
+fn unknown_builtin_is_named() {
+    let Err(HarnessError::Config {
+        source: ConfigError::UnknownBuiltin { name, expected }, ..
+    }) = ExperimentConfig::builtin("table2")
+    else {
+        panic!("expected UnknownBuiltin")
+    };
+    assert_eq!(name, "table2");
+    assert!(expected.contains("\"table1\"") && expected.contains("\"table1-fair\""), "{expected}");
+}
+
+#[test]
+fn load_reads_files_and_names_missing_ones() {
+    let dir = crate::common::temp_dir("load");
+    std::fs::create_dir_all(&dir).expect("mkdir");
+    let path = dir.join("exp.toml");
+    std::fs::write(&path, BASE.replace("episodes = 3", "episodes = 0")).expect("write");
+    let e = ExperimentConfig::load(&path).expect_err("episodes 0");
+    assert!(matches!(e, HarnessError::Config { source: ConfigError::ZeroEpisodes, .. }));
+    assert!(e.to_string().contains("exp.toml"), "{e}");
+    let missing = dir.join("nope.toml");
+    let e = ExperimentConfig::load(&missing).expect_err("missing file");
+    assert!(matches!(e, HarnessError::Io { .. }) && e.to_string().contains("nope.toml"), "{e}");
+    std::fs::write(&path, BASE).expect("write");
+    let by_path = ExperimentConfig::load_or_builtin(&path.display().to_string()).expect("file");
+    assert_eq!(by_path.experiment.name, "t");
+    assert_eq!(
+        ExperimentConfig::load_or_builtin("table1").expect("builtin").experiment.name,
+        "table1"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn unknown_keys_are_named_by_toml() {
+    for (text, key) in [
+        (replaced("seed = 1", "seed = 1\nsead = 2"), "sead"),
+        (replaced("gamma = 0.9", "gamma = 0.9\ndiscount = 0.9"), "discount"),
+        (format!("{BASE}\n[extra]\nx = 1\n"), "extra"),
+        (
+            replaced(
+                "gamma = 0.9",
+                "gamma = 0.9\npaper = { worst = 1.0, mean = 2.0, std = 0.1, n = 3 }",
+            ),
+            "n",
+        ),
+    ] {
+        let (e, message) = config_error(&text);
+        assert!(matches!(e, ConfigError::Toml { .. }), "{e:?}");
+        assert!(
+            message.contains("unknown field") && message.contains(&format!("`{key}`")),
+            "{message}"
+        );
+    }
+}
+
+#[test]
+fn missing_fields_are_named_by_toml() {
+    for (text, key) in [
+        (replaced("seed = 1\n", ""), "seed"),
+        (replaced("decisions = 11\n", ""), "decisions"),
+        (replaced("gamma = 0.9\n", ""), "gamma"),
+        (replaced("models = \"true\"\n", ""), "models"),
+        (BASE.replace("[experiment]", "[experimentx]"), "experiment"),
+    ] {
+        let (e, message) = config_error(&text);
+        assert!(matches!(e, ConfigError::Toml { .. }), "{e:?}");
+        assert!(message.contains(&format!("`{key}`")), "{message}");
+    }
+}
+
+#[test]
+fn wrong_types_are_named_by_toml() {
+    let (e, message) = config_error(&replaced("budget = 75", "budget = \"75\""));
+    assert!(matches!(e, ConfigError::Toml { .. }), "{e:?}");
+    assert!(message.contains("budget"), "{message}");
+    let (e, message) = config_error(&replaced("budget = 75", "budget = -5"));
+    assert!(matches!(e, ConfigError::Toml { .. }) && message.contains("budget"), "{message}");
+}
+
+#[test]
+fn zero_budget() {
+    let (e, message) = config_error(&replaced("budget = 75", "budget = 0"));
+    assert_eq!(e, ConfigError::ZeroBudget { agent: "A".into() });
+    assert!(message.contains("\"A\".budget = 0"), "{message}");
+    let (e, _) = config_error(&replaced("budget = 75", "budget = 0\nbudget_unit = \"expansions\""));
+    assert_eq!(e, ConfigError::ZeroBudget { agent: "A".into() });
+}
+
+#[test]
+fn authors_budget_below_one_expansion() {
+    let (e, message) = config_error(&replaced("budget = 75", "budget = 4"));
+    assert_eq!(e, ConfigError::BudgetTooSmall { agent: "A".into(), budget: 4, actions: 5 });
+    assert!(message.contains("budget = 4") && message.contains("below 5"), "{message}");
+    // Four expansions are fine.
+    let ok =
+        parse(&replaced("budget = 75", "budget = 4\nbudget_unit = \"expansions\"")).expect("valid");
+    assert_eq!(ok.agents[0].budget.expansions(), 4);
+    assert_eq!(
+        parse(&replaced("budget = 75", "budget = 5")).expect("valid").agents[0].budget.expansions(),
+        1
+    );
+}
+
+#[test]
+fn gamma_outside_the_open_unit_interval() {
+    for g in ["0.0", "1.0", "1.5", "-0.1", "nan", "inf"] {
+        let (e, message) = config_error(&replaced("gamma = 0.9", &format!("gamma = {g}")));
+        assert!(matches!(&e, ConfigError::GammaOutOfRange { agent, .. } if agent == "A"), "{e:?}");
+        let shown = match g {
+            "nan" => "NaN",
+            "inf" => "inf",
+            "0.0" => "0",
+            "1.0" => "1",
+            g => g,
+        };
+        assert!(message.contains(&format!("gamma = {shown}")), "{message}");
+    }
+}
+
+#[test]
+fn paper_numbers_must_be_finite() {
+    for (paper, key) in [
+        ("{ worst = nan, mean = 1.0, std = 0.1 }", "worst"),
+        ("{ worst = 1.0, mean = inf, std = 0.1 }", "mean"),
+        ("{ worst = 1.0, mean = 1.0, std = -0.1 }", "std"),
+    ] {
+        let (e, message) =
+            config_error(&replaced("gamma = 0.9", &format!("gamma = 0.9\npaper = {paper}")));
+        assert!(
+            matches!(&e, ConfigError::InvalidPaperReference { key: k, .. } if *k == key),
+            "{e:?}"
+        );
+        assert!(message.contains(&format!("paper.{key}")), "{message}");
+    }
+}
+
+#[test]
+fn unknown_profile_names_key_and_value() {
+    let (e, message) = config_error(&replaced("profile = \"v2018\"", "profile = \"v2019\""));
+    assert_eq!(
+        e,
+        ConfigError::UnknownProfile { key: "experiment.profile".into(), value: "v2019".into() }
+    );
+    assert!(
+        message.contains("experiment.profile = \"v2019\"") && message.contains("\"v1.12\""),
+        "{message}"
+    );
+    let (e, message) = config_error(&replaced("gamma = 0.9", "gamma = 0.9\nprofile = \"1.12\""));
+    assert!(
+        matches!(&e, ConfigError::UnknownProfile { key, value } if key.contains("\"A\"") && value == "1.12"),
+        "{e:?}"
+    );
+    assert!(message.contains("\"1.12\""), "{message}");
+    let ok = parse(&replaced("gamma = 0.9", "gamma = 0.9\nprofile = \"v1.12\"")).expect("valid");
+    assert_eq!(ok.agents[0].profile_or(ok.experiment.profile), Profile::V1_12);
+    assert_eq!(ok.agents[1].profile_or(ok.experiment.profile), Profile::V2018);
+}
+
+#[test]
+fn unknown_planner_model_set_and_budget_unit() {
+    let (e, message) = config_error(&replaced("planner = \"opd\"", "planner = \"mcts\""));
+    assert_eq!(e, ConfigError::UnknownPlanner { agent: "A".into(), value: "mcts".into() });
+    assert!(message.contains("planner = \"mcts\""), "{message}");
+    let (e, message) = config_error(&replaced("models = \"true\"", "models = \"oracle\""));
+    assert_eq!(e, ConfigError::UnknownModelSet { agent: "A".into(), value: "oracle".into() });
+    assert!(message.contains("models = \"oracle\""), "{message}");
+    let (e, message) =
+        config_error(&replaced("budget = 75", "budget = 75\nbudget_unit = \"nodes\""));
+    assert_eq!(e, ConfigError::UnknownBudgetUnit { agent: "A".into(), value: "nodes".into() });
+    assert!(message.contains("budget_unit = \"nodes\""), "{message}");
+}
+
+#[test]
+fn incompatible_planner_and_models() {
+    for (planner, models) in [
+        ("drop", "true"),
+        ("drop", "random-routes"),
+        ("irc", "random-behaviour"),
+        ("irc", "route-branches"),
+        ("opd", "route-branches"),
+        ("opd", "interval-behaviour"),
+    ] {
+        let text = replaced(
+            "planner = \"opd\"\nmodels = \"true\"",
+            &format!("planner = \"{planner}\"\nmodels = \"{models}\""),
+        );
+        let (e, message) = config_error(&text);
+        assert!(
+            matches!(&e, ConfigError::IncompatibleModels { agent, planner: p, models: m, .. }
+                if agent == "A" && *p == planner && *m == models),
+            "{e:?}"
+        );
+        assert!(message.contains(planner) && message.contains(models), "{message}");
+    }
+}
+
+#[test]
+fn duplicate_agent_names() {
+    let (e, message) = config_error(&BASE.replace("name = \"B\"", "name = \"A\""));
+    assert_eq!(e, ConfigError::DuplicateAgent { name: "A".into() });
+    assert!(message.contains("\"A\""), "{message}");
+}
+
+#[test]
+fn zero_episodes_zero_decisions_no_agents_and_bad_names() {
+    let (e, message) = config_error(&replaced("episodes = 3", "episodes = 0"));
+    assert_eq!(e, ConfigError::ZeroEpisodes);
+    assert!(message.contains("experiment.episodes = 0"), "{message}");
+    let (e, message) = config_error(&replaced("decisions = 11", "decisions = 0"));
+    assert_eq!(e, ConfigError::ZeroDecisions);
+    assert!(message.contains("experiment.decisions = 0"), "{message}");
+    let head = &BASE[..BASE.find("[[agent]]").expect("has agents")];
+    let (e, _) = config_error(head);
+    assert_eq!(e, ConfigError::NoAgents);
+    let (e, message) = config_error(&BASE.replace("name = \"B\"", "name = \" \""));
+    assert!(
+        matches!(&e, ConfigError::InvalidName { key, value } if key == "agent.name" && value == " "),
+        "{e:?}"
+    );
+    assert!(message.contains("agent.name"), "{message}");
+}
+
+#[test]
+fn overrides_are_validated() {
+    let base = parse(BASE).expect("valid");
+    let o = base
+        .clone()
+        .with_overrides(&Overrides {
+            episodes: Some(9),
+            seed: Some(u64::MAX),
+            profile: Some(Profile::V1_12),
+        })
+        .expect("valid overrides");
+    assert_eq!(
+        (o.experiment.episodes, o.experiment.seed, o.experiment.profile),
+        (9, u64::MAX, Profile::V1_12)
+    );
+    let e = base
+        .with_overrides(&Overrides { episodes: Some(0), ..Overrides::default() })
+        .expect_err("0 episodes");
+    assert!(matches!(e, HarnessError::Config { source: ConfigError::ZeroEpisodes, .. }), "{e:?}");
+    assert!(e.to_string().contains("command line"), "{e}");
+    assert!(
+        matches!("v3".parse::<Profile>(), Err(ConfigError::UnknownProfile { value, .. }) if value == "v3")
+    );
+}
+
+#[test]
+fn fingerprint_tracks_what_changes_episodes() {
+    let base = parse(BASE).expect("valid");
+    let fp = base.fingerprint();
+    assert_eq!(fp.len(), 16);
+    // Same run, other spelling: 75 authors' = 15 expansions; name and paper numbers ignored.
+    let same = parse(
+        &replaced("budget = 75", "budget = 15\nbudget_unit = \"expansions\"\npaper = { worst = 1.0, mean = 2.0, std = 0.5 }")
+            .replace("name = \"t\"", "name = \"other\""),
+    )
+    .expect("valid");
+    assert_eq!(same.fingerprint(), fp);
+    for (from, to) in [
+        ("seed = 1", "seed = 2"),
+        ("episodes = 3", "episodes = 4"),
+        ("decisions = 11", "decisions = 10"),
+        ("budget = 75", "budget = 80"),
+        ("gamma = 0.9", "gamma = 0.85"),
+        ("profile = \"v2018\"", "profile = \"v1.12\""),
+        ("name = \"A\"", "name = \"A2\""),
+    ] {
+        assert_ne!(parse(&replaced(from, to)).expect("valid").fingerprint(), fp, "{from} -> {to}");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Normalised TOML parses back to the same config (and so the same fingerprint).
+    #[test]
+    fn normalised_toml_round_trips(
+        episodes in 1u64..1000,
+        seed in 0u64..=i64::MAX as u64,
+        decisions in 1usize..50,
+        budget in 5u64..500,
+        expansions in any::<bool>(),
+        gamma in 0.01f64..0.99,
+        profile in any::<bool>(),
+        paper in proptest::option::of((-5.0f64..15.0, -5.0f64..15.0, 0.0f64..4.0)),
+    ) {
+        let mut c = parse(BASE).expect("valid");
+        c.experiment.episodes = episodes;
+        c.experiment.seed = seed;
+        c.experiment.decisions = decisions;
+        c.agents[0].budget.value = budget;
+        if expansions { c.agents[0].budget.unit = BudgetUnit::Expansions; }
+        c.agents[1].gamma = gamma;
+        if profile { c.agents[1].profile = Some(Profile::V1_12); }
+        c.agents[0].paper = paper.map(|(worst, mean, std)| harness::PaperReference { worst, mean, std });
+        let back = ExperimentConfig::from_toml_str(&c.to_toml(), "normalised").expect("normalised parses");
+        prop_assert_eq!(&back, &c);
+        prop_assert_eq!(back.fingerprint(), c.fingerprint());
+    }
+}

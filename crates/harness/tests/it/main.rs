@@ -1,0 +1,13 @@
+//! Integration tests of the harness: config parsing and every validation error, end-to-end runs
+//! with a fake deterministic runner (schema, determinism across thread counts), resume after a
+//! simulated kill, shards and merge, the Student t quantile, and the SVG output.
+
+#![allow(clippy::float_cmp)]
+
+mod common;
+mod config;
+mod plots;
+mod resume;
+mod run;
+mod shards;
+mod stats;

@@ -1,0 +1,79 @@
+//! Resume after a simulated kill: a runner that dies after k episodes, plus a truncated last
+//! line as a SIGKILL mid-write leaves it; the resumed run loses and duplicates nothing and ends
+//! with the records and summary of an uninterrupted run.
+
+use std::io::Write as _;
+use std::sync::atomic::AtomicUsize;
+
+use harness::{HarnessError, run_experiment};
+
+use crate::common::{
+    DyingRunner, FakeRunner, options, read, small_config, sorted_records, temp_dir,
+};
+
+#[test]
+fn a_killed_run_resumes_without_loss_or_duplicates() {
+    let config = small_config(8);
+    let reference = temp_dir("uninterrupted");
+    run_experiment(&config, &FakeRunner, &reference, &options(2)).expect("reference run");
+
+    for (threads, limit) in [(1, 5), (2, 11), (4, 0)] {
+        let dir = temp_dir("killed");
+        let dying = DyingRunner { limit, calls: AtomicUsize::new(0) };
+        let e = run_experiment(&config, &dying, &dir, &options(threads)).expect_err("killed");
+        assert!(matches!(e, HarnessError::Episode { .. }), "{e:?}");
+        let written = sorted_records(&dir).len();
+        assert_eq!(written, limit, "every successful episode is recorded, no other");
+        assert!(dir.join("run.json").exists());
+        for name in harness::SUMMARY_FILES {
+            assert!(!dir.join(name).exists(), "{name} after an interrupted run");
+        }
+
+        // A SIGKILL mid-write: half a record line, no newline.
+        let line =
+            read(&reference.join("records.jsonl")).lines().last().expect("a line").to_owned();
+        let mut f =
+            std::fs::OpenOptions::new().append(true).open(dir.join("records.jsonl")).expect("open");
+        f.write_all(&line.as_bytes()[..line.len() / 2]).expect("append");
+        drop(f);
+
+        let report = run_experiment(&config, &FakeRunner, &dir, &options(threads)).expect("resume");
+        assert_eq!((report.reused, report.ran, report.recorded), (limit, 24 - limit, 24));
+        let text = read(&dir.join("records.jsonl"));
+        assert_eq!(text.lines().count(), 24, "no duplicate, no partial line");
+        assert!(text.lines().all(|l| serde_json::from_str::<serde_json::Value>(l).is_ok()));
+        assert_eq!(sorted_records(&dir), sorted_records(&reference));
+        for name in ["summary.md", "summary.csv", "summary.json", "returns.svg"] {
+            assert_eq!(read(&dir.join(name)), read(&reference.join(name)), "{name}");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+    std::fs::remove_dir_all(&reference).ok();
+}
+
+#[test]
+fn an_incomplete_run_says_so_and_leaves_no_summary() {
+    let config = small_config(4);
+    let dir = temp_dir("incomplete");
+    let shard = harness::RunOptions { shard: "0/2".parse().expect("valid"), ..options(2) };
+    let report = run_experiment(&config, &FakeRunner, &dir, &shard).expect("shard run");
+    assert!(!report.is_complete());
+    assert_eq!((report.recorded, report.expected), (6, 12));
+    assert!(
+        report.status().contains("incomplete") && report.status().contains("6 of 12"),
+        "{}",
+        report.status()
+    );
+    let e = harness::summarize_dir(&dir).expect_err("incomplete");
+    assert!(matches!(e, HarnessError::Incomplete { recorded: 6, expected: 12 }), "{e:?}");
+    assert!(dir.join("records.jsonl").exists() && dir.join("run.json").exists());
+    for name in harness::SUMMARY_FILES {
+        assert!(!dir.join(name).exists(), "{name}");
+    }
+    // Running the other shard into the same folder completes it.
+    let other = harness::RunOptions { shard: "1/2".parse().expect("valid"), ..options(2) };
+    let report = run_experiment(&config, &FakeRunner, &dir, &other).expect("other shard");
+    assert!(report.is_complete());
+    assert_eq!((report.reused, report.ran), (6, 6));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,286 @@
+//! End-to-end runs with the fake runner: the output files' schema, the summary's agreement across
+//! formats and with the records, determinism across thread counts, fingerprint and runner errors.
+
+use std::collections::BTreeSet;
+
+use harness::{
+    Episode, EpisodeOutcome, HarnessError, Manifest, RunOptions, Shard, Summary, episode_seed,
+    run_experiment, summarize_dir,
+};
+
+use crate::common::{FakeRunner, options, read, small_config, sorted_records, temp_dir};
+
+#[test]
+fn a_run_writes_records_manifest_and_summaries_that_agree() {
+    let config = small_config(12);
+    let dir = temp_dir("e2e");
+    let report = run_experiment(&config, &FakeRunner, &dir, &options(2)).expect("run");
+    assert_eq!((report.expected, report.recorded, report.ran, report.reused), (36, 36, 36, 0));
+    assert!(report.is_complete(), "{}", report.status());
+    assert!(report.status().contains("complete: wrote summary.md"), "{}", report.status());
+
+    // Every JSONL line parses with exactly the expected fields and consistent values.
+    let text = read(&dir.join("records.jsonl"));
+    assert_eq!(text.lines().count(), 36);
+    assert!(text.ends_with('\n'));
+    let mut keys = BTreeSet::new();
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
+        let obj = v.as_object().expect("an object");
+        let fields: BTreeSet<&str> = obj.keys().map(String::as_str).collect();
+        assert_eq!(
+            fields,
+            BTreeSet::from([
+                "agent",
+                "episode",
+                "seed",
+                "return",
+                "crashed",
+                "decisions",
+                "time_s",
+                "rewards"
+            ])
+        );
+        let agent = obj["agent"].as_str().expect("agent is a string");
+        let episode = obj["episode"].as_u64().expect("episode is an integer");
+        assert_eq!(obj["seed"].as_u64(), Some(episode_seed(7, episode)));
+        let rewards: Vec<f64> = obj["rewards"]
+            .as_array()
+            .expect("array")
+            .iter()
+            .map(|r| r.as_f64().expect("number"))
+            .collect();
+        assert_eq!(obj["decisions"].as_u64(), Some(rewards.len() as u64));
+        let sum: f64 = rewards.iter().sum();
+        assert!((obj["return"].as_f64().expect("number") - sum).abs() < 1e-12);
+        assert!(obj["crashed"].is_boolean() && obj["time_s"].as_f64().is_some_and(|t| t > 0.0));
+        assert!(keys.insert((agent.to_owned(), episode)), "duplicate {agent} {episode}");
+    }
+    assert_eq!(keys.len(), 36);
+
+    // The manifest names the fingerprint and holds the normalised config.
+    let manifest = Manifest::load(&dir).expect("readable").expect("present");
+    assert_eq!(manifest.fingerprint, config.fingerprint());
+    assert_eq!(manifest.config(&dir).expect("parses"), config);
+
+    // The summary files exist and agree with each other and with the records.
+    let summary = report.summary.expect("complete");
+    let json: Summary =
+        serde_json::from_str(&read(&dir.join("summary.json"))).expect("summary.json parses");
+    assert_eq!(json, summary);
+    assert_eq!(summarize_dir(&dir).expect("summarise"), summary);
+    let csv = read(&dir.join("summary.csv"));
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    assert_eq!(header.len(), 21);
+    let col = |name: &str| header.iter().position(|h| *h == name).expect("column");
+    let records = sorted_records(&dir);
+    for (a, agent) in summary.agents.iter().enumerate() {
+        let returns: Vec<f64> =
+            records.iter().filter(|r| r.agent == agent.agent).map(|r| r.total_return).collect();
+        assert_eq!(returns.len(), 12);
+        let mean = returns.iter().sum::<f64>() / 12.0;
+        let worst = returns.iter().copied().fold(f64::INFINITY, f64::min);
+        let crashes = records.iter().filter(|r| r.agent == agent.agent && r.crashed).count();
+        assert!((agent.mean - mean).abs() < 1e-12 && agent.worst == worst);
+        assert_eq!(agent.crashes, crashes);
+        let std = agent.std.expect("n = 12");
+        let half = 2.200_985_160_082_949 * std / 12f64.sqrt(); // t(0.975, 11)
+        assert!((agent.ci_high.expect("ci") - agent.mean - half).abs() < 1e-9);
+        assert!((agent.mean - agent.ci_low.expect("ci") - half).abs() < 1e-9);
+        let ms = 1e3
+            * records
+                .iter()
+                .filter(|r| r.agent == agent.agent)
+                .map(|r| r.planning_seconds)
+                .sum::<f64>()
+            / records.iter().filter(|r| r.agent == agent.agent).map(|r| r.decisions).sum::<usize>()
+                as f64;
+        assert!((agent.ms_per_decision.expect("decisions made") - ms).abs() < 1e-9);
+        // CSV row: same numbers (full precision), quoted name.
+        let row = lines.next().expect("a row per agent");
+        let cells = split_csv(row);
+        assert_eq!(cells.len(), 21, "{row}");
+        assert_eq!(cells[col("agent")], agent.agent);
+        assert_eq!(cells[col("mean")].parse::<f64>().expect("mean"), agent.mean);
+        assert_eq!(cells[col("worst")].parse::<f64>().expect("worst"), agent.worst);
+        assert_eq!(cells[col("crashes")].parse::<usize>().expect("crashes"), agent.crashes);
+        let paper = cells[col("paper_mean")].clone();
+        assert_eq!(paper.parse::<f64>().ok(), agent.paper.map(|p| p.mean), "agent {a}");
+    }
+    assert!(lines.next().is_none());
+    // The Markdown and terminal tables name every agent and the paper's numbers.
+    let md = read(&dir.join("summary.md"));
+    let table = summary.format_table();
+    for agent in &summary.agents {
+        assert!(md.contains(&agent.agent.replace('|', "\\|")) && table.contains(&agent.agent));
+    }
+    assert!(md.contains("| 9.83 |") && md.contains("10.84 ± 0.16"), "{md}");
+    assert!(table.contains("paper mean ± std") && table.contains("9.83"), "{table}");
+    assert_eq!(md.lines().filter(|l| l.starts_with('|')).count(), 2 + 3);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Splits one CSV row (RFC 4180 quoting).
+fn split_csv(row: &str) -> Vec<String> {
+    let mut cells = vec![String::new()];
+    let mut quoted = false;
+    let mut chars = row.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                chars.next();
+                cells.last_mut().expect("a cell").push('"');
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => cells.push(String::new()),
+            (c, _) => cells.last_mut().expect("a cell").push(c),
+        }
+    }
+    cells
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let config = small_config(10);
+    let mut outputs = Vec::new();
+    for threads in [1, 2, 4] {
+        let dir = temp_dir(&format!("threads{threads}"));
+        let report = run_experiment(&config, &FakeRunner, &dir, &options(threads)).expect("run");
+        let summary = report.summary.expect("complete");
+        outputs.push((
+            sorted_records(&dir),
+            summary,
+            read(&dir.join("summary.md")),
+            read(&dir.join("summary.csv")),
+            read(&dir.join("summary.json")),
+            read(&dir.join("returns.svg")),
+        ));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+    assert_eq!(outputs[0].0.len(), 30);
+    assert_eq!(outputs[0], outputs[1]);
+    assert_eq!(outputs[0], outputs[2]);
+}
+
+#[test]
+fn every_agent_faces_the_same_seeds_and_its_own_profile() {
+    let config = small_config(4);
+    let seen = std::sync::Mutex::new(Vec::new());
+    let runner = |ep: &Episode<'_>| -> Result<EpisodeOutcome, std::io::Error> {
+        seen.lock().expect("lock").push((
+            ep.agent.name.clone(),
+            ep.index,
+            ep.seed,
+            ep.profile,
+            ep.decisions,
+        ));
+        Ok(FakeRunner::outcome(ep))
+    };
+    let dir = temp_dir("seeds");
+    run_experiment(&config, &runner, &dir, &options(2)).expect("run");
+    let mut seen = seen.into_inner().expect("lock");
+    seen.sort();
+    assert_eq!(seen.len(), 12);
+    for (name, index, seed, profile, decisions) in &seen {
+        assert_eq!(*seed, episode_seed(7, *index));
+        assert_eq!(*decisions, 5);
+        let expected =
+            if name == "DROP" { harness::Profile::V1_12 } else { harness::Profile::V2018 };
+        assert_eq!(*profile, expected);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn resuming_with_another_config_names_both_fingerprints() {
+    let config = small_config(3);
+    let dir = temp_dir("fingerprint");
+    run_experiment(&config, &FakeRunner, &dir, &options(1)).expect("run");
+    let mut other = config.clone();
+    other.agents[0].gamma = 0.95;
+    let e = run_experiment(&other, &FakeRunner, &dir, &options(1)).expect_err("other config");
+    let HarnessError::FingerprintMismatch { expected, found, .. } = &e else { panic!("{e:?}") };
+    assert_eq!(
+        (expected.as_str(), found.as_str()),
+        (other.fingerprint().as_str(), config.fingerprint().as_str())
+    );
+    let message = e.to_string();
+    assert!(
+        message.contains(&config.fingerprint()) && message.contains(&other.fingerprint()),
+        "{message}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn records_without_a_manifest_and_foreign_records_are_rejected() {
+    let config = small_config(3);
+    let dir = temp_dir("foreign");
+    std::fs::create_dir_all(&dir).expect("mkdir");
+    std::fs::write(dir.join("records.jsonl"), "").expect("write");
+    let e = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect_err("no manifest");
+    assert!(matches!(e, HarnessError::MissingManifest { .. }), "{e:?}");
+    std::fs::remove_file(dir.join("records.jsonl")).expect("rm");
+
+    // A record with a wrong seed, a complete garbage line, an unknown agent: each names its line.
+    run_experiment(&config, &FakeRunner, &dir, &options(1)).expect("run");
+    let good = read(&dir.join("records.jsonl"));
+    let first = good.lines().next().expect("a line").to_owned();
+    for (bad, needle) in [
+        (first.replacen("\"seed\":", "\"seed\":1", 1), "seed"),
+        ("{not json}".to_owned(), "line"),
+        (first.replacen("\"agent\":\"", "\"agent\":\"X", 1), "not in the config"),
+        (first.replacen("\"decisions\":", "\"decisions\":9", 1), "decisions"),
+    ] {
+        std::fs::write(dir.join("records.jsonl"), format!("{good}{bad}\n")).expect("write");
+        let e =
+            run_experiment(&config, &FakeRunner, &dir, &options(1)).expect_err("invalid record");
+        assert!(matches!(&e, HarnessError::InvalidRecord { line: 10, .. }), "{e:?}");
+        assert!(e.to_string().contains(needle) && e.to_string().contains(":10:"), "{e}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn runner_errors_bad_outcomes_shards_and_threads_are_reported() {
+    let config = small_config(3);
+    let dir = temp_dir("errors");
+    let failing = |ep: &Episode<'_>| -> Result<EpisodeOutcome, std::io::Error> {
+        if ep.index == 1 {
+            Err(std::io::Error::other("scene blew up"))
+        } else {
+            Ok(FakeRunner::outcome(ep))
+        }
+    };
+    let e = run_experiment(&config, &failing, &dir, &options(1)).expect_err("runner error");
+    assert!(matches!(&e, HarnessError::Episode { episode: 1, .. }), "{e:?}");
+    assert!(e.to_string().contains("scene blew up") && e.to_string().contains("episode 1"), "{e}");
+    assert!(!dir.join("summary.md").exists());
+
+    let too_long = |ep: &Episode<'_>| -> Result<EpisodeOutcome, std::io::Error> {
+        Ok(EpisodeOutcome {
+            rewards: vec![1.0; ep.decisions + 1],
+            crashed: false,
+            planning_seconds: 0.0,
+        })
+    };
+    let e = run_experiment(&config, &too_long, &temp_dir("long"), &options(1))
+        .expect_err("too many rewards");
+    assert!(
+        matches!(&e, HarnessError::InvalidOutcome { .. }) && e.to_string().contains("6 rewards"),
+        "{e}"
+    );
+
+    let e = run_experiment(&config, &FakeRunner, &dir, &RunOptions { threads: 0, ..options(1) })
+        .expect_err("0 threads");
+    assert!(matches!(e, HarnessError::ZeroThreads), "{e:?}");
+    for bad in ["2/2", "3/1", "a/2", "1", "1/0", "-1/2", ""] {
+        let e = bad.parse::<Shard>().expect_err("invalid shard");
+        assert!(matches!(&e, HarnessError::InvalidShard { value } if value == bad), "{e:?}");
+        assert!(e.to_string().contains(&format!("{bad:?}")), "{e}");
+    }
+    assert!(matches!(Shard::new(2, 2), Err(HarnessError::InvalidShard { .. })));
+    assert_eq!("1/3".parse::<Shard>().expect("valid").to_string(), "1/3");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,107 @@
+//! Shards and merge: two shards merged equal the unsharded run; merge checks fingerprints and
+//! conflicting duplicates.
+
+use std::path::PathBuf;
+
+use harness::{HarnessError, RunOptions, merge, run_experiment};
+
+use crate::common::{FakeRunner, options, read, small_config, sorted_records, temp_dir};
+
+fn shard_opts(s: &str) -> RunOptions {
+    RunOptions { shard: s.parse().expect("valid shard"), ..options(2) }
+}
+
+#[test]
+fn two_merged_shards_equal_the_unsharded_run() {
+    let config = small_config(9);
+    let whole = temp_dir("whole");
+    run_experiment(&config, &FakeRunner, &whole, &options(2)).expect("whole run");
+    let (s0, s1) = (temp_dir("shard0"), temp_dir("shard1"));
+    let r0 = run_experiment(&config, &FakeRunner, &s0, &shard_opts("0/2")).expect("shard 0");
+    let r1 = run_experiment(&config, &FakeRunner, &s1, &shard_opts("1/2")).expect("shard 1");
+    assert_eq!((r0.ran, r1.ran), (15, 12)); // episodes 0,2,4,6,8 and 1,3,5,7 for 3 agents
+    assert!(sorted_records(&s0).iter().all(|r| r.episode % 2 == 0));
+    assert!(sorted_records(&s1).iter().all(|r| r.episode % 2 == 1));
+
+    let out = temp_dir("merged");
+    // One folder and one records file as inputs.
+    let report = merge(&[s0.clone(), s1.join("records.jsonl")], &out).expect("merge");
+    assert!(report.is_complete(), "{}", report.status());
+    assert_eq!(report.recorded, 27);
+    assert_eq!(sorted_records(&out), sorted_records(&whole));
+    for name in ["summary.md", "summary.csv", "summary.json", "returns.svg"] {
+        assert_eq!(read(&out.join(name)), read(&whole.join(name)), "{name}");
+    }
+    assert_eq!(read(&out.join("run.json")), read(&whole.join("run.json")));
+
+    // Merging again into the same output is refused (it is not an input) ...
+    let e = merge(&[s0.clone(), s1.clone()], &out).expect_err("output not empty");
+    assert!(matches!(e, HarnessError::OutputNotEmpty { .. }), "{e:?}");
+    // ... but identical duplicates are accepted when the output is an input.
+    let again = merge(&[out.clone(), s0.clone(), s1.clone()], &out).expect("idempotent merge");
+    assert_eq!(again.recorded, 27);
+    assert_eq!(sorted_records(&out), sorted_records(&whole));
+    // A single shard merges into an incomplete folder, without summary.
+    let partial = temp_dir("partial");
+    let report = merge(std::slice::from_ref(&s1), &partial).expect("partial merge");
+    assert!(!report.is_complete() && !partial.join("summary.md").exists());
+    for d in [whole, s0, s1, out, partial] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
+
+#[test]
+fn merge_rejects_other_configs_conflicts_and_no_input() {
+    let config = small_config(4);
+    let a = temp_dir("merge-a");
+    run_experiment(&config, &FakeRunner, &a, &shard_opts("0/2")).expect("shard");
+    let mut other = config.clone();
+    other.experiment.seed = 8;
+    let b = temp_dir("merge-b");
+    run_experiment(&other, &FakeRunner, &b, &shard_opts("1/2")).expect("shard of another config");
+    let e =
+        merge(&[a.clone(), b.clone()], &temp_dir("merge-out")).expect_err("fingerprints differ");
+    let HarnessError::MergeFingerprintMismatch { expected, found, .. } = &e else {
+        panic!("{e:?}")
+    };
+    assert_eq!((expected.clone(), found.clone()), (config.fingerprint(), other.fingerprint()));
+    assert!(
+        e.to_string().contains(&config.fingerprint())
+            && e.to_string().contains(&other.fingerprint())
+    );
+
+    // A copy of shard a with one reward changed conflicts with a.
+    let c = temp_dir("merge-c");
+    std::fs::create_dir_all(&c).expect("mkdir");
+    std::fs::copy(a.join("run.json"), c.join("run.json")).expect("copy");
+    let text = read(&a.join("records.jsonl"));
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    let mut rec: harness::EpisodeRecord = serde_json::from_str(&lines[0]).expect("record");
+    rec.rewards[0] *= 0.5;
+    rec.total_return = rec.rewards.iter().sum();
+    lines[0] = serde_json::to_string(&rec).expect("json");
+    std::fs::write(c.join("records.jsonl"), lines.join("\n") + "\n").expect("write");
+    let e = merge(&[a.clone(), c.clone()], &temp_dir("merge-out2")).expect_err("conflict");
+    assert!(
+        matches!(&e, HarnessError::ConflictingRecords { agent, episode, .. } if *agent == rec.agent && *episode == rec.episode),
+        "{e:?}"
+    );
+    // Only the planning time differs: the same outcome, accepted.
+    let mut same: harness::EpisodeRecord =
+        serde_json::from_str(text.lines().next().expect("line")).expect("record");
+    same.planning_seconds += 1.0;
+    lines[0] = serde_json::to_string(&same).expect("json");
+    std::fs::write(c.join("records.jsonl"), lines.join("\n") + "\n").expect("write");
+    let out3 = temp_dir("merge-out3");
+    assert_eq!(merge(&[a.clone(), c.clone()], &out3).expect("same outcomes").recorded, 6);
+
+    assert!(matches!(merge(&[], &temp_dir("merge-none")), Err(HarnessError::NothingToMerge)));
+    let no_manifest = temp_dir("merge-nomanifest");
+    std::fs::create_dir_all(&no_manifest).expect("mkdir");
+    let e =
+        merge(&[PathBuf::from(&no_manifest)], &temp_dir("merge-out4")).expect_err("no manifest");
+    assert!(matches!(e, HarnessError::MissingManifest { .. }), "{e:?}");
+    for d in [a, b, c, out3, no_manifest] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
