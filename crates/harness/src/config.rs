@@ -121,7 +121,7 @@ macro_rules! named_enum {
         impl FromStr for $ty {
             type Err = ConfigError;
 
-            /// Parses the config name; the error's key is the command-line flag or a placeholder.
+            /// Parses the config name (for command-line flags: a profile's error names `--profile`).
             fn from_str(s: &str) -> Result<Self, ConfigError> {
                 Self::from_name(s).ok_or_else(|| ($err)(s))
             }
@@ -129,7 +129,7 @@ macro_rules! named_enum {
     };
 }
 
-named_enum!(Profile, |s: &str| ConfigError::UnknownProfile { key: "profile".into(), value: s.into() }, {
+named_enum!(Profile, |s: &str| ConfigError::UnknownProfile { key: "--profile".into(), value: s.into() }, {
     V2018 => "v2018",
     V1_12 => "v1.12",
 });

@@ -53,12 +53,20 @@
 //! # Ok::<(), harness::HarnessError>(())
 //! ```
 //!
+//! # Front ends
+//!
+//! `cargo xtask experiment` fills an [`ExperimentArgs`] from its flags and calls [`experiment`]
+//! with the real roundabout runner; `cargo xtask merge` fills a [`MergeArgs`] and calls
+//! [`merge_shards`]. Both return a [`RunReport`] whose [`RunReport::status`] and
+//! [`Summary::format_table`] are what to print.
+//!
 //! # Output folder
 //!
 //! * `run.json`: the [`Manifest`] (format version, config fingerprint, normalised config TOML).
 //! * `records.jsonl`: one [`EpisodeRecord`] per line, in completion order.
 //! * `summary.md`, `summary.csv`, `summary.json`, `returns.svg`: only for a complete run.
 
+mod args;
 mod config;
 mod episode;
 mod error;
@@ -69,6 +77,10 @@ mod stats;
 mod summary;
 pub mod svg;
 
+pub use args::{
+    DEFAULT_CONFIG, DEFAULT_OUT_ROOT, ExperimentArgs, MergeArgs, ResolvedExperiment,
+    default_out_dir, experiment, merge_shards,
+};
 pub use config::{
     AUTHORS_ACTIONS, AgentSpec, BUILTIN_CONFIGS, Budget, BudgetUnit, ExperimentConfig,
     ExperimentSettings, ModelSet, Overrides, PaperReference, Planner, Profile, TABLE1_FAIR_TOML,

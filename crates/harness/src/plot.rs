@@ -12,8 +12,8 @@ use crate::records::EpisodeRecord;
 use crate::summary::group_by_agent;
 use crate::svg::{Style, Svg, Text};
 
-const WIDTH: f64 = 960.0;
-const LEFT: f64 = 210.0;
+const WIDTH: f64 = 1000.0;
+const LEFT: f64 = 270.0;
 const RIGHT: f64 = 30.0;
 const TOP: f64 = 56.0;
 const ROW: f64 = 64.0;
@@ -55,7 +55,7 @@ pub fn returns_svg<'a>(
         }
         if let Some(p) = agent.paper {
             lo = lo.min(p.worst);
-            hi = hi.max(p.mean + p.std).max(p.worst);
+            hi = hi.max(p.mean).max(p.worst);
         }
     }
     if !(lo.is_finite() && hi.is_finite()) {

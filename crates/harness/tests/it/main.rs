@@ -4,6 +4,7 @@
 
 #![allow(clippy::float_cmp)]
 
+mod args;
 mod common;
 mod config;
 mod plots;
