@@ -13,7 +13,12 @@ pub const DEFAULT_WIDTH: f64 = 4.0;
 /// `((a + π) mod 2π) − π` with floor-modulo semantics (Python `%`): the result lies in [−π, π).
 #[must_use]
 pub fn wrap_to_pi(a: f64) -> f64 {
-    let m = (a + PI) % TAU;
+    let m = a + PI;
+    // Fast path, bit-identical: fmod leaves a value already in [0, 2π) unchanged.
+    if (0.0..TAU).contains(&m) {
+        return m - PI;
+    }
+    let m = m % TAU;
     let m = if m < 0.0 { m + TAU } else { m };
     m - PI
 }
@@ -276,6 +281,42 @@ impl Lane {
         }
     }
 
+    /// [`Lane::local_coordinates`], or `None` when |r| > `max_abs_r` — decided before the
+    /// expensive part (the `atan2` of circular lanes). The values returned are identical to
+    /// [`Lane::local_coordinates`]'s.
+    #[must_use]
+    pub fn local_coordinates_near(&self, p: DVec2, max_abs_r: f64) -> Option<(f64, f64)> {
+        match self.shape {
+            Shape::Circular { center, radius, start_phase, direction, .. } => {
+                let d = p - center;
+                let rho = (d.x * d.x + d.y * d.y).sqrt();
+                let r = direction * (radius - rho);
+                if r.abs() > max_abs_r {
+                    return None;
+                }
+                let phi = d.y.atan2(d.x);
+                let phi = start_phase + wrap_to_pi(phi - start_phase);
+                Some((direction * (phi - start_phase) * radius, r))
+            }
+            _ => {
+                let (s, r) = self.local_coordinates(p);
+                (r.abs() <= max_abs_r).then_some((s, r))
+            }
+        }
+    }
+
+    /// The closest-lane metric ([`Lane::distance`], plus the heading term when `heading` is
+    /// given), or `None` when it certainly exceeds `bound` (|r| alone does).
+    #[must_use]
+    pub fn metric_within(&self, p: DVec2, heading: Option<f64>, bound: f64) -> Option<f64> {
+        let (s, r) = self.local_coordinates_near(p, bound)?;
+        let d = r.abs() + (s - self.length).max(0.0) + (0.0 - s).max(0.0);
+        Some(match heading {
+            Some(h) => d + wrap_to_pi(h - self.heading_at(s)).abs(),
+            None => d,
+        })
+    }
+
     /// Heading of the lane at longitudinal `s`.
     #[must_use]
     pub fn heading_at(&self, s: f64) -> f64 {
@@ -339,11 +380,23 @@ impl Lane {
 
     /// A lower bound of [`Lane::distance`] (and so of the heading variant) that costs a few
     /// comparisons: the Euclidean distance to the centre line's bounding box, divided by the
-    /// shape's factor. Used to skip lanes in the closest-lane search without changing its result.
+    /// shape's factor. The closest-lane search uses its squared form ([`Lane::prune_box`]).
+    #[cfg(test)]
     #[must_use]
     pub(crate) fn distance_lower_bound(&self, p: DVec2) -> f64 {
         let d = (self.bbox_min - p).max(p - self.bbox_max).max(DVec2::ZERO);
         (d.x * d.x + d.y * d.y).sqrt() / self.bound_factor
+    }
+
+    /// The bounding box and bound factor, `[min x, min y, max x, max y, factor²]`.
+    pub(crate) fn prune_box(&self) -> [f64; 5] {
+        [
+            self.bbox_min.x,
+            self.bbox_min.y,
+            self.bbox_max.x,
+            self.bbox_max.y,
+            self.bound_factor * self.bound_factor,
+        ]
     }
 }
 

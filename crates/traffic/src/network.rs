@@ -113,8 +113,81 @@ pub struct RoadNetwork {
     out: Vec<Vec<u16>>,
     // Nodes in order of their first use as a from-node (Python dict order of `graph`).
     from_order: Vec<NodeId>,
-    // Every lane in graph iteration order (the closest-lane scan order).
+    // Every lane in graph iteration order (the closest-lane scan order), with a contiguous copy
+    // of the lanes and of their pruning boxes in that order.
     scan: Vec<LaneIndex>,
+    scan_lanes: Vec<Lane>,
+    scan_boxes: Vec<[f64; 5]>,
+    // Spatial index of the scan, built on first use.
+    grid: std::sync::OnceLock<LaneGrid>,
+}
+
+/// A uniform grid over the network: each cell lists (in scan order) the lanes whose pruning
+/// box lies within `reach · factor` of the cell, so a query whose cap is at most `reach` only
+/// needs that list.
+#[derive(Clone, Debug)]
+struct LaneGrid {
+    origin: DVec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    reach: f64,
+    starts: Vec<u32>,
+    items: Vec<u16>,
+}
+
+impl LaneGrid {
+    fn build(boxes: &[[f64; 5]]) -> Self {
+        let reach = 8.0;
+        let mut lo = DVec2::splat(f64::INFINITY);
+        let mut hi = DVec2::splat(f64::NEG_INFINITY);
+        for b in boxes {
+            lo = lo.min(DVec2::new(b[0], b[1]));
+            hi = hi.max(DVec2::new(b[2], b[3]));
+        }
+        let origin = lo - DVec2::splat(2.0 * reach);
+        let extent = hi + DVec2::splat(2.0 * reach) - origin;
+        let cell = (extent.max_element() / 256.0).max(8.0);
+        let nx = ((extent.x / cell).ceil() as usize).max(1);
+        let ny = ((extent.y / cell).ceil() as usize).max(1);
+        let mut starts = Vec::with_capacity(nx * ny + 1);
+        let mut items = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                starts.push(items.len() as u32);
+                let c0 = origin + DVec2::new(i as f64, j as f64) * cell;
+                let c1 = c0 + DVec2::splat(cell);
+                for (k, b) in boxes.iter().enumerate() {
+                    let dx = (b[0] - c1.x).max(c0.x - b[2]).max(0.0);
+                    let dy = (b[1] - c1.y).max(c0.y - b[3]).max(0.0);
+                    // Keep with a relative margin so that rounding never drops a needed lane.
+                    if dx * dx + dy * dy <= (reach * reach * b[4]) * (1.0 + 1e-9) + 1e-9 {
+                        items.push(k as u16);
+                    }
+                }
+            }
+        }
+        starts.push(items.len() as u32);
+        Self { origin, cell, nx, ny, reach, starts, items }
+    }
+
+    /// The candidate lanes (scan indices) for a point, when the query's cap allows it.
+    fn candidates(&self, p: DVec2, cap: f64) -> Option<&[u16]> {
+        // NaN caps or points fall through to the full scan.
+        if cap.is_nan() || cap > self.reach {
+            return None;
+        }
+        let q = (p - self.origin) / self.cell;
+        if q.x.is_nan() || q.y.is_nan() || q.x < 0.0 || q.y < 0.0 {
+            return None;
+        }
+        let (i, j) = (q.x as usize, q.y as usize);
+        if i >= self.nx || j >= self.ny {
+            return None;
+        }
+        let c = j * self.nx + i;
+        Some(&self.items[self.starts[c] as usize..self.starts[c + 1] as usize])
+    }
 }
 
 impl RoadNetwork {
@@ -179,6 +252,9 @@ impl RoadNetwork {
                 }
             }
         }
+        self.scan_lanes = self.scan.iter().map(|&i| *self.lane(i)).collect();
+        self.scan_boxes = self.scan_lanes.iter().map(Lane::prune_box).collect();
+        self.grid = std::sync::OnceLock::new();
     }
 
     /// The road from `f` to `t`, if any.
@@ -291,19 +367,36 @@ impl RoadNetwork {
             Some(h) => l.distance_with_heading(p, h),
             None => l.distance(p),
         };
-        let cap = hint.map_or(f64::INFINITY, |h| metric(self.lane(h)) * (1.0 + 1e-12) + 1e-9);
+        let hint_distance = hint.map(|h| metric(self.lane(h)));
+        let cap = hint_distance.map_or(f64::INFINITY, |d| d * (1.0 + 1e-12) + 1e-9);
+        let cap2 = cap * cap;
         let mut best = f64::INFINITY;
         let mut best_index = self.scan.first().copied().unwrap_or_default();
-        for &index in &self.scan {
-            let lane = self.lane(index);
-            if lane.distance_lower_bound(p) > cap {
-                continue;
+        let mut visit = |k: usize| {
+            let (index, lane, b) = (self.scan[k], &self.scan_lanes[k], &self.scan_boxes[k]);
+            let dx = (b[0] - p.x).max(p.x - b[2]).max(0.0);
+            let dy = (b[1] - p.y).max(p.y - b[3]).max(0.0);
+            // Skip when the lower bound |p − box| / factor exceeds the hint's distance.
+            if dx * dx + dy * dy > cap2 * b[4] {
+                return;
             }
-            let d = metric(lane);
+            let d = match hint_distance {
+                Some(d) if Some(index) == hint => d,
+                // A lane whose |r| alone exceeds the best so far cannot be a (first) minimum.
+                _ => match lane.metric_within(p, heading, best.min(cap)) {
+                    Some(d) => d,
+                    None => return,
+                },
+            };
             if d < best {
                 best = d;
                 best_index = index;
             }
+        };
+        let grid = self.grid.get_or_init(|| LaneGrid::build(&self.scan_boxes));
+        match grid.candidates(p, cap) {
+            Some(list) => list.iter().for_each(|&k| visit(usize::from(k))),
+            None => (0..self.scan.len()).for_each(visit),
         }
         best_index
     }

@@ -483,7 +483,11 @@ impl World<'_> {
             {
                 continue;
             }
-            let (su, ru) = lane.local_coordinates(u.position);
+            let Some((su, ru)) =
+                lane.local_coordinates_near(u.position, lane.width() / 2.0 + margin)
+            else {
+                continue;
+            };
             if !lane.on_lane_local(su, ru, margin) {
                 continue;
             }

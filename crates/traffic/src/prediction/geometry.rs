@@ -1,0 +1,211 @@
+//! Sound lane geometry over a position box: local coordinates `(s, r)`, the lane heading at an
+//! interval of longitudinal positions, and `wrap_to_pi` of an interval.
+//!
+//! Every function encloses the value the point code of [`crate::Lane`] computes in floating
+//! point for **every** point of the box. The formulas mirror the point code operation by
+//! operation, so that outward rounding of each interval primitive also covers the rounding of
+//! the point computation (rounding to nearest is monotone). The one exception is the polar
+//! angle of circular lanes, taken over the box's corners and widened by [`ANGLE_MARGIN`].
+
+use std::f64::consts::{PI, TAU};
+
+use glam::DVec2;
+use interval::Interval;
+
+use crate::lane::{Lane, Shape, wrap_to_pi};
+
+/// Widening of the polar angle range of a circular lane (covers libm's `atan2` error and the
+/// rounding of the point code's `start + wrap(φ − start) − start`), rad.
+pub(crate) const ANGLE_MARGIN: f64 = 1e-12;
+
+/// `[−π, π]` with the float constant: the range of the point `wrap_to_pi`.
+const FULL_TURN: Interval = match Interval::new(-PI, PI) {
+    Ok(i) => i,
+    Err(_) => Interval::ENTIRE,
+};
+
+/// A position box.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PosBox {
+    pub(crate) x: Interval,
+    pub(crate) y: Interval,
+}
+
+/// Unit direction of a straight or sine lane's segment, computed as `Lane::new` does.
+fn segment(start: DVec2, end: DVec2) -> (DVec2, DVec2, f64) {
+    let d = end - start;
+    let length = (d.x * d.x + d.y * d.y).sqrt();
+    let dir = d / length;
+    (dir, DVec2::new(-dir.y, dir.x), d.y.atan2(d.x))
+}
+
+/// Encloses `lane.local_coordinates(p)` for every `p` of the box. Returns the entire line for
+/// `s` when a circular lane's box contains the centre or straddles the angle cut.
+pub(crate) fn local_coordinates(lane: &Lane, b: PosBox) -> (Interval, Interval) {
+    match *lane.shape() {
+        Shape::Straight { start, end } => {
+            let (dir, lat, _) = segment(start, end);
+            let (dx, dy) = (b.x - start.x, b.y - start.y);
+            (dx * dir.x + dy * dir.y, dx * lat.x + dy * lat.y)
+        }
+        Shape::Sine { start, end, amplitude, pulsation, phase } => {
+            let (dir, lat, _) = segment(start, end);
+            let (dx, dy) = (b.x - start.x, b.y - start.y);
+            let s = dx * dir.x + dy * dir.y;
+            let r = dx * lat.x + dy * lat.y;
+            (s, r - amplitude * (s * pulsation + phase).sin())
+        }
+        Shape::Circular { center, radius, start_phase, direction, .. } => {
+            let (dx, dy) = (b.x - center.x, b.y - center.y);
+            let rho = (dx.sqr() + dy.sqr()).sqrt().unwrap_or(Interval::ENTIRE);
+            let r = direction * (radius - rho);
+            let s = polar_offset(dx, dy, start_phase)
+                .map_or(Interval::ENTIRE, |phi| phi * direction * radius);
+            (s, r)
+        }
+    }
+}
+
+/// The range of `wrap_to_pi(atan2(dy, dx) − start)` over the box, widened by [`ANGLE_MARGIN`];
+/// `None` if the box may contain the centre or the range may cross the cut at ±π.
+fn polar_offset(dx: Interval, dy: Interval, start: f64) -> Option<Interval> {
+    if dx.contains(0.0) && dy.contains(0.0) {
+        return None;
+    }
+    if !(dx.is_bounded() && dy.is_bounded()) {
+        return None;
+    }
+    // Over a convex set that misses the origin, the polar angle is extremal at a vertex.
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for x in [dx.lo(), dx.hi()] {
+        for y in [dy.lo(), dy.hi()] {
+            let w = wrap_to_pi(y.atan2(x) - start);
+            lo = lo.min(w);
+            hi = hi.max(w);
+        }
+    }
+    // The box subtends less than π; a wider corner spread means the cut lies inside.
+    if hi - lo >= PI / 2.0 {
+        return None;
+    }
+    Interval::new(lo - ANGLE_MARGIN, hi + ANGLE_MARGIN).ok()
+}
+
+/// Encloses `lane.heading_at(s)` for every `s` of the interval.
+pub(crate) fn heading_at(lane: &Lane, s: Interval) -> Interval {
+    match *lane.shape() {
+        Shape::Straight { start, end } => Interval::new(segment(start, end).2, segment(start, end).2)
+            .unwrap_or(Interval::ENTIRE),
+        Shape::Sine { start, end, amplitude, pulsation, phase } => {
+            let heading = segment(start, end).2;
+            ((s * pulsation + phase).cos() * (amplitude * pulsation)).atan() + heading
+        }
+        Shape::Circular { radius, start_phase, direction, .. } => {
+            let phi = (s * direction / radius).unwrap_or(Interval::ENTIRE) + start_phase;
+            phi + PI / 2.0 * direction
+        }
+    }
+}
+
+/// Encloses the point `wrap_to_pi(a)` (floor-modulo with the float π and 2π) for every `a` of
+/// the interval: a shift by a multiple of 2π when the whole interval lies in one period, else
+/// `[−π, π]`.
+pub(crate) fn wrap(a: Interval) -> Interval {
+    if !a.is_bounded() {
+        return FULL_TURN;
+    }
+    let t = a + PI;
+    let q = (t.lo() / TAU).floor();
+    if !q.is_finite() {
+        return FULL_TURN;
+    }
+    // m = t − q·2π must lie in [0, 2π) for every point: then the point code's remainder is
+    // exactly t − q·2π (or its rounding, for negative t), which this enclosure contains.
+    let m = t - Interval::new(q, q).map_or(Interval::ENTIRE, |q| q * TAU);
+    if m.lo() >= 0.0 && m.hi() < TAU {
+        m - PI
+    } else {
+        FULL_TURN
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lane::LineType;
+
+    fn iv(lo: f64, hi: f64) -> Interval {
+        Interval::new(lo, hi).expect("valid")
+    }
+
+    fn lanes() -> Vec<Lane> {
+        vec![
+            Lane::straight(DVec2::new(2.0, 170.0), DVec2::new(2.0, 42.5)),
+            Lane::new(
+                Shape::Sine {
+                    start: DVec2::new(7.0, 42.5),
+                    end: DVec2::new(7.0, 25.5),
+                    amplitude: 5.0,
+                    pulsation: 2.0 * PI / 85.0,
+                    phase: -PI / 2.0,
+                },
+                4.0,
+                None,
+                false,
+                [LineType::Continuous; 2],
+            ),
+            Lane::new(
+                Shape::Circular {
+                    center: DVec2::ZERO,
+                    radius: 20.0,
+                    start_phase: 66f64.to_radians(),
+                    end_phase: 24f64.to_radians(),
+                    direction: -1.0,
+                },
+                4.0,
+                None,
+                false,
+                [LineType::Continuous, LineType::Striped],
+            ),
+        ]
+    }
+
+    #[test]
+    fn boxes_enclose_every_sampled_point() {
+        for lane in lanes() {
+            for k in 0..40 {
+                let s0 = lane.length() * f64::from(k) / 40.0;
+                let c = lane.position(s0, 0.7);
+                let b = PosBox { x: iv(c.x - 0.8, c.x + 0.3), y: iv(c.y - 0.2, c.y + 1.1) };
+                let (s, r) = local_coordinates(&lane, b);
+                let h = heading_at(&lane, s);
+                for i in 0..=6 {
+                    for j in 0..=6 {
+                        let p = DVec2::new(
+                            b.x.lo() + b.x.width() * f64::from(i) / 6.0,
+                            b.y.lo() + b.y.width() * f64::from(j) / 6.0,
+                        );
+                        let (ps, pr) = lane.local_coordinates(p);
+                        assert!(s.contains(ps) && r.contains(pr), "{lane:?} {p} {s} {r}");
+                        assert!(h.contains(lane.heading_at(ps)), "{lane:?} {ps} {h}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn wrap_encloses_the_point_wrap() {
+        for (lo, hi) in [(-0.3, 0.4), (3.0, 3.2), (-7.0, -6.5), (12.0, 12.1), (-3.2, -3.1)] {
+            let w = wrap(iv(lo, hi));
+            for k in 0..=50 {
+                let a = lo + (hi - lo) * f64::from(k) / 50.0;
+                assert!(w.contains(wrap_to_pi(a)), "{lo} {hi} {a} {w}");
+            }
+            assert!(w.width() < 0.5 || w == FULL_TURN, "{w}");
+        }
+        assert_eq!(wrap(iv(3.0, 3.2)), FULL_TURN);
+        assert!(wrap(iv(12.0, 12.1)).hi() < PI);
+    }
+}

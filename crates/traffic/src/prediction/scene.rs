@@ -1,0 +1,476 @@
+//! The interval scene: the ego and any point vehicles exact, the other vehicles as interval
+//! vehicles around their nominal trajectories; frame and decision stepping, and the
+//! deterministic MDP a robust planner runs on.
+
+use interval::Interval;
+use mdp::{DeterministicMdp, Outcome};
+
+use super::collision::{CollisionTest, possible_collision, worst_case_collision};
+use super::compat::{ObserverInputs, partial_step};
+use super::geometry;
+use super::sound::{self, SoundBox, ThetaBox};
+use super::{FrameDecision, PredictionError, Predictor, StateBounds};
+use crate::lane::VEHICLE_LENGTH;
+use crate::network::LaneIndex;
+use crate::profile::{DriverParams, LinearParams, ParamBox, Profile};
+use crate::roundabout::{DT, FRAMES_PER_DECISION, RewardModel, Roundabout};
+use crate::scene::Scene;
+use crate::vehicle::{Behavior, MetaAction, Vehicle};
+
+/// One interval vehicle: its index in the nominal scene, its bounds and what the last frame
+/// decided.
+#[derive(Clone, Copy, Debug)]
+struct Tracked {
+    index: usize,
+    bounds: StateBounds,
+    theta: ParamBox,
+    /// A road-previous target lane some trajectories may still follow.
+    prev_target: Option<LaneIndex>,
+    decision: FrameDecision,
+    steering: Interval,
+    acceleration: Interval,
+}
+
+/// A traffic scene whose other vehicles are interval vehicles (see the `prediction` module
+/// docs). Cloning copies the nominal scene and a few hundred bytes per interval vehicle.
+#[derive(Clone, Debug)]
+pub struct IntervalScene {
+    nominal: Scene,
+    tracked: Vec<Tracked>,
+    predictor: Predictor,
+    collision: CollisionTest,
+    possibly_crashed: bool,
+}
+
+fn check_box(b: &ParamBox) -> Result<(), PredictionError> {
+    const NAMES: [&str; 5] = ["theta_a[0]", "theta_a[1]", "theta_a[2]", "theta_b[0]", "theta_b[1]"];
+    let lo = [b.lo.theta_a[0], b.lo.theta_a[1], b.lo.theta_a[2], b.lo.theta_b[0], b.lo.theta_b[1]];
+    let hi = [b.hi.theta_a[0], b.hi.theta_a[1], b.hi.theta_a[2], b.hi.theta_b[0], b.hi.theta_b[1]];
+    for k in 0..5 {
+        if !(lo[k].is_finite() && hi[k].is_finite() && lo[k] <= hi[k]) {
+            return Err(PredictionError::InvalidParameterBox {
+                component: NAMES[k],
+                lo: lo[k],
+                hi: hi[k],
+            });
+        }
+    }
+    Ok(())
+}
+
+fn theta_box(b: &ParamBox) -> ThetaBox {
+    let iv = |lo: f64, hi: f64| Interval::new(lo, hi).unwrap_or(Interval::ENTIRE);
+    ThetaBox {
+        a: [0, 1, 2].map(|k| iv(b.lo.theta_a[k], b.hi.theta_a[k])),
+        b: [0, 1].map(|k| iv(b.lo.theta_b[k], b.hi.theta_b[k])),
+    }
+}
+
+fn sound_box(b: &StateBounds) -> SoundBox {
+    let iv = |p: [f64; 2]| Interval::new(p[0], p[1]).unwrap_or(Interval::ENTIRE);
+    SoundBox { x: iv(b.x), y: iv(b.y), heading: iv(b.heading), speed: iv(b.speed) }
+}
+
+fn bounds_of(b: &SoundBox) -> StateBounds {
+    StateBounds {
+        x: [b.x.lo(), b.x.hi()],
+        y: [b.y.lo(), b.y.hi()],
+        heading: [b.heading.lo(), b.heading.hi()],
+        speed: [b.speed.lo(), b.speed.hi()],
+    }
+}
+
+fn kind(b: &Behavior) -> &'static str {
+    match b {
+        Behavior::Ego { .. } => "the ego",
+        Behavior::Idm => "an IDM vehicle",
+        Behavior::Linear(_) => "a linear vehicle",
+    }
+}
+
+impl IntervalScene {
+    /// highway-env's `change_vehicles(IntervalVehicle)`: every non-ego vehicle of `scene`
+    /// becomes an interval vehicle, a linear vehicle with the profile's **nominal** θ and
+    /// linear-vehicle constants (its state, set-points, route and timer are kept, its own θ is
+    /// not), with parameters in `theta`.
+    ///
+    /// # Errors
+    /// [`PredictionError::InvalidParameterBox`] if a component of `theta` is not a finite
+    /// `lo ≤ hi` pair.
+    pub fn new(
+        scene: &Scene,
+        theta: ParamBox,
+        predictor: Predictor,
+        collision: CollisionTest,
+    ) -> Result<Self, PredictionError> {
+        check_box(&theta)?;
+        let profile = scene.profile();
+        let mut nominal = scene.clone();
+        let mut indices = Vec::with_capacity(nominal.vehicles().len());
+        for (i, v) in nominal.vehicles_mut().iter_mut().enumerate() {
+            if !v.is_ego() {
+                v.behavior = Behavior::Linear(LinearParams::nominal(profile));
+                let enable = v.enable_lane_change;
+                v.params = DriverParams::linear(profile);
+                v.enable_lane_change = enable;
+                indices.push(i);
+            }
+        }
+        Self::build(nominal, &indices, theta, predictor, collision)
+    }
+
+    /// An interval scene in which only the listed vehicles (which must be linear vehicles,
+    /// whose own θ is the nominal one) are interval vehicles; every other vehicle is simulated
+    /// exactly as a point, as highway-env does for non-interval vehicles.
+    ///
+    /// # Errors
+    /// [`PredictionError::NoSuchVehicle`], [`PredictionError::NotLinear`], or
+    /// [`PredictionError::InvalidParameterBox`].
+    pub fn with_interval_vehicles(
+        scene: &Scene,
+        indices: &[usize],
+        theta: ParamBox,
+        predictor: Predictor,
+        collision: CollisionTest,
+    ) -> Result<Self, PredictionError> {
+        check_box(&theta)?;
+        let count = scene.vehicles().len();
+        for &index in indices {
+            let v = scene.vehicles().get(index).ok_or(PredictionError::NoSuchVehicle { index, count })?;
+            if !matches!(v.behavior, Behavior::Linear(_)) {
+                return Err(PredictionError::NotLinear { index, found: kind(&v.behavior) });
+            }
+        }
+        Self::build(scene.clone(), indices, theta, predictor, collision)
+    }
+
+    fn build(
+        nominal: Scene,
+        indices: &[usize],
+        theta: ParamBox,
+        predictor: Predictor,
+        collision: CollisionTest,
+    ) -> Result<Self, PredictionError> {
+        let tracked = indices
+            .iter()
+            .map(|&index| {
+                let v = &nominal.vehicles()[index];
+                Tracked {
+                    index,
+                    bounds: StateBounds::point(v),
+                    theta,
+                    prev_target: None,
+                    decision: FrameDecision {
+                        lane: v.lane,
+                        targets: [Some(v.target_lane), None, None],
+                        fronts: [None; 4],
+                    },
+                    steering: Interval::ZERO,
+                    acceleration: Interval::ZERO,
+                }
+            })
+            .collect();
+        Ok(Self { nominal, tracked, predictor, collision, possibly_crashed: false })
+    }
+
+    /// The nominal scene (nominal θ for the interval vehicles; the ego's `crashed` flag is
+    /// also set when the worst-case test fired).
+    #[must_use]
+    pub fn nominal(&self) -> &Scene {
+        &self.nominal
+    }
+
+    /// The predictor in use.
+    #[must_use]
+    pub fn predictor(&self) -> Predictor {
+        self.predictor
+    }
+
+    /// Whether the worst-case test has fired (or the nominal ego crashed).
+    #[must_use]
+    pub fn possibly_crashed(&self) -> bool {
+        self.possibly_crashed || self.nominal.ego().is_some_and(|e| e.crashed)
+    }
+
+    /// Indices (into the nominal scene's vehicles) of the interval vehicles.
+    pub fn interval_vehicles(&self) -> impl Iterator<Item = usize> + '_ {
+        self.tracked.iter().map(|t| t.index)
+    }
+
+    /// The state bounds of vehicle `index`, if it is an interval vehicle.
+    #[must_use]
+    pub fn bounds(&self, index: usize) -> Option<StateBounds> {
+        self.tracked.iter().find(|t| t.index == index).map(|t| t.bounds)
+    }
+
+    /// The discrete decisions the last frame's prediction of vehicle `index` assumed.
+    #[must_use]
+    pub fn decision(&self, index: usize) -> Option<FrameDecision> {
+        self.tracked.iter().find(|t| t.index == index).map(|t| t.decision)
+    }
+
+    fn tracked_bounds(&self, j: usize) -> Option<StateBounds> {
+        self.tracked.iter().find(|t| t.index == j).map(|t| t.bounds)
+    }
+
+    /// One simulation frame: `act()` of the nominal scene, the interval update of every
+    /// interval vehicle, the nominal `step(dt)`, then the worst-case collision test.
+    pub fn step_frame(&mut self, dt: f64) {
+        self.nominal.act();
+        let pre: Option<Vec<StateBounds>> = (self.nominal.profile() == Profile::V2018
+            && self.collision == CollisionTest::Sound)
+            .then(|| self.tracked.iter().map(|t| t.bounds).collect());
+        match self.predictor {
+            Predictor::Sound => self.sound_frame(dt),
+            Predictor::Compat => self.compat_frame(dt),
+        }
+        self.collide(dt, pre.as_deref());
+    }
+
+    fn box_of(&self, j: usize) -> SoundBox {
+        self.tracked_bounds(j)
+            .map_or_else(|| sound_box(&StateBounds::point(&self.nominal.vehicles()[j])), |b| sound_box(&b))
+    }
+
+    fn sound_frame(&mut self, dt: f64) {
+        let profile = self.nominal.profile();
+        let net = self.nominal.network().clone();
+        for k in 0..self.tracked.len() {
+            let t = self.tracked[k];
+            let i = t.index;
+            let v = self.nominal.vehicles()[i];
+            let me = sound_box(&t.bounds);
+            let theta = theta_box(&t.theta);
+            // Road-previous targets stay candidates while some of the box has not reached the
+            // switching point of `follow_road`.
+            let last = t.decision.targets[0];
+            let mut prev = t.prev_target;
+            if let Some(last) = last
+                && last.road != v.target_lane.road
+            {
+                prev = Some(last);
+            }
+            let switch_at = |lane: LaneIndex| net.lane(lane).length() - VEHICLE_LENGTH / 2.0;
+            let s_on = |lane: LaneIndex| geometry::local_coordinates(net.lane(lane), me.position()).0;
+            prev = prev.filter(|&l| l != v.target_lane && s_on(l).lo() <= switch_at(l));
+            let mut targets = [Some(v.target_lane), prev, None];
+            if s_on(v.target_lane).hi() > switch_at(v.target_lane) {
+                let mut route = v.route;
+                let next =
+                    net.next_lane(v.target_lane, &mut route, v.position, profile, &mut |_| 0);
+                if next != v.target_lane && Some(next) != prev {
+                    targets[2] = Some(next);
+                }
+            }
+            let mut fronts = [None; 4];
+            let (steering, acceleration) = if v.crashed {
+                (Interval::ZERO, -me.speed)
+            } else {
+                let mut steering: Option<Interval> = None;
+                for c in targets.iter().flatten() {
+                    let d = sound::steering(&me, &theta, net.lane(*c), profile);
+                    steering = Some(steering.map_or(d, |s| s.hull(d)));
+                }
+                let lane = net.lane(v.lane);
+                let front = self.nominal.neighbours(i, Some(v.lane)).0;
+                fronts[0] = front;
+                let law = |f: Option<usize>| {
+                    let fb = f.map(|j| self.box_of(j));
+                    sound::acceleration(&me, v.target_speed, fb.as_ref(), &theta, &v.params, lane, profile)
+                };
+                let a_cur = law(front);
+                let mut acc: Option<Interval> = None;
+                for (n, c) in targets.iter().enumerate() {
+                    let Some(c) = *c else { continue };
+                    let a = if profile == Profile::V2018 || c == v.lane {
+                        a_cur
+                    } else {
+                        let f = self.nominal.neighbours(i, Some(c)).0;
+                        fronts[n + 1] = f;
+                        a_cur.min(law(f))
+                    };
+                    acc = Some(acc.map_or(a, |x| x.hull(a)));
+                }
+                (
+                    steering.unwrap_or(Interval::ZERO),
+                    sound::clip_acceleration(acc.unwrap_or(a_cur), &v.params),
+                )
+            };
+            let tr = &mut self.tracked[k];
+            tr.prev_target = prev;
+            tr.decision = FrameDecision { lane: v.lane, targets, fronts };
+            tr.steering = steering;
+            tr.acceleration = acceleration;
+        }
+        for t in &mut self.tracked {
+            let b = sound::kinematics(&sound_box(&t.bounds), t.steering, t.acceleration, dt, profile);
+            t.bounds = bounds_of(&b);
+        }
+        self.nominal.step(dt);
+    }
+
+    fn compat_frame(&mut self, dt: f64) {
+        let profile = self.nominal.profile();
+        let net = self.nominal.network().clone();
+        // The road as each interval vehicle sees it when it steps: the vehicles before it in
+        // the list have already stepped (`Road.step` steps them in order).
+        let mut view = self.nominal.clone();
+        for i in 0..view.vehicles().len() {
+            if let Some(k) = self.tracked.iter().position(|t| t.index == i) {
+                let v = view.vehicles()[i];
+                let t = self.tracked[k];
+                let bounds = if v.crashed {
+                    StateBounds::point(&v)
+                } else {
+                    let front = view.neighbours(i, Some(v.lane)).0;
+                    let front_bounds = front.map(|j| {
+                        self.tracked_bounds(j).unwrap_or_else(|| StateBounds::point(&view.vehicles()[j]))
+                    });
+                    let input = ObserverInputs {
+                        nominal: &v,
+                        lane: net.lane(v.lane),
+                        target: net.lane(v.target_lane),
+                        front: front_bounds,
+                        theta: &t.theta,
+                        params: &v.params,
+                    };
+                    partial_step(&t.bounds, &input, dt, profile)
+                };
+                let tr = &mut self.tracked[k];
+                tr.bounds = bounds;
+                tr.decision = FrameDecision {
+                    lane: v.lane,
+                    targets: [Some(v.target_lane), None, None],
+                    fronts: [None; 4],
+                };
+            }
+            let v = &mut view.vehicles_mut()[i];
+            v.step(dt, &net, profile);
+        }
+        self.nominal.step(dt);
+    }
+
+    fn collide(&mut self, dt: f64, pre: Option<&[StateBounds]>) {
+        let profile = self.nominal.profile();
+        let Some(e) = self.nominal.vehicles().iter().position(Vehicle::is_ego) else { return };
+        for k in 0..self.tracked.len() {
+            let t = self.tracked[k];
+            let ego = self.nominal.vehicles()[e];
+            let other = self.nominal.vehicles()[t.index];
+            let hit = match self.collision {
+                CollisionTest::Off => false,
+                CollisionTest::Reference => {
+                    !other.crashed && worst_case_collision(&ego, &t.bounds, other.heading, profile)
+                }
+                CollisionTest::Sound => {
+                    let b = pre.and_then(|p| p.get(k)).map_or(t.bounds, |p| p.hull(&t.bounds));
+                    possible_collision(&ego, &b, profile, dt)
+                }
+            };
+            if hit {
+                self.possibly_crashed = true;
+                let speed = ego.speed.min(other.speed);
+                let vs = self.nominal.vehicles_mut();
+                vs[e].speed = speed;
+                vs[e].crashed = true;
+                vs[t.index].speed = speed;
+                vs[t.index].crashed = true;
+            }
+        }
+    }
+
+    /// One decision of the roundabout loop (the same frame loop as
+    /// [`crate::simulate_decision`]): the ego's meta-action, then `frames` frames; 2018 stops
+    /// at a crash or at `duration` decisions. Returns whether the state is terminal (possibly
+    /// crashed, or 2018's duration reached).
+    pub fn step_decision(&mut self, action: MetaAction, frames: u32, dt: f64, duration: u32) -> bool {
+        self.nominal.decisions += 1;
+        match self.nominal.profile() {
+            Profile::V1_12 => {
+                for f in 0..frames {
+                    if f == 0 {
+                        self.nominal.ego_act(action);
+                    }
+                    self.step_frame(dt);
+                }
+                self.possibly_crashed()
+            }
+            Profile::V2018 => {
+                self.nominal.ego_act(action);
+                for _ in 0..frames {
+                    self.step_frame(dt);
+                    if self.possibly_crashed() || self.nominal.decisions >= duration {
+                        break;
+                    }
+                }
+                self.possibly_crashed() || self.nominal.decisions >= duration
+            }
+        }
+    }
+}
+
+/// The roundabout as a deterministic MDP on interval scenes: what the authors' interval robust
+/// planner ran (their deterministic planner on `change_vehicles(IntervalVehicle)` copies).
+///
+/// The reward is a lower bound of the point reward over the interval state: the ego is
+/// counted as crashed as soon as the worst-case test fires; it is clamped to \[0, 1\] (1.12.1's
+/// reward can dip below 0; clamping is monotone, so it stays a lower bound of the clamped
+/// point reward). Terminal = possibly crashed (or, in 2018, the duration reached).
+#[derive(Clone, Debug)]
+pub struct IntervalRoundabout {
+    env: Roundabout,
+    theta: ParamBox,
+    predictor: Predictor,
+    collision: CollisionTest,
+}
+
+impl IntervalRoundabout {
+    /// The interval MDP over `env`, with parameter box `theta`, predictor and collision test.
+    ///
+    /// # Errors
+    /// [`PredictionError::InvalidParameterBox`].
+    pub fn new(
+        env: Roundabout,
+        theta: ParamBox,
+        predictor: Predictor,
+        collision: CollisionTest,
+    ) -> Result<Self, PredictionError> {
+        check_box(&theta)?;
+        Ok(Self { env, theta, predictor, collision })
+    }
+
+    /// The point environment.
+    #[must_use]
+    pub fn env(&self) -> &Roundabout {
+        &self.env
+    }
+
+    /// The interval state of a point scene (`change_vehicles`).
+    ///
+    /// # Errors
+    /// Never for a box accepted by [`IntervalRoundabout::new`]; kept fallible for symmetry.
+    pub fn interval_state(&self, scene: &Scene) -> Result<IntervalScene, PredictionError> {
+        IntervalScene::new(scene, self.theta, self.predictor, self.collision)
+    }
+
+    /// The reward lower bound of the state reached by `action`, clamped to \[0, 1\].
+    #[must_use]
+    pub fn reward_lower_bound(&self, state: &IntervalScene, action: MetaAction) -> f64 {
+        RewardModel::of(self.env.config().profile).reward(state.nominal(), action).clamp(0.0, 1.0)
+    }
+}
+
+impl DeterministicMdp for IntervalRoundabout {
+    type State = IntervalScene;
+    type Action = MetaAction;
+
+    fn actions(&self, state: &IntervalScene, out: &mut Vec<MetaAction>) {
+        self.env.available_actions(state.nominal(), out);
+    }
+
+    fn step(&self, state: &mut IntervalScene, action: MetaAction) -> Outcome {
+        let terminal =
+            state.step_decision(action, FRAMES_PER_DECISION, DT, self.env.config().duration);
+        Outcome { reward: self.reward_lower_bound(state, action), terminal }
+    }
+}

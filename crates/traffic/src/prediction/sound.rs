@@ -1,0 +1,166 @@
+//! The sound region-based predictor: interval commands of a linear vehicle over its state box
+//! and parameter box, and one interval Euler step of each profile's kinematics.
+//!
+//! Each formula mirrors the point code of [`crate::Vehicle`] (`linear_steering`, the linear
+//! acceleration law, `step`) operation by operation, with [`Interval`] operands: every
+//! primitive is rounded outwards, `sin`/`cos` are the sound quadrant-scan versions, products
+//! are the tight interval product, `1/v` is only taken on speed boxes above `not_zero`'s
+//! threshold (otherwise the steering falls back to its saturation range, which bounds it
+//! anyway), and `wrap_to_pi` is enclosed by [`geometry::wrap`].
+
+use interval::Interval;
+
+use super::geometry::{self, PosBox};
+use crate::lane::Lane;
+use crate::profile::{DriverParams, Profile};
+use crate::vehicle::{LENGTH, MAX_SPEED};
+
+/// A sound state box.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SoundBox {
+    pub(crate) x: Interval,
+    pub(crate) y: Interval,
+    pub(crate) heading: Interval,
+    pub(crate) speed: Interval,
+}
+
+impl SoundBox {
+    pub(crate) fn position(&self) -> PosBox {
+        PosBox { x: self.x, y: self.y }
+    }
+}
+
+/// Interval parameters θ_a (3) and θ_b (2).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ThetaBox {
+    pub(crate) a: [Interval; 3],
+    pub(crate) b: [Interval; 2],
+}
+
+fn symmetric(m: f64) -> Interval {
+    Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
+}
+
+/// `not_zero`'s threshold: above it, `not_zero(v) = v`.
+const NOT_ZERO_EPS: f64 = 0.01;
+
+/// Encloses `Vehicle::linear_steering` towards `lane` (clipped to ±max steering).
+pub(crate) fn steering(b: &SoundBox, theta: &ThetaBox, lane: &Lane, profile: Profile) -> Interval {
+    let c = profile.control();
+    let clip = symmetric(c.max_steering);
+    if b.speed.lo() <= NOT_ZERO_EPS {
+        // Documented fallback: 1/not_zero(v) is unbounded near 0; the clip bounds δ anyway.
+        return clip;
+    }
+    let (s, r) = geometry::local_coordinates(lane, b.position());
+    let psi_l = geometry::heading_at(lane, s + b.speed * c.pursuit_tau);
+    let v = b.speed;
+    let f0 = geometry::wrap(psi_l - b.heading) * LENGTH / v;
+    let f1 = -r * LENGTH / (v * v);
+    match (f0, f1) {
+        (Ok(f0), Ok(f1)) => (theta.b[0] * f0 + theta.b[1] * f1).clamp(clip),
+        _ => clip,
+    }
+}
+
+/// Encloses the linear acceleration law of `me` behind `front` (both boxes), with distances
+/// measured on `lane` (the vehicle's current lane), before the ±a_max clip.
+pub(crate) fn acceleration(
+    me: &SoundBox,
+    target_speed: f64,
+    front: Option<&SoundBox>,
+    theta: &ThetaBox,
+    params: &DriverParams,
+    lane: &Lane,
+    profile: Profile,
+) -> Interval {
+    let vt = target_speed - me.speed;
+    let (mut dv, mut dp) = (Interval::ZERO, Interval::ZERO);
+    if let Some(f) = front {
+        let d_safe = match profile {
+            Profile::V1_12 => me.speed.max(Interval::ZERO) * params.time_wanted + params.distance_wanted,
+            Profile::V2018 => me.speed * params.time_wanted + params.distance_wanted + LENGTH,
+        };
+        let s_me = geometry::local_coordinates(lane, me.position()).0;
+        let s_f = geometry::local_coordinates(lane, f.position()).0;
+        let d = s_f - s_me;
+        dv = (f.speed - me.speed).min(Interval::ZERO);
+        dp = (d - d_safe).min(Interval::ZERO);
+    }
+    theta.a[0] * vt + theta.a[1] * dv + theta.a[2] * dp
+}
+
+/// Clips an acceleration interval to ±a_max.
+pub(crate) fn clip_acceleration(a: Interval, params: &DriverParams) -> Interval {
+    a.clamp(symmetric(params.acc_max))
+}
+
+/// One Euler step of the profile's kinematics over the box, with command intervals.
+pub(crate) fn kinematics(
+    b: &SoundBox,
+    steering: Interval,
+    acceleration: Interval,
+    dt: f64,
+    profile: Profile,
+) -> SoundBox {
+    let v = b.speed;
+    match profile {
+        Profile::V1_12 => {
+            let mut a = acceleration;
+            if v.hi() > MAX_SPEED {
+                let limited = a.min(MAX_SPEED - v);
+                a = if v.lo() > MAX_SPEED { limited } else { a.hull(limited) };
+            }
+            if v.lo() < -MAX_SPEED {
+                let limited = a.max(-MAX_SPEED - v);
+                a = if v.hi() < -MAX_SPEED { limited } else { a.hull(limited) };
+            }
+            let beta = (steering.tan().unwrap_or(Interval::ENTIRE) * 0.5).atan();
+            let ang = b.heading + beta;
+            let yaw = (v * beta.sin() / (LENGTH / 2.0)).unwrap_or(Interval::ENTIRE);
+            SoundBox {
+                x: b.x + v * ang.cos() * dt,
+                y: b.y + v * ang.sin() * dt,
+                heading: b.heading + yaw * dt,
+                speed: v + a * dt,
+            }
+        }
+        Profile::V2018 => {
+            let yaw = (v * steering.tan().unwrap_or(Interval::ENTIRE) / LENGTH)
+                .unwrap_or(Interval::ENTIRE);
+            SoundBox {
+                x: b.x + v * b.heading.cos() * dt,
+                y: b.y + v * b.heading.sin() * dt,
+                heading: b.heading + yaw * dt,
+                speed: v + acceleration * dt,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn iv(lo: f64, hi: f64) -> Interval {
+        Interval::new(lo, hi).expect("valid")
+    }
+
+    #[test]
+    fn slow_boxes_fall_back_to_the_steering_clip() {
+        let lane = Lane::straight(glam::DVec2::ZERO, glam::DVec2::new(100.0, 0.0));
+        let b = SoundBox { x: iv(1.0, 2.0), y: iv(0.0, 0.5), heading: iv(0.0, 0.1), speed: iv(0.0, 3.0) };
+        let t = ThetaBox { a: [iv(0.1, 0.2); 3], b: [iv(4.0, 6.0), iv(7.0, 9.0)] };
+        let d = steering(&b, &t, &lane, Profile::V1_12);
+        let m = Profile::V1_12.control().max_steering;
+        assert_eq!((d.lo(), d.hi()), (-m, m));
+    }
+
+    #[test]
+    fn speed_saturation_is_enclosed_when_the_box_straddles_it() {
+        let b = SoundBox { x: iv(0.0, 0.0), y: iv(0.0, 0.0), heading: iv(0.0, 0.0), speed: iv(39.0, 41.0) };
+        let out = kinematics(&b, Interval::ZERO, iv(1.0, 2.0), 0.1, Profile::V1_12);
+        // v = 41 limits a to ≤ −1; v = 39 keeps a = 2.
+        assert!(out.speed.contains(41.0 - 0.1) && out.speed.contains(39.0 + 0.2));
+    }
+}
