@@ -266,7 +266,7 @@ pub struct ExperimentConfig {
 pub struct Overrides {
     /// Replaces `experiment.episodes`.
     pub episodes: Option<u64>,
-    /// Replaces `experiment.seed`.
+    /// Replaces `experiment.seed` (at most `i64::MAX`, as in a TOML file).
     pub seed: Option<u64>,
     /// Replaces `experiment.profile` (agents with their own `profile` keep it).
     pub profile: Option<Profile>,
@@ -482,6 +482,9 @@ impl ExperimentConfig {
         }
         if e.decisions == 0 {
             return Err(ConfigError::ZeroDecisions);
+        }
+        if i64::try_from(e.seed).is_err() {
+            return Err(ConfigError::SeedOutOfRange { seed: e.seed });
         }
         if self.agents.is_empty() {
             return Err(ConfigError::NoAgents);

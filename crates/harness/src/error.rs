@@ -20,6 +20,15 @@ pub enum ConfigError {
     /// `experiment.episodes = 0`.
     #[error("experiment.episodes = 0: an experiment needs at least one episode per agent")]
     ZeroEpisodes,
+    /// A master seed above `i64::MAX` (TOML integers are signed 64-bit, and the normalised
+    /// config is stored as TOML in `run.json`).
+    #[error(
+        "experiment.seed = {seed}: expected a seed in 0..=9223372036854775807 (TOML integers are signed 64-bit)"
+    )]
+    SeedOutOfRange {
+        /// The offending seed.
+        seed: u64,
+    },
     /// `experiment.decisions = 0`.
     #[error("experiment.decisions = 0: an episode needs at least one decision")]
     ZeroDecisions,

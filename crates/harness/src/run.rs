@@ -271,6 +271,10 @@ fn finish(
 ///   `summary.json` and `returns.svg` (each atomically), computed from the records as read back
 ///   from the file, so a resumed run summarises exactly like an uninterrupted one.
 ///
+/// One process at a time per output folder: to run shards in parallel, give each its own folder
+/// and [`merge`] them (a second process resuming into a folder while another appends to it
+/// could cut the other's line in progress as if it were truncated).
+///
 /// # Errors
 /// An invalid config, shard or thread count; an output folder of another config; an invalid
 /// record; an I/O error; an invalid outcome; or the first runner failure

@@ -344,14 +344,25 @@ fn overrides_are_validated() {
         .clone()
         .with_overrides(&Overrides {
             episodes: Some(9),
-            seed: Some(u64::MAX),
+            seed: Some(i64::MAX as u64),
             profile: Some(Profile::V1_12),
         })
         .expect("valid overrides");
     assert_eq!(
         (o.experiment.episodes, o.experiment.seed, o.experiment.profile),
-        (9, u64::MAX, Profile::V1_12)
+        (9, i64::MAX as u64, Profile::V1_12)
     );
+    let back = ExperimentConfig::from_toml_str(&o.to_toml(), "normalised").expect("round trip");
+    assert_eq!(back, o);
+    let e = base
+        .clone()
+        .with_overrides(&Overrides { seed: Some(1 << 63), ..Overrides::default() })
+        .expect_err("seed too large");
+    assert!(
+        matches!(e, HarnessError::Config { source: ConfigError::SeedOutOfRange { seed }, .. } if seed == 1 << 63),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("experiment.seed = 9223372036854775808"), "{e}");
     let e = base
         .with_overrides(&Overrides { episodes: Some(0), ..Overrides::default() })
         .expect_err("0 episodes");

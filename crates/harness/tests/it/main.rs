@@ -12,3 +12,4 @@ mod resume;
 mod run;
 mod shards;
 mod stats;
+mod summary;
