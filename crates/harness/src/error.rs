@@ -220,6 +220,18 @@ pub enum HarnessError {
         /// Its fingerprint.
         found: String,
     },
+    /// Another live process is running into the same output folder.
+    #[error(
+        "{}: another run (process {pid}) holds run.lock; wait for it, use another folder, or \
+         remove run.lock if no run is active",
+        dir.display()
+    )]
+    FolderLocked {
+        /// The output folder.
+        dir: PathBuf,
+        /// The process id in the lock file (0 if unreadable).
+        pid: u32,
+    },
     /// `records.jsonl` exists but `run.json` does not.
     #[error(
         "{}: records.jsonl exists without run.json, so its config is unknown: use an empty output folder",

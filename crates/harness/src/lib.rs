@@ -64,6 +64,7 @@
 //!
 //! * `run.json`: the [`Manifest`] (format version, config fingerprint, normalised config TOML).
 //! * `records.jsonl`: one [`EpisodeRecord`] per line, in completion order.
+//! * `run.lock`: only while a run is active (holds its process id).
 //! * `summary.md`, `summary.csv`, `summary.json`, `returns.svg`: only for a complete run.
 
 mod args;
@@ -93,6 +94,8 @@ pub use records::{
     EpisodeRecord, FORMAT_VERSION, MANIFEST_FILE, Manifest, RECORDS_FILE, read_records,
     write_atomic,
 };
-pub use run::{Progress, RunOptions, RunReport, Shard, merge, run_experiment, summarize_dir};
+pub use run::{
+    LOCK_FILE, Progress, RunOptions, RunReport, Shard, merge, run_experiment, summarize_dir,
+};
 pub use stats::{student_t_cdf, student_t_quantile};
 pub use summary::{AgentSummary, CI_METHOD, SUMMARY_FILES, Summary};

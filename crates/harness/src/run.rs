@@ -171,6 +171,56 @@ impl RunReport {
     }
 }
 
+/// File name of the lock an active run holds in its output folder (it contains the process id).
+pub const LOCK_FILE: &str = "run.lock";
+
+/// The lock of an output folder, released (removed) on drop.
+///
+/// Taken with `create_new`, so two processes cannot both hold it. A lock whose process is gone
+/// (a run killed with SIGKILL) is stale: on Linux, where `/proc/<pid>` tells whether a process is
+/// alive, it is taken over; elsewhere the error says to remove it.
+struct FolderLock {
+    path: PathBuf,
+}
+
+impl FolderLock {
+    fn acquire(dir: &Path) -> Result<Self, HarnessError> {
+        let path = dir.join(LOCK_FILE);
+        for _ in 0..3 {
+            match OpenOptions::new().write(true).create_new(true).open(&path) {
+                Ok(mut file) => {
+                    file.write_all(format!("{}\n", std::process::id()).as_bytes())
+                        .map_err(|e| HarnessError::io(&path, e))?;
+                    return Ok(Self { path });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let pid = std::fs::read_to_string(&path)
+                        .ok()
+                        .and_then(|t| t.trim().parse::<u32>().ok())
+                        .unwrap_or(0);
+                    let dead = pid != 0
+                        && pid != std::process::id()
+                        && Path::new("/proc/self").exists()
+                        && !Path::new(&format!("/proc/{pid}")).exists();
+                    if !dead {
+                        return Err(HarnessError::FolderLocked { dir: dir.to_path_buf(), pid });
+                    }
+                    // Stale: its process is gone. Remove it and try again.
+                    let _ = std::fs::remove_file(&path);
+                }
+                Err(e) => return Err(HarnessError::io(&path, e)),
+            }
+        }
+        Err(HarnessError::FolderLocked { dir: dir.to_path_buf(), pid: 0 })
+    }
+}
+
+impl Drop for FolderLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
 /// Appends record lines to `records.jsonl`, one whole line per `write` call, from any thread.
 struct RecordWriter {
     path: PathBuf,
@@ -271,9 +321,9 @@ fn finish(
 ///   `summary.json` and `returns.svg` (each atomically), computed from the records as read back
 ///   from the file, so a resumed run summarises exactly like an uninterrupted one.
 ///
-/// One process at a time per output folder: to run shards in parallel, give each its own folder
-/// and [`merge`] them (a second process resuming into a folder while another appends to it
-/// could cut the other's line in progress as if it were truncated).
+/// One run at a time per output folder: the run holds `run.lock` (see [`LOCK_FILE`]) and a
+/// second run into the folder fails with [`HarnessError::FolderLocked`]. To run shards in
+/// parallel, give each its own folder and [`merge`] them.
 ///
 /// # Errors
 /// An invalid config, shard or thread count; an output folder of another config; an invalid
@@ -289,6 +339,8 @@ pub fn run_experiment<R: EpisodeRunner>(
     if options.threads == 0 {
         return Err(HarnessError::ZeroThreads);
     }
+    std::fs::create_dir_all(out_dir).map_err(|e| HarnessError::io(out_dir, e))?;
+    let _lock = FolderLock::acquire(out_dir)?;
     let loaded = open_output(out_dir, config)?;
     let reused = loaded.by_key.len();
     let e = &config.experiment;
@@ -374,12 +426,14 @@ pub fn run_experiment<R: EpisodeRunner>(
 /// record is kept); a truncated last line of an input is skipped (inputs are never modified).
 /// `out_dir` gets `run.json`, `records.jsonl` (sorted by agent, then episode, written atomically)
 /// and, if every pair is present, the summary and plot. `out_dir` may be one of the input
-/// folders; otherwise it must not hold a `records.jsonl` already.
+/// folders; otherwise it must not hold a `records.jsonl` already. The merge holds `out_dir`'s
+/// lock while it writes.
 ///
 /// # Errors
 /// [`HarnessError::NothingToMerge`], [`HarnessError::MissingManifest`],
 /// [`HarnessError::MergeFingerprintMismatch`], [`HarnessError::ConflictingRecords`],
-/// [`HarnessError::OutputNotEmpty`], an invalid record or an I/O error.
+/// [`HarnessError::OutputNotEmpty`], [`HarnessError::FolderLocked`], an invalid record or an
+/// I/O error.
 pub fn merge(inputs: &[PathBuf], out_dir: &Path) -> Result<RunReport, HarnessError> {
     let mut sources: Vec<(PathBuf, PathBuf)> = Vec::new(); // (folder, records file)
     for input in inputs {
@@ -418,6 +472,7 @@ pub fn merge(inputs: &[PathBuf], out_dir: &Path) -> Result<RunReport, HarnessErr
         load_records(file, &config, &mut all)?;
     }
     std::fs::create_dir_all(out_dir).map_err(|e| HarnessError::io(out_dir, e))?;
+    let _lock = FolderLock::acquire(out_dir)?;
     let out_is_input = sources.iter().any(|(dir, _)| same_dir(dir, out_dir));
     if !out_is_input && out_dir.join(RECORDS_FILE).exists() {
         return Err(HarnessError::OutputNotEmpty { dir: out_dir.to_path_buf() });

@@ -77,3 +77,40 @@ fn an_incomplete_run_says_so_and_leaves_no_summary() {
     assert_eq!((report.reused, report.ran), (6, 6));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_live_lock_blocks_a_second_run_and_a_stale_one_is_taken_over() {
+    let config = small_config(2);
+    let dir = temp_dir("lock");
+    std::fs::create_dir_all(&dir).expect("mkdir");
+    // A lock held by a live process (this one, as if another run of it were active).
+    std::fs::write(dir.join(harness::LOCK_FILE), format!("{}\n", std::process::id()))
+        .expect("write");
+    let e = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect_err("locked");
+    assert!(
+        matches!(&e, HarnessError::FolderLocked { pid, .. } if *pid == std::process::id()),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("run.lock"), "{e}");
+    assert!(!dir.join("records.jsonl").exists(), "a blocked run writes nothing");
+
+    // Where liveness can be checked (/proc), a lock whose process is gone is stale.
+    if std::path::Path::new("/proc/self").exists() {
+        std::fs::write(dir.join(harness::LOCK_FILE), "4294967295\n").expect("write");
+        let report = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect("stale lock");
+        assert!(report.is_complete());
+    } else {
+        std::fs::remove_file(dir.join(harness::LOCK_FILE)).expect("rm");
+        run_experiment(&config, &FakeRunner, &dir, &options(1)).expect("unlocked");
+    }
+    assert!(!dir.join(harness::LOCK_FILE).exists(), "the lock is released after the run");
+    // Also after a failing run.
+    let failing = |_: &harness::Episode<'_>| -> Result<harness::EpisodeOutcome, std::io::Error> {
+        Err(std::io::Error::other("boom"))
+    };
+    let dir2 = temp_dir("lock-fail");
+    run_experiment(&config, &failing, &dir2, &options(1)).expect_err("fails");
+    assert!(!dir2.join(harness::LOCK_FILE).exists());
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::remove_dir_all(&dir2).ok();
+}
