@@ -136,7 +136,7 @@ impl Scene {
     pub fn ego_act(&mut self, action: MetaAction) {
         if let Some(i) = self.vehicles.iter().position(Vehicle::is_ego) {
             let mut v = self.vehicles[i];
-            let world = World { net: &self.network, profile: self.profile, grid: &self.grid };
+            let world = World::new(&self.network, self.profile, &self.grid);
             world.mdp_act(&mut v, Some(action), &mut self.rng);
             self.vehicles[i] = v;
         }
@@ -145,9 +145,9 @@ impl Scene {
     /// `Road.act()`: every vehicle decides in list order; later vehicles see the set-points of
     /// earlier ones.
     pub fn act(&mut self) {
+        let world = World::new(&self.network, self.profile, &self.grid);
         for i in 0..self.vehicles.len() {
             let mut v = self.vehicles[i];
-            let world = World { net: &self.network, profile: self.profile, grid: &self.grid };
             match v.behavior {
                 Behavior::Ego { .. } => world.mdp_act(&mut v, None, &mut self.rng),
                 Behavior::Idm | Behavior::Linear(_) => {
@@ -196,7 +196,7 @@ impl Scene {
     #[must_use]
     pub fn neighbours(&self, me: usize, lane: Option<LaneIndex>) -> (Option<usize>, Option<usize>) {
         let v = &self.vehicles[me];
-        let world = World { net: &self.network, profile: self.profile, grid: &self.grid };
+        let world = World::new(&self.network, self.profile, &self.grid);
         world.neighbours(me, v, lane.unwrap_or(v.lane), &self.vehicles)
     }
 }
@@ -211,16 +211,62 @@ fn pair_mut(v: &mut [Vehicle], i: usize, j: usize) -> (&mut Vehicle, &mut Vehicl
     }
 }
 
-/// Borrowed context of a decision.
+/// Borrowed context of a decision, with a small memo of local coordinates: positions do not
+/// change while vehicles decide, so `(lane, position) → (s, r)` can be reused across a whole
+/// `act()` phase (the values are the ones `Lane::local_coordinates` returns).
 struct World<'a> {
     net: &'a RoadNetwork,
     profile: Profile,
     grid: &'a SpeedGrid,
+    memo: std::cell::RefCell<Memo>,
 }
 
-impl World<'_> {
+#[derive(Clone, Copy, Default)]
+struct MemoEntry {
+    lane: LaneIndex,
+    x: u64,
+    y: u64,
+    s: f64,
+    r: f64,
+}
+
+#[derive(Default)]
+struct Memo {
+    entries: [MemoEntry; 16],
+    len: usize,
+    next: usize,
+}
+
+impl<'a> World<'a> {
+    fn new(net: &'a RoadNetwork, profile: Profile, grid: &'a SpeedGrid) -> Self {
+        Self { net, profile, grid, memo: std::cell::RefCell::new(Memo::default()) }
+    }
+
+    /// Local coordinates of `p` on `lane`, memoised.
+    fn local(&self, lane: LaneIndex, p: DVec2) -> (f64, f64) {
+        let (x, y) = (p.x.to_bits(), p.y.to_bits());
+        let mut memo = self.memo.borrow_mut();
+        if let Some(e) =
+            memo.entries[..memo.len].iter().find(|e| e.lane == lane && e.x == x && e.y == y)
+        {
+            return (e.s, e.r);
+        }
+        let (s, r) = self.net.lane(lane).local_coordinates(p);
+        let at = memo.next;
+        memo.entries[at] = MemoEntry { lane, x, y, s, r };
+        memo.next = (at + 1) % 16;
+        memo.len = (memo.len + 1).min(16);
+        (s, r)
+    }
+
+    /// `a.lane_distance_to(b)`: on `a`'s current lane.
+    fn lane_distance(&self, a: &Vehicle, b: &Vehicle) -> f64 {
+        self.local(a.lane, b.position).0 - self.local(a.lane, a.position).0
+    }
+
     fn follow_road(&self, v: &mut Vehicle, rng: &mut SceneRng) {
-        if self.net.lane(v.target_lane).after_end(v.position) {
+        let lane = self.net.lane(v.target_lane);
+        if self.local(v.target_lane, v.position).0 > lane.length() - crate::VEHICLE_LENGTH / 2.0 {
             let mut draw = |n: usize| rng.with(|r| below(r, n));
             v.target_lane = self.net.next_lane(
                 v.target_lane,
@@ -262,7 +308,8 @@ impl World<'_> {
                 v.target_lane = candidate;
             }
         }
-        v.steering = v.steering_control(v.target_lane, self.net, self.profile);
+        let (s, r) = self.local(v.target_lane, v.position);
+        v.steering = v.steering_control_at(self.net.lane(v.target_lane), s, r, self.profile);
         v.acceleration = self.profile.control().kp_a * (v.target_speed - v.speed);
     }
 
@@ -281,11 +328,11 @@ impl World<'_> {
         if v.enable_lane_change {
             self.change_lane_policy(me, v, all);
         }
+        let (s, r) = self.local(v.target_lane, v.position);
+        let target = self.net.lane(v.target_lane);
         let steering = match v.behavior {
-            Behavior::Linear(p) => {
-                v.linear_steering(p.theta_b, v.target_lane, self.net, self.profile)
-            }
-            _ => v.steering_control(v.target_lane, self.net, self.profile),
+            Behavior::Linear(p) => v.linear_steering_at(p.theta_b, target, s, r, self.profile),
+            _ => v.steering_control_at(target, s, r, self.profile),
         };
         let caller = *v;
         let acc = match self.profile {
@@ -326,7 +373,7 @@ impl World<'_> {
                         Profile::V1_12 => p.distance_wanted + ego.speed.max(0.0) * p.time_wanted,
                         Profile::V2018 => p.distance_wanted + ego.speed * p.time_wanted + LENGTH,
                     };
-                    let d = ego.lane_distance_to(front, self.net);
+                    let d = self.lane_distance(ego, front);
                     dv = (front.speed - ego.speed).min(0.0);
                     dp = (d - d_safe).min(0.0);
                 }
@@ -341,7 +388,7 @@ impl World<'_> {
                     let ratio = ego.speed.max(0.0) / crate::lane::not_zero(target, true).abs();
                     let mut a = p.comfort_acc_max * (1.0 - ratio.powf(p.delta));
                     if let Some(front) = front {
-                        let d = ego.lane_distance_to(front, self.net);
+                        let d = self.lane_distance(ego, front);
                         let gap = self.desired_gap(p, ego, front) / crate::lane::not_zero(d, true);
                         a -= p.comfort_acc_max * gap.powf(2.0);
                     }
@@ -351,7 +398,7 @@ impl World<'_> {
                     let ratio = ego.speed / crate::lane::not_zero(ego.target_speed, false);
                     let mut a = p.comfort_acc_max * (1.0 - ratio.powf(p.delta));
                     if let Some(front) = front {
-                        let d = ego.lane_distance_to(front, self.net);
+                        let d = self.lane_distance(ego, front);
                         let gap = self.desired_gap(p, ego, front) / crate::lane::not_zero(d, false);
                         a -= p.comfort_acc_max * gap.powf(2.0);
                     }
@@ -382,7 +429,7 @@ impl World<'_> {
             if v.lane.road == v.target_lane.road {
                 for (j, u) in all.iter().enumerate() {
                     if j != me && u.lane != v.target_lane && u.target_lane == v.target_lane {
-                        let d = v.lane_distance_to(u, self.net);
+                        let d = self.lane_distance(v, u);
                         let d_star = self.desired_gap(&v.params, v, u);
                         if 0.0 < d && d < d_star {
                             v.target_lane = v.lane;
@@ -465,7 +512,7 @@ impl World<'_> {
         all: &[Vehicle],
     ) -> (Option<usize>, Option<usize>) {
         let lane = self.net.lane(lane_index);
-        let s = lane.local_coordinates(v.position).0;
+        let s = self.local(lane_index, v.position).0;
         let margin = match self.profile {
             Profile::V1_12 => 1.0,
             Profile::V2018 => 0.0,

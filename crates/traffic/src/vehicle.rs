@@ -300,9 +300,20 @@ impl Vehicle {
         network: &RoadNetwork,
         profile: Profile,
     ) -> f64 {
-        let c = profile.control();
         let lane = network.lane(lane);
         let (s, r) = lane.local_coordinates(self.position);
+        self.steering_control_at(lane, s, r, profile)
+    }
+
+    /// [`Vehicle::steering_control`] from the local coordinates `(s, r)` on `lane`.
+    pub(crate) fn steering_control_at(
+        &self,
+        lane: &crate::Lane,
+        s: f64,
+        r: f64,
+        profile: Profile,
+    ) -> f64 {
+        let c = profile.control();
         let psi_l = lane.heading_at(s + self.speed * c.pursuit_tau);
         let zero_pos = profile == Profile::V1_12;
         let lateral_speed = -c.kp_lateral * r;
@@ -331,9 +342,21 @@ impl Vehicle {
         network: &RoadNetwork,
         profile: Profile,
     ) -> f64 {
-        let c = profile.control();
         let lane = network.lane(lane);
         let (s, r) = lane.local_coordinates(self.position);
+        self.linear_steering_at(theta_b, lane, s, r, profile)
+    }
+
+    /// [`Vehicle::linear_steering`] from the local coordinates `(s, r)` on `lane`.
+    pub(crate) fn linear_steering_at(
+        &self,
+        theta_b: [f64; 2],
+        lane: &crate::Lane,
+        s: f64,
+        r: f64,
+        profile: Profile,
+    ) -> f64 {
+        let c = profile.control();
         let psi_l = lane.heading_at(s + self.speed * c.pursuit_tau);
         let nz = not_zero(self.speed, profile == Profile::V1_12);
         let f0 = wrap_to_pi(psi_l - self.heading) * LENGTH / nz;
