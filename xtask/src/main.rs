@@ -74,16 +74,31 @@ fn replay(
     if !(tolerance.is_finite() && tolerance >= 0.0) {
         bail!("--tolerance must be a non-negative number, got {tolerance}");
     }
+    // A bad file is reported (naming the file and the field) and counts as a failure; the
+    // other files are still replayed.
     let mut reports = Vec::with_capacity(files.len());
+    let mut errors: Vec<(String, String)> = Vec::new();
     for file in files {
-        let text =
-            std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
-        let report = traffic::replay_text(&file.display().to_string(), &text, profile)?;
-        reports.push(report);
+        let name = file.display().to_string();
+        let result = std::fs::read_to_string(file)
+            .map_err(|e| format!("{name}: cannot read: {e}"))
+            .and_then(|text| {
+                traffic::replay_text(&name, &text, profile).map_err(|e| e.to_string())
+            });
+        match result {
+            Ok(report) => reports.push(report),
+            Err(message) => errors.push((name, message)),
+        }
     }
-    let failed = reports.iter().filter(|r| !r.passes(tolerance)).count();
+    let failed = reports.iter().filter(|r| !r.passes(tolerance)).count() + errors.len();
     if json {
-        println!("{}", serde_json::to_string_pretty(&reports)?);
+        let errors: Vec<_> = errors
+            .iter()
+            .map(|(file, error)| serde_json::json!({ "file": file, "error": error }))
+            .collect();
+        let out =
+            serde_json::json!({ "tolerance": tolerance, "reports": reports, "errors": errors });
+        println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         println!(
             "{:<50} {:>7} {:>6} {:>9} {:>9} {:>9} {:>9} {:>5} {:>5} {:>9}  verdict",
@@ -115,10 +130,13 @@ fn replay(
                 if r.passes(tolerance) { "ok" } else { "FAIL" }
             );
         }
+        for (_, message) in &errors {
+            println!("error: {message}");
+        }
+        let total = reports.len() + errors.len();
         println!(
-            "{} file(s), {} within tolerance {tolerance:e}, {failed} beyond",
-            reports.len(),
-            reports.len() - failed
+            "{total} file(s), {} within tolerance {tolerance:e}, {failed} beyond or unreadable",
+            total - failed
         );
     }
     Ok(if failed == 0 { ExitCode::SUCCESS } else { ExitCode::FAILURE })
