@@ -266,3 +266,59 @@ fn clones_replay_identically() {
         assert_ne!(a.vehicles(), scene.vehicles());
     }
 }
+
+#[test]
+fn straight_road_builder_matches_the_recorded_roads() {
+    for (era, profile) in
+        [("highway-env-2018", Profile::V2018), ("highway-env-1.12", Profile::V1_12)]
+    {
+        let rec = recording(era, "a_idm_three_lanes.json");
+        let limit = if profile == Profile::V2018 { None } else { Some(30.0) };
+        let built = traffic::RoadNetwork::straight_road(3, 10000.0, limit);
+        let recorded = rec.scene.network();
+        assert_eq!(built.len(), recorded.len());
+        for (a, b) in built.lanes_in_order().iter().zip(recorded.lanes_in_order()) {
+            assert_eq!(built.describe(*a), recorded.describe(*b));
+            let (la, lb) = (built.lane(*a), recorded.lane(*b));
+            assert!(same_shape(la.shape(), lb.shape()));
+            assert_eq!(la.speed_limit(), lb.speed_limit());
+            if profile == Profile::V1_12 {
+                assert_eq!(la.line_types(), lb.line_types());
+            }
+        }
+    }
+}
+
+#[test]
+fn collisions_follow_each_profile() {
+    use glam::DVec2;
+    use traffic::{Scene, SpeedGrid, Vehicle};
+    for profile in Profile::ALL {
+        let net = Arc::new(traffic::RoadNetwork::straight_road(1, 1000.0, None));
+        let make = |x: f64, speed: f64| {
+            Vehicle::new(&net, profile, DVec2::new(x, 0.0), 0.0, speed, Behavior::Idm)
+        };
+        // Overlapping now: both crash within the step, in both profiles.
+        let mut scene = Scene::new(net.clone(), profile, SpeedGrid::default(), 0);
+        scene.push(make(10.0, 10.0));
+        scene.push(make(13.0, 5.0));
+        scene.step(1.0 / 15.0);
+        assert!(scene.vehicles().iter().all(|v| v.crashed), "{profile:?}");
+        // Closing in, 5.67 m apart after the step (beyond L, within the 1.12.1 sweep): 1.12.1
+        // schedules impacts and marks the crash at the next step; 2018 sees no overlap.
+        let mut scene = Scene::new(net.clone(), profile, SpeedGrid::default(), 0);
+        scene.push(make(10.0, 20.0));
+        scene.push(make(17.0, 0.0));
+        scene.step(1.0 / 15.0);
+        assert!(scene.vehicles().iter().all(|v| !v.crashed), "{profile:?}");
+        match profile {
+            Profile::V1_12 => {
+                assert!(scene.vehicles().iter().all(|v| v.impact.is_some()));
+                scene.step(1.0 / 15.0);
+                // The impacts were applied (and crashed set); the pair may schedule new ones.
+                assert!(scene.vehicles().iter().all(|v| v.crashed));
+            }
+            Profile::V2018 => assert!(scene.vehicles().iter().all(|v| v.impact.is_none())),
+        }
+    }
+}
