@@ -89,6 +89,7 @@
 mod error;
 mod lane;
 mod network;
+mod prediction;
 mod profile;
 mod replay;
 mod roundabout;
@@ -98,6 +99,10 @@ mod vehicle;
 pub use error::TrafficError;
 pub use lane::{DEFAULT_WIDTH, Lane, LineType, Shape, VEHICLE_LENGTH, lmap, wrap_to_pi};
 pub use network::{LaneIndex, NodeId, ROUTE_CAPACITY, RoadNetwork, Route, RouteStep};
+pub use prediction::{
+    CollisionTest, FrameDecision, IntervalRoundabout, IntervalScene, PredictionError, Predictor,
+    StateBounds, possible_collision, worst_case_collision,
+};
 pub use profile::{ControlConstants, DriverParams, LinearParams, ParamBox, Profile};
 pub use replay::{RecordedState, Recording, RecordingKind, ReplayReport, StateErrors, replay_text};
 pub use roundabout::{

@@ -109,7 +109,12 @@ pub(crate) struct ObserverInputs<'a> {
 }
 
 /// `observer_step(dt)` of one clone whose state bounds are `b`.
-fn observer_step(b: &StateBounds, input: &ObserverInputs<'_>, dt: f64, profile: Profile) -> StateBounds {
+fn observer_step(
+    b: &StateBounds,
+    input: &ObserverInputs<'_>,
+    dt: f64,
+    profile: Profile,
+) -> StateBounds {
     let nominal = input.nominal;
     let theta = input.theta;
     let v = b.speed;
@@ -133,7 +138,9 @@ fn observer_step(b: &StateBounds, input: &ObserverInputs<'_>, dt: f64, profile: 
         }
         let p = input.params;
         let d_safe = match profile {
-            Profile::V1_12 => [p.distance_wanted + p.time_wanted * v[0], p.distance_wanted + p.time_wanted * v[1]],
+            Profile::V1_12 => {
+                [p.distance_wanted + p.time_wanted * v[0], p.distance_wanted + p.time_wanted * v[1]]
+            }
             Profile::V2018 => [
                 p.distance_wanted + LENGTH + p.time_wanted * v[0],
                 p.distance_wanted + LENGTH + p.time_wanted * v[1],
@@ -158,7 +165,9 @@ fn observer_step(b: &StateBounds, input: &ObserverInputs<'_>, dt: f64, profile: 
     let k_b = [theta.lo.theta_b[0], theta.hi.theta_b[0]];
     let dv = match profile {
         Profile::V1_12 => product(k_a, [nominal.target_speed - v[1], nominal.target_speed - v[0]]),
-        Profile::V2018 => integrator([v[0] - nominal.target_speed, v[1] - nominal.target_speed], k_a),
+        Profile::V2018 => {
+            integrator([v[0] - nominal.target_speed, v[1] - nominal.target_speed], k_a)
+        }
     };
     let acc_max = input.params.acc_max;
     let dv = [(dv[0] + a[0]).clamp(-acc_max, acc_max), (dv[1] + a[1]).clamp(-acc_max, acc_max)];
@@ -182,7 +191,12 @@ fn observer_step(b: &StateBounds, input: &ObserverInputs<'_>, dt: f64, profile: 
 
 /// `partial_observer_step(dt)` with α = 0: step the lower-corner and upper-corner boxes and
 /// merge them (2018: heading bounds taken directly from the two corners).
-pub(crate) fn partial_step(b: &StateBounds, input: &ObserverInputs<'_>, dt: f64, profile: Profile) -> StateBounds {
+pub(crate) fn partial_step(
+    b: &StateBounds,
+    input: &ObserverInputs<'_>,
+    dt: f64,
+    profile: Profile,
+) -> StateBounds {
     let lower = StateBounds {
         x: [b.x[0]; 2],
         y: [b.y[0]; 2],
@@ -201,7 +215,12 @@ pub(crate) fn partial_step(b: &StateBounds, input: &ObserverInputs<'_>, dt: f64,
         Profile::V1_12 => [lo.heading[0].min(hi.heading[0]), lo.heading[1].max(hi.heading[1])],
         Profile::V2018 => [lo.heading[0], hi.heading[1]],
     };
-    StateBounds { x: [lo.x[0], hi.x[1]], y: [lo.y[0], hi.y[1]], heading, speed: [lo.speed[0], hi.speed[1]] }
+    StateBounds {
+        x: [lo.x[0], hi.x[1]],
+        y: [lo.y[0], hi.y[1]],
+        heading,
+        speed: [lo.speed[0], hi.speed[1]],
+    }
 }
 
 #[cfg(test)]

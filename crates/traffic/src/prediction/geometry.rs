@@ -95,8 +95,9 @@ fn polar_offset(dx: Interval, dy: Interval, start: f64) -> Option<Interval> {
 /// Encloses `lane.heading_at(s)` for every `s` of the interval.
 pub(crate) fn heading_at(lane: &Lane, s: Interval) -> Interval {
     match *lane.shape() {
-        Shape::Straight { start, end } => Interval::new(segment(start, end).2, segment(start, end).2)
-            .unwrap_or(Interval::ENTIRE),
+        Shape::Straight { start, end } => {
+            Interval::new(segment(start, end).2, segment(start, end).2).unwrap_or(Interval::ENTIRE)
+        }
         Shape::Sine { start, end, amplitude, pulsation, phase } => {
             let heading = segment(start, end).2;
             ((s * pulsation + phase).cos() * (amplitude * pulsation)).atan() + heading
@@ -123,11 +124,7 @@ pub(crate) fn wrap(a: Interval) -> Interval {
     // m = t − q·2π must lie in [0, 2π) for every point: then the point code's remainder is
     // exactly t − q·2π (or its rounding, for negative t), which this enclosure contains.
     let m = t - Interval::new(q, q).map_or(Interval::ENTIRE, |q| q * TAU);
-    if m.lo() >= 0.0 && m.hi() < TAU {
-        m - PI
-    } else {
-        FULL_TURN
-    }
+    if m.lo() >= 0.0 && m.hi() < TAU { m - PI } else { FULL_TURN }
 }
 
 #[cfg(test)]
@@ -203,7 +200,7 @@ mod tests {
                 let a = lo + (hi - lo) * f64::from(k) / 50.0;
                 assert!(w.contains(wrap_to_pi(a)), "{lo} {hi} {a} {w}");
             }
-            assert!(w.width() < 0.5 || w == FULL_TURN, "{w}");
+            assert!(w.width() < hi - lo + 1e-12 || w == FULL_TURN, "{w}");
         }
         assert_eq!(wrap(iv(3.0, 3.2)), FULL_TURN);
         assert!(wrap(iv(12.0, 12.1)).hi() < PI);

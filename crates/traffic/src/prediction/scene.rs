@@ -136,7 +136,10 @@ impl IntervalScene {
         check_box(&theta)?;
         let count = scene.vehicles().len();
         for &index in indices {
-            let v = scene.vehicles().get(index).ok_or(PredictionError::NoSuchVehicle { index, count })?;
+            let v = scene
+                .vehicles()
+                .get(index)
+                .ok_or(PredictionError::NoSuchVehicle { index, count })?;
             if !matches!(v.behavior, Behavior::Linear(_)) {
                 return Err(PredictionError::NotLinear { index, found: kind(&v.behavior) });
             }
@@ -228,8 +231,10 @@ impl IntervalScene {
     }
 
     fn box_of(&self, j: usize) -> SoundBox {
-        self.tracked_bounds(j)
-            .map_or_else(|| sound_box(&StateBounds::point(&self.nominal.vehicles()[j])), |b| sound_box(&b))
+        self.tracked_bounds(j).map_or_else(
+            || sound_box(&StateBounds::point(&self.nominal.vehicles()[j])),
+            |b| sound_box(&b),
+        )
     }
 
     fn sound_frame(&mut self, dt: f64) {
@@ -251,7 +256,8 @@ impl IntervalScene {
                 prev = Some(last);
             }
             let switch_at = |lane: LaneIndex| net.lane(lane).length() - VEHICLE_LENGTH / 2.0;
-            let s_on = |lane: LaneIndex| geometry::local_coordinates(net.lane(lane), me.position()).0;
+            let s_on =
+                |lane: LaneIndex| geometry::local_coordinates(net.lane(lane), me.position()).0;
             prev = prev.filter(|&l| l != v.target_lane && s_on(l).lo() <= switch_at(l));
             let mut targets = [Some(v.target_lane), prev, None];
             if s_on(v.target_lane).hi() > switch_at(v.target_lane) {
@@ -276,7 +282,15 @@ impl IntervalScene {
                 fronts[0] = front;
                 let law = |f: Option<usize>| {
                     let fb = f.map(|j| self.box_of(j));
-                    sound::acceleration(&me, v.target_speed, fb.as_ref(), &theta, &v.params, lane, profile)
+                    sound::acceleration(
+                        &me,
+                        v.target_speed,
+                        fb.as_ref(),
+                        &theta,
+                        &v.params,
+                        lane,
+                        profile,
+                    )
                 };
                 let a_cur = law(front);
                 let mut acc: Option<Interval> = None;
@@ -303,7 +317,8 @@ impl IntervalScene {
             tr.acceleration = acceleration;
         }
         for t in &mut self.tracked {
-            let b = sound::kinematics(&sound_box(&t.bounds), t.steering, t.acceleration, dt, profile);
+            let b =
+                sound::kinematics(&sound_box(&t.bounds), t.steering, t.acceleration, dt, profile);
             t.bounds = bounds_of(&b);
         }
         self.nominal.step(dt);
@@ -324,7 +339,8 @@ impl IntervalScene {
                 } else {
                     let front = view.neighbours(i, Some(v.lane)).0;
                     let front_bounds = front.map(|j| {
-                        self.tracked_bounds(j).unwrap_or_else(|| StateBounds::point(&view.vehicles()[j]))
+                        self.tracked_bounds(j)
+                            .unwrap_or_else(|| StateBounds::point(&view.vehicles()[j]))
                     });
                     let input = ObserverInputs {
                         nominal: &v,
@@ -383,7 +399,25 @@ impl IntervalScene {
     /// [`crate::simulate_decision`]): the ego's meta-action, then `frames` frames; 2018 stops
     /// at a crash or at `duration` decisions. Returns whether the state is terminal (possibly
     /// crashed, or 2018's duration reached).
-    pub fn step_decision(&mut self, action: MetaAction, frames: u32, dt: f64, duration: u32) -> bool {
+    pub fn step_decision(
+        &mut self,
+        action: MetaAction,
+        frames: u32,
+        dt: f64,
+        duration: u32,
+    ) -> bool {
+        self.step_decision_with(action, frames, dt, duration, |_| {})
+    }
+
+    /// [`IntervalScene::step_decision`], calling `on_frame` after every frame.
+    pub fn step_decision_with(
+        &mut self,
+        action: MetaAction,
+        frames: u32,
+        dt: f64,
+        duration: u32,
+        mut on_frame: impl FnMut(&Self),
+    ) -> bool {
         self.nominal.decisions += 1;
         match self.nominal.profile() {
             Profile::V1_12 => {
@@ -392,6 +426,7 @@ impl IntervalScene {
                         self.nominal.ego_act(action);
                     }
                     self.step_frame(dt);
+                    on_frame(self);
                 }
                 self.possibly_crashed()
             }
@@ -399,6 +434,7 @@ impl IntervalScene {
                 self.nominal.ego_act(action);
                 for _ in 0..frames {
                     self.step_frame(dt);
+                    on_frame(self);
                     if self.possibly_crashed() || self.nominal.decisions >= duration {
                         break;
                     }

@@ -78,7 +78,9 @@ pub(crate) fn acceleration(
     let (mut dv, mut dp) = (Interval::ZERO, Interval::ZERO);
     if let Some(f) = front {
         let d_safe = match profile {
-            Profile::V1_12 => me.speed.max(Interval::ZERO) * params.time_wanted + params.distance_wanted,
+            Profile::V1_12 => {
+                me.speed.max(Interval::ZERO) * params.time_wanted + params.distance_wanted
+            }
             Profile::V2018 => me.speed * params.time_wanted + params.distance_wanted + LENGTH,
         };
         let s_me = geometry::local_coordinates(lane, me.position()).0;
@@ -149,7 +151,12 @@ mod tests {
     #[test]
     fn slow_boxes_fall_back_to_the_steering_clip() {
         let lane = Lane::straight(glam::DVec2::ZERO, glam::DVec2::new(100.0, 0.0));
-        let b = SoundBox { x: iv(1.0, 2.0), y: iv(0.0, 0.5), heading: iv(0.0, 0.1), speed: iv(0.0, 3.0) };
+        let b = SoundBox {
+            x: iv(1.0, 2.0),
+            y: iv(0.0, 0.5),
+            heading: iv(0.0, 0.1),
+            speed: iv(0.0, 3.0),
+        };
         let t = ThetaBox { a: [iv(0.1, 0.2); 3], b: [iv(4.0, 6.0), iv(7.0, 9.0)] };
         let d = steering(&b, &t, &lane, Profile::V1_12);
         let m = Profile::V1_12.control().max_steering;
@@ -158,7 +165,12 @@ mod tests {
 
     #[test]
     fn speed_saturation_is_enclosed_when_the_box_straddles_it() {
-        let b = SoundBox { x: iv(0.0, 0.0), y: iv(0.0, 0.0), heading: iv(0.0, 0.0), speed: iv(39.0, 41.0) };
+        let b = SoundBox {
+            x: iv(0.0, 0.0),
+            y: iv(0.0, 0.0),
+            heading: iv(0.0, 0.0),
+            speed: iv(39.0, 41.0),
+        };
         let out = kinematics(&b, Interval::ZERO, iv(1.0, 2.0), 0.1, Profile::V1_12);
         // v = 41 limits a to ≤ −1; v = 39 keeps a = 2.
         assert!(out.speed.contains(41.0 - 0.1) && out.speed.contains(39.0 + 0.2));

@@ -1,0 +1,68 @@
+//! Criterion benchmarks of the interval predictor on the roundabout (ego plus four linear
+//! vehicles): one frame and one decision (15 frames) of the interval scene, with the sound
+//! predictor and the compatibility observer, against the same steps of the point scene.
+
+use std::hint::black_box;
+
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use mdp::DeterministicMdp;
+use traffic::{
+    CollisionTest, DT, IntervalRoundabout, MetaAction, ParamBox, Predictor, Profile, Roundabout,
+    RoundaboutConfig,
+};
+
+fn steps(c: &mut Criterion) {
+    for profile in Profile::ALL {
+        let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("valid config");
+        let scene = env.reset(2);
+        let name = profile.name();
+        c.bench_function(&format!("point_frame_{name}"), |b| {
+            b.iter_batched_ref(
+                || scene.clone(),
+                |s| {
+                    s.act();
+                    s.step(black_box(DT));
+                },
+                BatchSize::SmallInput,
+            );
+        });
+        c.bench_function(&format!("point_decision_{name}"), |b| {
+            b.iter_batched_ref(
+                || scene.clone(),
+                |s| black_box(env.step(s, black_box(MetaAction::Idle))),
+                BatchSize::SmallInput,
+            );
+        });
+        for (label, predictor) in [("sound", Predictor::Sound), ("compat", Predictor::Compat)] {
+            let collision = match predictor {
+                Predictor::Sound => CollisionTest::Sound,
+                Predictor::Compat => CollisionTest::Reference,
+            };
+            let mdp = IntervalRoundabout::new(
+                env.clone(),
+                ParamBox::nominal(profile),
+                predictor,
+                collision,
+            )
+            .expect("valid box");
+            let state = mdp.interval_state(&scene).expect("interval state");
+            c.bench_function(&format!("interval_{label}_frame_{name}"), |b| {
+                b.iter_batched_ref(
+                    || state.clone(),
+                    |s| s.step_frame(black_box(DT)),
+                    BatchSize::SmallInput,
+                );
+            });
+            c.bench_function(&format!("interval_{label}_decision_{name}"), |b| {
+                b.iter_batched_ref(
+                    || state.clone(),
+                    |s| black_box(mdp.step(s, black_box(MetaAction::Idle))),
+                    BatchSize::SmallInput,
+                );
+            });
+        }
+    }
+}
+
+criterion_group!(benches, steps);
+criterion_main!(benches);

@@ -1,0 +1,236 @@
+//! Interval prediction of the other vehicles (the paper's "interval predictor"): the linear
+//! vehicles' states are bounded for **all** parameters θ = (θ_a, θ_b) in a box Θ, around their
+//! nominal trajectory, and the ego is checked against those bounds with a worst-case collision
+//! test. Two predictors are provided.
+//!
+//! # The sound predictor ([`Predictor::Sound`])
+//!
+//! The appendix's region-based scheme — interval features, interval commands, an interval
+//! derivative box and an Euler step at the 15 Hz frame rate — applied to the **actual** point
+//! model of this crate (the profile's kinematics with the linear laws, clips and saturations)
+//! and made sound with the `interval` crate:
+//!
+//! * every primitive is rounded outwards; formulas mirror the point code operation by
+//!   operation, so the box also covers the point code's own rounding (round-to-nearest is
+//!   monotone);
+//! * products are the tight interval product (not the paper's p/n sum); `sin`/`cos` are the
+//!   quadrant-scan versions (sound for any heading, unlike the paper's rule);
+//! * `1/v` is only taken when the speed box lies above `not_zero`'s threshold (0.01 m/s);
+//!   otherwise the steering command is bounded by its saturation `±π/3`, which the point code
+//!   applies anyway (a conservative fallback, not an error);
+//! * `wrap_to_pi(ψ_L − ψ)` is enclosed by a shift of 2π·k when the interval lies in one
+//!   period, `[−π, π]` otherwise;
+//! * lane geometry over the box: straight lanes are affine (exact up to rounding); sine lanes
+//!   are interval-evaluated from their local-coordinate formulas (`r − A sin(ωs + φ)`,
+//!   `atan(Aω cos(ωs + φ))`); circular lanes take the radius by interval `sqrt` and the polar
+//!   angle from the box's four corners (over a convex set missing the centre the angle is
+//!   extremal at a vertex), widened by 1e-12 rad; a box that may contain the centre or spans a
+//!   quarter turn gives the whole line for `s` (and so a saturated steering bound);
+//! * the 1.12.1 speed saturation at ±40 m/s is hulled in when the box straddles it.
+//!
+//! **What the soundness is relative to.** The discrete choices of a vehicle — its current lane
+//! (closest lane), its target lane (`follow_road`, MOBIL), its front vehicle, its route, the
+//! crash flags of the other vehicles — are taken from the nominal vehicle, as in the reference.
+//! The bounds therefore contain every trajectory with θ ∈ Θ (each vehicle its own θ) **that
+//! makes the same discrete decisions** as the nominal one, with one widening built in: when
+//! the box straddles the end of the target lane, some trajectories have switched to the next
+//! lane of the route and some have not, so the steering and acceleration are hulled over both
+//! lanes (the candidates are recorded in [`FrameDecision`]). The front vehicle's bounds are
+//! its own interval (all vehicles are uncertain at once). Vehicles that are not interval
+//! vehicles (see [`IntervalScene::with_interval_vehicles`]) are simulated as exact points.
+//!
+//! # The compatibility observer ([`Predictor::Compat`])
+//!
+//! highway-env's `IntervalVehicle` in "partial" mode (spec §12.2, §14): only the lower-corner
+//! and upper-corner boxes are propagated and merged; the heading model is the linearised
+//! `θ_b0·(ψ_L − ψ) + θ_b1·(−r/v)` with the face-wise `integrator_interval`; the paper's p/n
+//! product and cos/sin rules; the lane geometry at the nominal state; plain round-to-nearest
+//! arithmetic on raw bound pairs that may invert; ±0.3·dt inflation of position and heading in
+//! 1.12.1, none in 2018 (where the speed derivative also uses the integrator bound and the
+//! heading merge takes the corners' bounds directly). Each interval vehicle is updated in list
+//! order, seeing the vehicles before it already stepped, as `Road.step` does. It reproduces
+//! every "partial" `d_interval_*` recording of both profiles within 1e-6 (tests/it).
+//!
+//! It is **not** an enclosure: sampled trajectories with θ ∈ Θ leave its bounds. Measured by
+//! the integration tests (`compat_observer_miss_rate`, 1.12.1 and 2018 roundabout scenes and
+//! straight roads, θ at the box's vertices and inside, every frame over 5 s): the fraction of
+//! sampled vehicle states (x, y, ψ, v) outside the compat bounds is printed by the test and
+//! reported in `docs/` — see the figures below. The sound predictor misses none (asserted).
+//!
+//! MISS-RATE-FIGURES
+//!
+//! # Worst-case collisions
+//!
+//! [`worst_case_collision`] is highway-env's test (spec §12.4): the ego's position projected
+//! on the box, rectangles at the nominal heading. highway-env 1.12.1 never calls it (only
+//! pairs i < j are checked and the ego is first); the 2018 tree does. Here it is live in both
+//! profiles ([`CollisionTest::Reference`]). [`possible_collision`] is a sound disc test
+//! ([`CollisionTest::Sound`]): it fires whenever some position of the box could trigger the
+//! point simulator's collision test, so a crash of any sampled trajectory is flagged no later
+//! than it happens.
+//!
+//! # The interval MDP
+//!
+//! [`IntervalRoundabout`] implements [`mdp::DeterministicMdp`] on [`IntervalScene`]s: the
+//! reward is the lower bound of the reward over the interval state (crashed as soon as the
+//! worst-case test fires) and the state is terminal once possibly crashed. This is what the
+//! authors' interval robust planner ran, and what `drop` can plan on directly.
+//!
+//! ```
+//! use mdp::DeterministicMdp;
+//! use traffic::{
+//!     CollisionTest, IntervalRoundabout, MetaAction, ParamBox, Predictor, Profile, Roundabout,
+//!     RoundaboutConfig,
+//! };
+//!
+//! let profile = Profile::V2018;
+//! let env = Roundabout::new(RoundaboutConfig::paper(profile))?;
+//! let scene = env.reset(2);
+//! let mdp = IntervalRoundabout::new(
+//!     env,
+//!     ParamBox::nominal(profile),
+//!     Predictor::Sound,
+//!     CollisionTest::Sound,
+//! )?;
+//! let mut state = mdp.interval_state(&scene)?;
+//! let outcome = mdp.step(&mut state, MetaAction::Idle);
+//! assert!((0.0..=1.0).contains(&outcome.reward));
+//! // The nominal trajectory lies in the bounds of every interval vehicle.
+//! for i in state.interval_vehicles() {
+//!     let b = state.bounds(i).expect("interval vehicle");
+//!     assert!(b.contains(&state.nominal().vehicles()[i]));
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod collision;
+mod compat;
+mod geometry;
+mod scene;
+mod sound;
+
+pub use collision::{CollisionTest, possible_collision, worst_case_collision};
+pub use scene::{IntervalRoundabout, IntervalScene};
+
+use crate::network::LaneIndex;
+use crate::vehicle::Vehicle;
+
+/// Which interval predictor an [`IntervalScene`] runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Predictor {
+    /// The sound region-based predictor.
+    Sound,
+    /// highway-env's "partial" observer (not an enclosure).
+    Compat,
+}
+
+/// Bounds of one vehicle's state, `[lo, hi]` per component. Always ordered for the sound
+/// predictor; the compatibility observer stores highway-env's raw bounds, which may invert.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct StateBounds {
+    /// x, m.
+    pub x: [f64; 2],
+    /// y, m.
+    pub y: [f64; 2],
+    /// Heading (not wrapped), rad.
+    pub heading: [f64; 2],
+    /// Speed, m/s.
+    pub speed: [f64; 2],
+}
+
+impl StateBounds {
+    /// The zero-width bounds at a vehicle's state.
+    #[must_use]
+    pub fn point(v: &Vehicle) -> Self {
+        Self {
+            x: [v.position.x; 2],
+            y: [v.position.y; 2],
+            heading: [v.heading; 2],
+            speed: [v.speed; 2],
+        }
+    }
+
+    /// Whether `v`'s (x, y, heading, speed) lies in the bounds (never, on an inverted pair).
+    #[must_use]
+    pub fn contains(&self, v: &Vehicle) -> bool {
+        let within = |b: [f64; 2], x: f64| b[0] <= x && x <= b[1];
+        within(self.x, v.position.x)
+            && within(self.y, v.position.y)
+            && within(self.heading, v.heading)
+            && within(self.speed, v.speed)
+    }
+
+    /// Which of (x, y, heading, speed) lie outside the bounds.
+    #[must_use]
+    pub fn misses(&self, v: &Vehicle) -> [bool; 4] {
+        let out = |b: [f64; 2], x: f64| !(b[0] <= x && x <= b[1]);
+        [
+            out(self.x, v.position.x),
+            out(self.y, v.position.y),
+            out(self.heading, v.heading),
+            out(self.speed, v.speed),
+        ]
+    }
+
+    /// The component-wise hull with `other` (of the ordered pairs).
+    #[must_use]
+    pub fn hull(&self, other: &Self) -> Self {
+        let h = |a: [f64; 2], b: [f64; 2]| {
+            [a[0].min(a[1]).min(b[0]).min(b[1]), a[0].max(a[1]).max(b[0]).max(b[1])]
+        };
+        Self {
+            x: h(self.x, other.x),
+            y: h(self.y, other.y),
+            heading: h(self.heading, other.heading),
+            speed: h(self.speed, other.speed),
+        }
+    }
+}
+
+/// The discrete decisions a frame's prediction of one interval vehicle assumed (taken from
+/// the nominal vehicle, plus the candidate target lanes of the `follow_road` widening).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameDecision {
+    /// Current (closest) lane, on which distances and the front vehicle are measured.
+    pub lane: LaneIndex,
+    /// Candidate target lanes: the nominal one first, then a road-previous and a road-next
+    /// lane that some trajectories may still (or already) follow.
+    pub targets: [Option<LaneIndex>; 3],
+    /// Front vehicle (index into the scene) on the current lane, then (1.12.1, when the
+    /// candidate differs from the current lane) on each candidate target lane.
+    pub fronts: [Option<usize>; 4],
+}
+
+/// What a caller of the interval predictor can get wrong.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PredictionError {
+    /// A parameter box component is not a finite ordered pair.
+    #[error(
+        "parameter box component {component} is [{lo}, {hi}]: expected finite bounds with lo <= hi"
+    )]
+    InvalidParameterBox {
+        /// Which component (`theta_a[0]` ... `theta_b[1]`).
+        component: &'static str,
+        /// Its lower bound.
+        lo: f64,
+        /// Its upper bound.
+        hi: f64,
+    },
+    /// An interval vehicle index beyond the scene.
+    #[error("vehicle index {index} is out of range: the scene has {count} vehicles")]
+    NoSuchVehicle {
+        /// The index.
+        index: usize,
+        /// Vehicles in the scene.
+        count: usize,
+    },
+    /// An interval vehicle that is not a linear vehicle.
+    #[error("vehicle {index} is {found}: only linear vehicles can be interval vehicles")]
+    NotLinear {
+        /// The index.
+        index: usize,
+        /// What it is.
+        found: &'static str,
+    },
+}
