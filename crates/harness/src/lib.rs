@@ -67,6 +67,7 @@
 //! * `run.lock`: only while a run is active (holds its process id).
 //! * `summary.md`, `summary.csv`, `summary.json`, `returns.svg`: only for a complete run.
 
+mod agents;
 mod args;
 mod config;
 mod episode;
@@ -78,6 +79,7 @@ mod stats;
 mod summary;
 pub mod svg;
 
+pub use agents::{AgentError, RoundaboutRunner};
 pub use args::{
     DEFAULT_CONFIG, DEFAULT_OUT_ROOT, ExperimentArgs, MergeArgs, ResolvedExperiment,
     default_out_dir, experiment, merge_shards,

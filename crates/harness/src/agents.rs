@@ -1,0 +1,165 @@
+//! The real agents: planners on the roundabout of the `traffic` crate, one [`EpisodeRunner`].
+//!
+//! An episode resets the roundabout (the paper's setting: linear vehicles with behaviour
+//! parameters drawn in their box, random destinations) from the episode's seed, then makes up
+//! to `decisions` decisions. At each decision the agent builds its model set from the *current
+//! true scene*, as rl-agents does (a fresh copy per decision, the tree thrown away):
+//!
+//! | models | what the planner is given |
+//! |---|---|
+//! | `true` | the true scene (true routes and parameters): the Oracle |
+//! | `random-routes` | a copy in which every other vehicle's branch at its next intersection is redrawn at random |
+//! | `route-branches` | M = 2 copies: every vehicle takes branch 0 (stay in the ring), every vehicle takes branch 1 (exit) |
+//! | `random-behaviour` | a copy in which every linear vehicle's parameters are redrawn uniformly in the box |
+//! | `interval-behaviour` | the interval scene (IRC); not available until the interval predictor lands |
+//!
+//! The planner (OPD for one model, DROP for two) plays the root child with the largest robust
+//! u-value, ties going to the first action in the environment's order. The agent's own
+//! randomness (the nominal agents' redraws) comes from a ChaCha8 stream seeded with the
+//! episode's seed mixed with a fixed salt, so an episode is a pure function of its seed. The
+//! true scene is then stepped with the chosen action; the episode ends on a terminal state
+//! (crash, or the end of the episode) or after `decisions` decisions.
+
+use std::time::Instant;
+
+use drop::{Budget as DropBudget, Model, PlanError, Planner, PlannerConfig};
+use mdp::{MdpError, checked_step};
+use traffic::{ParamBox, Roundabout, RoundaboutConfig, Scene, SceneRng, TrafficError};
+
+use crate::{Episode, EpisodeOutcome, EpisodeRunner, ModelSet, Profile, splitmix64};
+
+/// Salt mixed into the episode seed for the agent's own generator, so that it never shares a
+/// stream with the scene's.
+const AGENT_SALT: u64 = 0xA6E7_5EED_0F_D20B;
+
+/// What can go wrong while running a roundabout episode.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum AgentError {
+    /// The roundabout refused its configuration.
+    #[error("roundabout: {0}")]
+    Traffic(#[from] TrafficError),
+    /// The planner refused its configuration or the scene.
+    #[error("planner: {0}")]
+    Plan(#[from] PlanError),
+    /// The environment produced a reward outside [0, 1].
+    #[error("environment: {0}")]
+    Mdp(#[from] MdpError),
+    /// The model set is not implemented by this runner yet.
+    #[error(
+        "model set `{0}` is not available yet: the traffic interval predictor (issue 5) has not landed"
+    )]
+    Unavailable(&'static str),
+    /// The decision count does not fit the simulator's counter.
+    #[error("decisions = {0}: expected at most {max}", max = u32::MAX)]
+    TooManyDecisions(usize),
+}
+
+/// Runs the Table 1 agents on the `traffic` roundabout.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RoundaboutRunner;
+
+fn traffic_profile(profile: Profile) -> traffic::Profile {
+    match profile {
+        Profile::V2018 => traffic::Profile::V2018,
+        Profile::V1_12 => traffic::Profile::V1_12,
+    }
+}
+
+impl RoundaboutRunner {
+    /// The environment of an episode: the paper's roundabout in `profile`, `decisions` long.
+    ///
+    /// # Errors
+    /// [`AgentError::Traffic`] or [`AgentError::TooManyDecisions`].
+    pub fn environment(profile: Profile, decisions: usize) -> Result<Roundabout, AgentError> {
+        let mut config = RoundaboutConfig::paper(traffic_profile(profile));
+        config.duration =
+            u32::try_from(decisions).map_err(|_| AgentError::TooManyDecisions(decisions))?;
+        Ok(Roundabout::new(config)?)
+    }
+}
+
+impl EpisodeRunner for RoundaboutRunner {
+    type Error = AgentError;
+
+    fn run(&self, ep: &Episode<'_>) -> Result<EpisodeOutcome, AgentError> {
+        let env = Self::environment(ep.profile, ep.decisions)?;
+        let expansions = usize::try_from(ep.agent.budget.expansions()).unwrap_or(usize::MAX);
+        let mut planner =
+            Planner::new(PlannerConfig::new(ep.agent.gamma, DropBudget::Expansions(expansions)))?;
+        let behaviour_box = ParamBox::nominal(traffic_profile(ep.profile));
+        let mut agent_rng = SceneRng::seed_from_u64(splitmix64(ep.seed ^ AGENT_SALT));
+        let mut scene = env.reset(ep.seed);
+        let mut outcome =
+            EpisodeOutcome { rewards: Vec::with_capacity(ep.decisions), ..Default::default() };
+        let mut models: Vec<Scene> = Vec::with_capacity(2);
+        for _ in 0..ep.decisions {
+            let started = Instant::now();
+            models.clear();
+            match ep.agent.models {
+                ModelSet::True => models.push(scene.clone()),
+                ModelSet::RandomRoutes => models.push(scene.with_random_routes(&mut agent_rng)),
+                ModelSet::RouteBranches => {
+                    models.extend([scene.with_route_branch(0), scene.with_route_branch(1)]);
+                }
+                ModelSet::RandomBehaviour => {
+                    models.push(scene.with_resampled_behaviors(&mut agent_rng, &behaviour_box));
+                }
+                ModelSet::IntervalBehaviour => {
+                    return Err(AgentError::Unavailable("interval-behaviour"));
+                }
+            }
+            let pairs: Vec<Model<'_, Roundabout>> =
+                models.iter().map(|s| Model::new(&env, s)).collect();
+            let action = planner.plan(&pairs)?.action;
+            outcome.planning_seconds += started.elapsed().as_secs_f64();
+            let step = checked_step(&env, &mut scene, action)?;
+            outcome.rewards.push(step.reward);
+            if step.terminal {
+                break;
+            }
+        }
+        outcome.crashed = scene.ego().is_some_and(|ego| ego.crashed);
+        Ok(outcome)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ExperimentConfig;
+
+    fn episode(
+        config: &ExperimentConfig,
+        agent: usize,
+        index: u64,
+    ) -> Result<EpisodeOutcome, AgentError> {
+        let agent = &config.agents[agent];
+        let ep = Episode {
+            agent,
+            profile: agent.profile_or(config.experiment.profile),
+            index,
+            seed: crate::episode_seed(config.experiment.seed, index),
+            decisions: config.experiment.decisions,
+        };
+        RoundaboutRunner.run(&ep)
+    }
+
+    #[test]
+    fn every_available_table1_agent_runs_an_episode_deterministically() {
+        let config = ExperimentConfig::builtin("table1").expect("built-in config");
+        for (i, agent) in config.agents.iter().enumerate() {
+            let first = episode(&config, i, 3);
+            if agent.models == ModelSet::IntervalBehaviour {
+                assert_eq!(first, Err(AgentError::Unavailable("interval-behaviour")));
+                continue;
+            }
+            let first = first.expect("runs");
+            let again = episode(&config, i, 3).expect("runs");
+            assert_eq!(first.rewards, again.rewards, "{}", agent.name);
+            assert!(!first.rewards.is_empty() && first.rewards.len() <= 11);
+            assert!(first.rewards.iter().all(|r| (0.0..=1.0).contains(r)));
+            assert_eq!(first.crashed, again.crashed);
+        }
+    }
+}
