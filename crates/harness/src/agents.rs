@@ -30,7 +30,7 @@ use crate::{Episode, EpisodeOutcome, EpisodeRunner, ModelSet, Profile, splitmix6
 
 /// Salt mixed into the episode seed for the agent's own generator, so that it never shares a
 /// stream with the scene's.
-const AGENT_SALT: u64 = 0xA6E7_5EED_0F_D20B;
+const AGENT_SALT: u64 = 0x00A6_E75E_ED0F_D20B;
 
 /// What can go wrong while running a roundabout episode.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
