@@ -138,7 +138,7 @@ struct LaneGrid {
 
 impl LaneGrid {
     fn build(boxes: &[[f64; 5]]) -> Self {
-        let reach = 8.0;
+        let reach = 3.0;
         let mut lo = DVec2::splat(f64::INFINITY);
         let mut hi = DVec2::splat(f64::NEG_INFINITY);
         for b in boxes {

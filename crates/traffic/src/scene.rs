@@ -334,17 +334,15 @@ impl<'a> World<'a> {
             Behavior::Linear(p) => v.linear_steering_at(p.theta_b, target, s, r, self.profile),
             _ => v.steering_control_at(target, s, r, self.profile),
         };
-        let caller = *v;
+        let caller: &Vehicle = v;
         let acc = match self.profile {
-            Profile::V2018 => {
-                self.acceleration(&caller, Some(&caller), front_2018.map(|j| &all[j]))
-            }
+            Profile::V2018 => self.acceleration(caller, Some(caller), front_2018.map(|j| &all[j])),
             Profile::V1_12 => {
-                let (front, _) = self.neighbours(me, v, v.lane, all);
-                let mut a = self.acceleration(&caller, Some(&caller), front.map(|j| &all[j]));
-                if v.lane != v.target_lane {
-                    let (front, _) = self.neighbours(me, v, v.target_lane, all);
-                    a = a.min(self.acceleration(&caller, Some(&caller), front.map(|j| &all[j])));
+                let (front, _) = self.neighbours(me, caller, caller.lane, all);
+                let mut a = self.acceleration(caller, Some(caller), front.map(|j| &all[j]));
+                if caller.lane != caller.target_lane {
+                    let (front, _) = self.neighbours(me, caller, caller.target_lane, all);
+                    a = a.min(self.acceleration(caller, Some(caller), front.map(|j| &all[j])));
                 }
                 a
             }
