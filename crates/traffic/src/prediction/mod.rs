@@ -187,18 +187,33 @@ impl StateBounds {
     }
 }
 
-/// The discrete decisions a frame's prediction of one interval vehicle assumed (taken from
-/// the nominal vehicle, plus the candidate target lanes of the `follow_road` widening).
+/// The discrete decisions a frame's prediction of one interval vehicle assumed: the nominal
+/// vehicle's, first in each list, plus the candidates of the built-in widenings (lanes some
+/// trajectories may be closest to, target lanes some may follow around a `follow_road` switch).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FrameDecision {
-    /// Current (closest) lane, on which distances and the front vehicle are measured.
-    pub lane: LaneIndex,
-    /// Candidate target lanes: the nominal one first, then a road-previous and a road-next
-    /// lane that some trajectories may still (or already) follow.
+    /// Candidate current (closest) lanes, on which distances and the front are measured.
+    pub lanes: [Option<LaneIndex>; 3],
+    /// Front vehicle (index into the scene) on each candidate current lane.
+    pub fronts: [Option<usize>; 3],
+    /// Candidate target lanes: the nominal one, then a road-previous and a road-next lane.
     pub targets: [Option<LaneIndex>; 3],
-    /// Front vehicle (index into the scene) on the current lane, then (1.12.1, when the
-    /// candidate differs from the current lane) on each candidate target lane.
-    pub fronts: [Option<usize>; 4],
+    /// 1.12.1: front vehicle on each candidate target lane (used when it differs from the
+    /// current lane).
+    pub target_fronts: [Option<usize>; 3],
+}
+
+impl FrameDecision {
+    /// The nominal vehicle's decisions only (lane, target lane; fronts not recorded).
+    #[must_use]
+    pub fn nominal(v: &Vehicle) -> Self {
+        Self {
+            lanes: [Some(v.lane), None, None],
+            fronts: [None; 3],
+            targets: [Some(v.target_lane), None, None],
+            target_fronts: [None; 3],
+        }
+    }
 }
 
 /// What a caller of the interval predictor can get wrong.

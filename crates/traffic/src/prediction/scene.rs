@@ -26,9 +26,22 @@ struct Tracked {
     theta: ParamBox,
     /// A road-previous target lane some trajectories may still follow.
     prev_target: Option<LaneIndex>,
+    /// The nominal's previous current lane, while some of the box may still be closest to it.
+    prev_lane: Option<LaneIndex>,
     decision: FrameDecision,
     steering: Interval,
     acceleration: Interval,
+}
+
+/// Encloses the closest-lane metric of the profile over the box: the L1 lane distance, plus
+/// the heading difference in 1.12.1.
+fn lane_distance(lane: &crate::lane::Lane, b: &SoundBox, profile: Profile) -> Interval {
+    let (s, r) = geometry::local_coordinates(lane, b.position());
+    let d = r.abs() + (s - lane.length()).max(Interval::ZERO) + (-s).max(Interval::ZERO);
+    match profile {
+        Profile::V2018 => d,
+        Profile::V1_12 => d + geometry::wrap(b.heading - geometry::heading_at(lane, s)).abs(),
+    }
 }
 
 /// A traffic scene whose other vehicles are interval vehicles (see the `prediction` module
@@ -163,11 +176,8 @@ impl IntervalScene {
                     bounds: StateBounds::point(v),
                     theta,
                     prev_target: None,
-                    decision: FrameDecision {
-                        lane: v.lane,
-                        targets: [Some(v.target_lane), None, None],
-                        fronts: [None; 4],
-                    },
+                    prev_lane: None,
+                    decision: FrameDecision::nominal(v),
                     steering: Interval::ZERO,
                     acceleration: Interval::ZERO,
                 }
@@ -248,9 +258,8 @@ impl IntervalScene {
             let theta = theta_box(&t.theta);
             // Road-previous targets stay candidates while some of the box has not reached the
             // switching point of `follow_road`.
-            let last = t.decision.targets[0];
             let mut prev = t.prev_target;
-            if let Some(last) = last
+            if let Some(last) = t.decision.targets[0]
                 && last.road != v.target_lane.road
             {
                 prev = Some(last);
@@ -268,7 +277,38 @@ impl IntervalScene {
                     targets[2] = Some(next);
                 }
             }
-            let mut fronts = [None; 4];
+            // Candidate current (closest) lanes: from a small pool (the nominal lane, the
+            // nominal's previous lane and the candidate targets), those whose distance to the
+            // box may be the smallest.
+            let mut prev_lane = t.prev_lane;
+            if t.decision.lanes[0] != Some(v.lane) {
+                prev_lane = t.decision.lanes[0];
+            }
+            let mut pool = [Some(v.lane), prev_lane, targets[0], targets[1], targets[2]];
+            for a in 1..pool.len() {
+                if pool[..a].contains(&pool[a]) {
+                    pool[a] = None;
+                }
+            }
+            let mut dist = [Interval::ENTIRE; 5];
+            let mut best = f64::INFINITY;
+            for (d, l) in dist.iter_mut().zip(&pool) {
+                if let Some(l) = *l {
+                    *d = lane_distance(net.lane(l), &me, profile);
+                    best = best.min(d.hi());
+                }
+            }
+            let mut lanes = [Some(v.lane), None, None];
+            let mut n_lanes = 1;
+            for (d, l) in dist.iter().zip(&pool).skip(1) {
+                if l.is_some() && d.lo() <= best && n_lanes < lanes.len() {
+                    lanes[n_lanes] = *l;
+                    n_lanes += 1;
+                }
+            }
+            prev_lane = prev_lane.filter(|p| lanes.contains(&Some(*p)));
+            let mut fronts = [None; 3];
+            let mut target_fronts = [None; 3];
             let (steering, acceleration) = if v.crashed {
                 (Interval::ZERO, -me.speed)
             } else {
@@ -277,10 +317,7 @@ impl IntervalScene {
                     let d = sound::steering(&me, &theta, net.lane(*c), profile);
                     steering = Some(steering.map_or(d, |s| s.hull(d)));
                 }
-                let lane = net.lane(v.lane);
-                let front = self.nominal.neighbours(i, Some(v.lane)).0;
-                fronts[0] = front;
-                let law = |f: Option<usize>| {
+                let law = |lane: LaneIndex, f: Option<usize>| {
                     let fb = f.map(|j| self.box_of(j));
                     sound::acceleration(
                         &me,
@@ -288,31 +325,42 @@ impl IntervalScene {
                         fb.as_ref(),
                         &theta,
                         &v.params,
-                        lane,
+                        net.lane(lane),
                         profile,
                     )
                 };
-                let a_cur = law(front);
+                if profile == Profile::V1_12 {
+                    for (m, c) in targets.iter().enumerate() {
+                        if let Some(c) = *c {
+                            target_fronts[m] = self.nominal.neighbours(i, Some(c)).0;
+                        }
+                    }
+                }
                 let mut acc: Option<Interval> = None;
-                for (n, c) in targets.iter().enumerate() {
-                    let Some(c) = *c else { continue };
-                    let a = if profile == Profile::V2018 || c == v.lane {
-                        a_cur
-                    } else {
-                        let f = self.nominal.neighbours(i, Some(c)).0;
-                        fronts[n + 1] = f;
-                        a_cur.min(law(f))
-                    };
-                    acc = Some(acc.map_or(a, |x| x.hull(a)));
+                for (n, l) in lanes.iter().enumerate() {
+                    let Some(l) = *l else { continue };
+                    let front = self.nominal.neighbours(i, Some(l)).0;
+                    fronts[n] = front;
+                    let a_lane = law(l, front);
+                    for (m, c) in targets.iter().enumerate() {
+                        let Some(c) = *c else { continue };
+                        let a = if profile == Profile::V2018 || c == l {
+                            a_lane
+                        } else {
+                            a_lane.min(law(l, target_fronts[m]))
+                        };
+                        acc = Some(acc.map_or(a, |x| x.hull(a)));
+                    }
                 }
                 (
                     steering.unwrap_or(Interval::ZERO),
-                    sound::clip_acceleration(acc.unwrap_or(a_cur), &v.params),
+                    sound::clip_acceleration(acc.unwrap_or(Interval::ENTIRE), &v.params),
                 )
             };
             let tr = &mut self.tracked[k];
             tr.prev_target = prev;
-            tr.decision = FrameDecision { lane: v.lane, targets, fronts };
+            tr.prev_lane = prev_lane;
+            tr.decision = FrameDecision { lanes, fronts, targets, target_fronts };
             tr.steering = steering;
             tr.acceleration = acceleration;
         }
@@ -354,11 +402,7 @@ impl IntervalScene {
                 };
                 let tr = &mut self.tracked[k];
                 tr.bounds = bounds;
-                tr.decision = FrameDecision {
-                    lane: v.lane,
-                    targets: [Some(v.target_lane), None, None],
-                    fronts: [None; 4],
-                };
+                tr.decision = FrameDecision::nominal(&v);
             }
             let v = &mut view.vehicles_mut()[i];
             v.step(dt, &net, profile);

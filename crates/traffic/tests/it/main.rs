@@ -2,6 +2,7 @@
 //! recordings, the roundabout MDP and its hooks, errors, and property tests.
 
 mod errors;
+mod prediction;
 mod prediction_compat;
 mod props;
 mod reference;

@@ -1,0 +1,407 @@
+//! Property tests of the interval predictor against sampled point trajectories: soundness of
+//! the sound predictor (every sampled state in the bounds, every frame, 5 s), the lower-bound
+//! property of the interval MDP's rewards, and the measured miss rate of the compatibility
+//! observer.
+//!
+//! Samples: the same scene with each interval vehicle's θ drawn from Θ (vertices and interior
+//! points, independently per vehicle and component), the same ego actions. A sampled vehicle
+//! is checked at a frame while its discrete decisions (current lane, target lane among the
+//! predictor's candidates, front vehicles) match those the prediction assumed, the vehicles
+//! it follows are still checked, and nothing has crashed (the documented scope of soundness);
+//! the tests report how many states that covers.
+
+use std::sync::Arc;
+
+use proptest::prelude::*;
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use traffic::{
+    Behavior, CollisionTest, DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene, LaneIndex,
+    LinearParams, MetaAction, ParamBox, Predictor, Profile, RewardModel, RoadNetwork, Roundabout,
+    RoundaboutConfig, Scene, SpeedGrid, StateBounds, Vehicle,
+};
+
+/// A θ from the box: each component at the lower vertex, the upper vertex or inside.
+fn draw_theta(rng: &mut ChaCha8Rng, b: &ParamBox) -> LinearParams {
+    let mut u = [0.0; 5];
+    for x in &mut u {
+        *x = match rng.random_range(0..4) {
+            0 => 0.0,
+            1 => 1.0,
+            _ => rng.random_range(0.0..1.0),
+        };
+    }
+    b.at(u)
+}
+
+fn roundabout(profile: Profile, seed: u64) -> Scene {
+    Roundabout::new(RoundaboutConfig::paper(profile)).expect("config").reset(seed)
+}
+
+/// A straight road with the ego behind 2–4 linear vehicles.
+fn straight(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
+    let lanes = rng.random_range(1..=3usize);
+    let limit = match profile {
+        Profile::V1_12 => Some(30.0),
+        Profile::V2018 => None,
+    };
+    let net = Arc::new(RoadNetwork::straight_road(lanes, 10_000.0, limit));
+    let lane = |k: usize| net.lane_index("0", "1", k).expect("lane");
+    let mut scene = Scene::new(net.clone(), profile, SpeedGrid::default(), 0);
+    let l0 = net.lane(lane(0));
+    let mut ego = Vehicle::new(
+        &net,
+        profile,
+        l0.position(0.0, 0.0),
+        0.0,
+        25.0,
+        Behavior::Ego { speed_index: 1 },
+    );
+    ego.target_speed = 25.0;
+    scene.push(ego);
+    let n = rng.random_range(2..=4usize);
+    for k in 0..n {
+        let l = net.lane(lane(rng.random_range(0..lanes)));
+        let s = 20.0 + 25.0 * k as f64 + rng.random_range(0.0..10.0);
+        let p = l.position(s, rng.random_range(-1.0..1.0));
+        let mut v = Vehicle::new(
+            &net,
+            profile,
+            p,
+            rng.random_range(-0.05..0.05),
+            rng.random_range(15.0..28.0),
+            Behavior::Linear(LinearParams::nominal(profile)),
+        );
+        v.target_speed = rng.random_range(18.0..30.0);
+        v.enable_lane_change = rng.random_bool(0.5);
+        scene.push(v);
+    }
+    scene
+}
+
+/// Whether the sample's vehicle `i` (current lane `lane` before acting, state after acting)
+/// made decisions the prediction covered; also returns the fronts it used.
+fn in_scope(
+    sample: &Scene,
+    i: usize,
+    lane: LaneIndex,
+    d: &traffic::FrameDecision,
+) -> (bool, [Option<usize>; 2]) {
+    let v = sample.vehicles()[i];
+    let front = sample.neighbours(i, Some(lane)).0;
+    let Some(l) = d.lanes.iter().position(|x| *x == Some(lane)) else {
+        return (false, [front, None]);
+    };
+    let Some(m) = d.targets.iter().position(|t| *t == Some(v.target_lane)) else {
+        return (false, [front, None]);
+    };
+    let mut ok = front == d.fronts[l];
+    let mut target_front = None;
+    if sample.profile() == Profile::V1_12 && v.target_lane != lane {
+        target_front = sample.neighbours(i, Some(v.target_lane)).0;
+        ok &= target_front == d.target_fronts[m];
+    }
+    (ok, [front, target_front])
+}
+
+fn random_actions(rng: &mut ChaCha8Rng, n: usize) -> Vec<MetaAction> {
+    (0..n).map(|_| MetaAction::ALL[rng.random_range(0..5)]).collect()
+}
+
+/// Counts of one run.
+#[derive(Default, Clone, Copy, Debug)]
+struct Tally {
+    /// Vehicle-frames predicted.
+    total: usize,
+    /// Vehicle-frames whose sample was within the documented scope.
+    checked: usize,
+    /// Checked vehicle-frames outside the sound bounds.
+    sound_misses: usize,
+    /// Checked vehicle-frames outside the compat bounds (any component).
+    compat_misses: usize,
+    /// Per component (x, y, ψ, v) compat misses.
+    compat_component: [usize; 4],
+}
+
+impl Tally {
+    fn add(&mut self, o: &Tally) {
+        self.total += o.total;
+        self.checked += o.checked;
+        self.sound_misses += o.sound_misses;
+        self.compat_misses += o.compat_misses;
+        for k in 0..4 {
+            self.compat_component[k] += o.compat_component[k];
+        }
+    }
+}
+
+/// Runs the sound predictor (and optionally the compat observer) and one sampled scene over
+/// `actions`; returns the tally and the first soundness failure, if any.
+fn run(
+    scene: &Scene,
+    actions: &[MetaAction],
+    rng: &mut ChaCha8Rng,
+    compat: bool,
+) -> (Tally, Option<String>) {
+    let profile = scene.profile();
+    let theta = ParamBox::nominal(profile);
+    let mut sound =
+        IntervalScene::new(scene, theta, Predictor::Sound, CollisionTest::Off).expect("scene");
+    let mut obs = compat.then(|| {
+        IntervalScene::new(scene, theta, Predictor::Compat, CollisionTest::Off).expect("scene")
+    });
+    let tracked: Vec<usize> = sound.interval_vehicles().collect();
+    let mut sample = sound.nominal().clone();
+    for &i in &tracked {
+        sample.vehicles_mut()[i].behavior = Behavior::Linear(draw_theta(rng, &theta));
+    }
+    let n = sample.vehicles().len();
+    let mut diverged = vec![false; n];
+    let mut tally = Tally::default();
+    for &a in actions {
+        let mut frames: Vec<Vec<(StateBounds, traffic::FrameDecision)>> = Vec::new();
+        sound.step_decision_with(a, FRAMES_PER_DECISION, DT, u32::MAX, |s| {
+            frames.push(
+                tracked
+                    .iter()
+                    .map(|&i| (s.bounds(i).expect("b"), s.decision(i).expect("d")))
+                    .collect(),
+            );
+        });
+        let mut compat_frames: Vec<Vec<StateBounds>> = Vec::new();
+        if let Some(o) = obs.as_mut() {
+            o.step_decision_with(a, FRAMES_PER_DECISION, DT, u32::MAX, |s| {
+                compat_frames.push(tracked.iter().map(|&i| s.bounds(i).expect("b")).collect());
+            });
+        }
+        sample.ego_act(a);
+        for (f, frame) in frames.iter().enumerate() {
+            let lanes: Vec<LaneIndex> = sample.vehicles().iter().map(|v| v.lane).collect();
+            sample.act();
+            for (k, &i) in tracked.iter().enumerate() {
+                let (_, dec) = frame[k];
+                let (ok, used) = in_scope(&sample, i, lanes[i], &dec);
+                let ok = ok && used.iter().flatten().all(|&j| !diverged[j]);
+                if !ok {
+                    diverged[i] = true;
+                }
+            }
+            sample.step(DT);
+            if sample.vehicles().iter().chain(sound.nominal().vehicles()).any(|v| v.crashed) {
+                return (tally, None);
+            }
+            for (k, &i) in tracked.iter().enumerate() {
+                tally.total += 1;
+                if diverged[i] {
+                    continue;
+                }
+                tally.checked += 1;
+                let v = sample.vehicles()[i];
+                let (b, _) = frame[k];
+                if !b.contains(&v) {
+                    tally.sound_misses += 1;
+                    return (
+                        tally,
+                        Some(format!(
+                            "{profile:?} frame {f} vehicle {i}: x {} y {} psi {} v {} outside {b:?}",
+                            v.position.x, v.position.y, v.heading, v.speed
+                        )),
+                    );
+                }
+                if let Some(c) = compat_frames.get(f) {
+                    let m = c[k].misses(&v);
+                    if m.iter().any(|&x| x) {
+                        tally.compat_misses += 1;
+                    }
+                    for (q, &x) in m.iter().enumerate() {
+                        tally.compat_component[q] += usize::from(x);
+                    }
+                }
+            }
+        }
+    }
+    (tally, None)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+    /// Every sampled roundabout trajectory stays in the sound bounds for 75 frames.
+    #[test]
+    fn sound_predictor_contains_sampled_roundabout_trajectories(seed in any::<u64>(), v2018 in any::<bool>()) {
+        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let scene = roundabout(profile, seed);
+        let actions = random_actions(&mut rng, 5);
+        let (t, failure) = run(&scene, &actions, &mut rng, false);
+        prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+        prop_assert!(t.total == 0 || t.checked > 0);
+    }
+
+    /// Every sampled straight-road trajectory stays in the sound bounds for 75 frames.
+    #[test]
+    fn sound_predictor_contains_sampled_straight_road_trajectories(seed in any::<u64>(), v2018 in any::<bool>()) {
+        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let scene = straight(profile, &mut rng);
+        let actions = random_actions(&mut rng, 5);
+        let (_, failure) = run(&scene, &actions, &mut rng, false);
+        prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+    }
+}
+
+/// Coverage of the soundness check and the compat observer's miss rate (measured, printed; the
+/// sound predictor's misses are asserted to be 0).
+#[test]
+fn compat_observer_miss_rate() {
+    for profile in Profile::ALL {
+        for kind in ["roundabout", "straight"] {
+            let mut all = Tally::default();
+            for seed in 0..150u64 {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+                let scene = match kind {
+                    "roundabout" => roundabout(profile, seed),
+                    _ => straight(profile, &mut rng),
+                };
+                let actions = random_actions(&mut rng, 5);
+                for _ in 0..4 {
+                    let (t, failure) = run(&scene, &actions, &mut rng, true);
+                    assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+                    all.add(&t);
+                }
+            }
+            let pct = |x: usize| 100.0 * x as f64 / all.checked.max(1) as f64;
+            eprintln!(
+                "miss rate {:4} {kind:10}: checked {} of {} vehicle-frames ({:.1} %); sound misses {}; compat misses {:.2} % (x {:.2} %, y {:.2} %, psi {:.2} %, v {:.2} %)",
+                profile.name(),
+                all.checked,
+                all.total,
+                100.0 * all.checked as f64 / all.total.max(1) as f64,
+                all.sound_misses,
+                pct(all.compat_misses),
+                pct(all.compat_component[0]),
+                pct(all.compat_component[1]),
+                pct(all.compat_component[2]),
+                pct(all.compat_component[3]),
+            );
+            assert_eq!(all.sound_misses, 0);
+            assert!(all.checked * 2 > all.total, "{profile:?} {kind}: coverage below half");
+        }
+    }
+}
+
+/// Discounted sums over the prefix of decisions where the sample stays in the documented scope:
+/// (interval lower bounds, point rewards, decisions compared).
+fn lower_bound_sums(profile: Profile, seed: u64, gamma: f64) -> (f64, f64, usize) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
+    let scene = env.reset(seed);
+    let theta = ParamBox::nominal(profile);
+    let mdp = IntervalRoundabout::new(env.clone(), theta, Predictor::Sound, CollisionTest::Sound)
+        .expect("mdp");
+    let mut state = mdp.interval_state(&scene).expect("state");
+    let tracked: Vec<usize> = state.interval_vehicles().collect();
+    let mut sample = state.nominal().clone();
+    for &i in &tracked {
+        sample.vehicles_mut()[i].behavior = Behavior::Linear(draw_theta(&mut rng, &theta));
+    }
+    let actions = random_actions(&mut rng, 5);
+    let reward = RewardModel::of(profile);
+    let (mut lo_sum, mut point_sum, mut discount) = (0.0, 0.0, 1.0);
+    let (mut interval_done, mut point_done) = (false, false);
+    let mut diverged = vec![false; sample.vehicles().len()];
+    let mut compared = 0;
+    for &a in &actions {
+        // The sample's decision, frame by frame, checking the prediction's assumptions.
+        let mut frames: Vec<Vec<traffic::FrameDecision>> = Vec::new();
+        let mut out = Outcome2::default();
+        if !interval_done {
+            let o =
+                state.step_decision_with(a, FRAMES_PER_DECISION, DT, env.config().duration, |s| {
+                    frames.push(tracked.iter().map(|&i| s.decision(i).expect("d")).collect());
+                });
+            out.interval = Some((mdp.reward_lower_bound(&state, a), o));
+        }
+        let mut scope = true;
+        if !point_done {
+            sample.ego_act(a);
+            for f in 0..FRAMES_PER_DECISION as usize {
+                let lanes: Vec<LaneIndex> = sample.vehicles().iter().map(|v| v.lane).collect();
+                sample.act();
+                if let Some(frame) = frames.get(f) {
+                    for (k, &i) in tracked.iter().enumerate() {
+                        let d = frame[k];
+                        let (ok, used) = in_scope(&sample, i, lanes[i], &d);
+                        let ok = ok && used.iter().flatten().all(|&j| !diverged[j]);
+                        diverged[i] |= !ok;
+                    }
+                }
+                sample.step(DT);
+                let others_crashed = sample.vehicles().iter().any(|v| !v.is_ego() && v.crashed);
+                scope &= !diverged.iter().any(|&d| d) && !others_crashed;
+                let ego_crashed = sample.ego().is_some_and(|e| e.crashed);
+                if profile == Profile::V2018 && ego_crashed {
+                    break;
+                }
+            }
+            let r = reward.reward(&sample, a).clamp(0.0, 1.0);
+            out.point = Some((r, sample.ego().is_some_and(|e| e.crashed)));
+        }
+        // Once the interval side is terminal its sum is final and the point side only adds
+        // non-negative rewards, so scope no longer matters.
+        if !scope && out.interval.is_some() {
+            break;
+        }
+        compared += 1;
+        if let Some((r, terminal)) = out.interval {
+            lo_sum += discount * r;
+            interval_done = terminal;
+        }
+        if let Some((r, terminal)) = out.point {
+            point_sum += discount * r;
+            point_done = terminal;
+        }
+        discount *= gamma;
+    }
+    (lo_sum, point_sum, compared)
+}
+
+/// What one decision produced on each side: (reward, terminal).
+#[derive(Default)]
+struct Outcome2 {
+    interval: Option<(f64, bool)>,
+    point: Option<(f64, bool)>,
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+    /// Property 1 in traffic: the interval MDP's discounted sum of reward lower bounds never
+    /// exceeds the point return of the same actions with any θ ∈ Θ.
+    #[test]
+    fn interval_rewards_lower_bound_the_point_return(seed in any::<u64>(), v2018 in any::<bool>()) {
+        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
+        let (lo, point, _) = lower_bound_sums(profile, seed, 0.9);
+        prop_assert!(lo <= point + 1e-12, "lower {lo} > point {point}");
+    }
+}
+
+/// The lower-bound property compares most decisions (the scope is not vacuous) and the bound
+/// is strict where the worst case bites.
+#[test]
+fn lower_bound_property_covers_most_decisions() {
+    let (mut compared, mut strict) = (0, 0);
+    for seed in 0..200u64 {
+        for profile in Profile::ALL {
+            let (lo, point, c) = lower_bound_sums(profile, seed, 0.9);
+            assert!(lo <= point + 1e-12, "{profile:?} seed {seed}: {lo} > {point}");
+            compared += c;
+            strict += usize::from(lo < point - 1e-9);
+        }
+    }
+    eprintln!(
+        "lower bound: {compared} of {} decisions compared, strict in {strict} of 400 runs",
+        400 * 5
+    );
+    assert!(compared * 2 > 400 * 5, "only {compared} decisions compared");
+}
