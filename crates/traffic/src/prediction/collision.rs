@@ -80,3 +80,60 @@ pub fn possible_collision(ego: &Vehicle, bounds: &StateBounds, profile: Profile,
     };
     distance <= reach + 1e-9
 }
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+    use crate::vehicle::Behavior;
+
+    fn vehicle(x: f64, y: f64, heading: f64, speed: f64) -> Vehicle {
+        let net = crate::network::RoadNetwork::straight_road(1, 100.0, None);
+        let mut v =
+            Vehicle::new(&net, Profile::V2018, DVec2::new(x, y), heading, speed, Behavior::Idm);
+        v.position = DVec2::new(x, y);
+        v
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+        /// Whenever a position of the box makes the point rectangle test fire (2018 at 0.9
+        /// scale, 1.12.1 at full scale), the sound test fires too.
+        #[test]
+        fn sound_test_covers_every_point_collision(
+            ex in -6.0..6.0f64, ey in -6.0..6.0f64, eh in -3.2..3.2f64,
+            ox in -6.0..6.0f64, oy in -6.0..6.0f64, oh in -3.2..3.2f64,
+            w in 0.0..3.0f64, h in 0.0..3.0f64, u in 0.0..1.0f64, t in 0.0..1.0f64,
+        ) {
+            let ego = vehicle(ex, ey, eh, 10.0);
+            let bounds = StateBounds { x: [ox, ox + w], y: [oy, oy + h], heading: [oh, oh], speed: [8.0, 12.0] };
+            let p = DVec2::new(ox + u * w, oy + t * h);
+            for (profile, scale) in [(Profile::V2018, 0.9), (Profile::V1_12, 1.0)] {
+                let hit = rotated_rectangles_intersect(
+                    (p, scale * LENGTH, scale * WIDTH, oh),
+                    (ego.position, scale * LENGTH, scale * WIDTH, ego.heading),
+                    profile,
+                );
+                if hit {
+                    prop_assert!(possible_collision(&ego, &bounds, profile, 1.0 / 15.0));
+                }
+            }
+            // The reference test looks at the projection of the ego on the box only.
+            let _ = worst_case_collision(&ego, &bounds, oh, Profile::V1_12);
+        }
+    }
+
+    #[test]
+    fn reference_test_uses_the_projection_and_the_nominal_heading() {
+        let ego = vehicle(0.0, 0.0, 0.0, 10.0);
+        let far =
+            StateBounds { x: [20.0, 21.0], y: [0.0, 0.5], heading: [0.0, 0.0], speed: [5.0, 5.0] };
+        assert!(!worst_case_collision(&ego, &far, 0.0, Profile::V2018));
+        assert!(!possible_collision(&ego, &far, Profile::V2018, 0.1));
+        let near = StateBounds { x: [3.0, 21.0], y: [0.0, 0.5], ..far };
+        assert!(worst_case_collision(&ego, &near, 0.0, Profile::V2018));
+        assert!(possible_collision(&ego, &near, Profile::V1_12, 0.1));
+    }
+}

@@ -5,7 +5,8 @@
 //! point for **every** point of the box. The formulas mirror the point code operation by
 //! operation, so that outward rounding of each interval primitive also covers the rounding of
 //! the point computation (rounding to nearest is monotone). The one exception is the polar
-//! angle of circular lanes, taken over the box's corners and widened by [`ANGLE_MARGIN`].
+//! angle of circular lanes, bounded around the box centre's angle by the box's angular radius
+//! and widened by [`ANGLE_MARGIN`].
 
 use std::f64::consts::{PI, TAU};
 
@@ -68,28 +69,31 @@ pub(crate) fn local_coordinates(lane: &Lane, b: PosBox) -> (Interval, Interval) 
 
 /// The range of `wrap_to_pi(atan2(dy, dx) − start)` over the box, widened by [`ANGLE_MARGIN`];
 /// `None` if the box may contain the centre or the range may cross the cut at ±π.
+///
+/// Every point of the box lies within the half-diagonal `h` of the box centre `c`, so seen
+/// from the lane's centre its polar angle differs from `c`'s by at most `asin(h/|c|)`, which
+/// is bounded by `x/√(1 − x²)` with `x = h/|c|` (one `atan2` instead of four corners).
 fn polar_offset(dx: Interval, dy: Interval, start: f64) -> Option<Interval> {
-    if dx.contains(0.0) && dy.contains(0.0) {
-        return None;
-    }
     if !(dx.is_bounded() && dy.is_bounded()) {
         return None;
     }
-    // Over a convex set that misses the origin, the polar angle is extremal at a vertex.
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for x in [dx.lo(), dx.hi()] {
-        for y in [dy.lo(), dy.hi()] {
-            let w = wrap_to_pi(y.atan2(x) - start);
-            lo = lo.min(w);
-            hi = hi.max(w);
-        }
-    }
-    // The box subtends less than π; a wider corner spread means the cut lies inside.
-    if hi - lo >= PI / 2.0 {
+    let (cx, cy) = (0.5 * (dx.lo() + dx.hi()), 0.5 * (dy.lo() + dy.hi()));
+    let (hx, hy) = ((dx.hi() - cx).max(cx - dx.lo()), (dy.hi() - cy).max(cy - dy.lo()));
+    // Overestimate h and underestimate |c| by a relative 1e-12 to cover their rounding.
+    let h = (hx * hx + hy * hy).sqrt() * (1.0 + 1e-12);
+    let rho = (cx * cx + cy * cy).sqrt() * (1.0 - 1e-12);
+    let x = h / rho;
+    if x.is_nan() || x >= 0.5 {
         return None;
     }
-    Interval::new(lo - ANGLE_MARGIN, hi + ANGLE_MARGIN).ok()
+    let spread = x / (1.0 - x * x).sqrt() * (1.0 + 1e-12);
+    let w = wrap_to_pi(cy.atan2(cx) - start);
+    let (lo, hi) = (w - spread - ANGLE_MARGIN, w + spread + ANGLE_MARGIN);
+    // The cut at ±π must not lie inside the range.
+    if lo <= -PI || hi >= PI {
+        return None;
+    }
+    Interval::new(lo, hi).ok()
 }
 
 /// Encloses `lane.heading_at(s)` for every `s` of the interval.

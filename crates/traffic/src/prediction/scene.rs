@@ -23,6 +23,8 @@ use crate::vehicle::{Behavior, MetaAction, Vehicle};
 struct Tracked {
     index: usize,
     bounds: StateBounds,
+    /// The bounds before the current frame's step.
+    pre_bounds: StateBounds,
     theta: ParamBox,
     /// A road-previous target lane some trajectories may still follow.
     prev_target: Option<LaneIndex>,
@@ -35,12 +37,41 @@ struct Tracked {
 
 /// Encloses the closest-lane metric of the profile over the box: the L1 lane distance, plus
 /// the heading difference in 1.12.1.
-fn lane_distance(lane: &crate::lane::Lane, b: &SoundBox, profile: Profile) -> Interval {
-    let (s, r) = geometry::local_coordinates(lane, b.position());
+fn lane_distance(
+    lane: &crate::lane::Lane,
+    (s, r): (Interval, Interval),
+    b: &SoundBox,
+    profile: Profile,
+) -> Interval {
     let d = r.abs() + (s - lane.length()).max(Interval::ZERO) + (-s).max(Interval::ZERO);
     match profile {
         Profile::V2018 => d,
         Profile::V1_12 => d + geometry::wrap(b.heading - geometry::heading_at(lane, s)).abs(),
+    }
+}
+
+/// The local coordinates of one box on the few lanes a frame evaluates it on.
+struct LocalCache {
+    me: SoundBox,
+    entries: [(LaneIndex, Interval, Interval); 6],
+    len: usize,
+}
+
+impl LocalCache {
+    fn new(me: SoundBox) -> Self {
+        Self { me, entries: [(LaneIndex::default(), Interval::ZERO, Interval::ZERO); 6], len: 0 }
+    }
+
+    fn get(&mut self, net: &crate::network::RoadNetwork, lane: LaneIndex) -> (Interval, Interval) {
+        if let Some(e) = self.entries[..self.len].iter().find(|e| e.0 == lane) {
+            return (e.1, e.2);
+        }
+        let (s, r) = geometry::local_coordinates(net.lane(lane), self.me.position());
+        if self.len < self.entries.len() {
+            self.entries[self.len] = (lane, s, r);
+            self.len += 1;
+        }
+        (s, r)
     }
 }
 
@@ -174,6 +205,7 @@ impl IntervalScene {
                 Tracked {
                     index,
                     bounds: StateBounds::point(v),
+                    pre_bounds: StateBounds::point(v),
                     theta,
                     prev_target: None,
                     prev_lane: None,
@@ -230,14 +262,14 @@ impl IntervalScene {
     /// interval vehicle, the nominal `step(dt)`, then the worst-case collision test.
     pub fn step_frame(&mut self, dt: f64) {
         self.nominal.act();
-        let pre: Option<Vec<StateBounds>> = (self.nominal.profile() == Profile::V2018
-            && self.collision == CollisionTest::Sound)
-            .then(|| self.tracked.iter().map(|t| t.bounds).collect());
+        for t in &mut self.tracked {
+            t.pre_bounds = t.bounds;
+        }
         match self.predictor {
             Predictor::Sound => self.sound_frame(dt),
             Predictor::Compat => self.compat_frame(dt),
         }
-        self.collide(dt, pre.as_deref());
+        self.collide(dt);
     }
 
     fn box_of(&self, j: usize) -> SoundBox {
@@ -265,8 +297,9 @@ impl IntervalScene {
                 prev = Some(last);
             }
             let switch_at = |lane: LaneIndex| net.lane(lane).length() - VEHICLE_LENGTH / 2.0;
-            let s_on =
-                |lane: LaneIndex| geometry::local_coordinates(net.lane(lane), me.position()).0;
+            // The box's local coordinates on each lane it is evaluated on, computed once.
+            let mut cache = LocalCache::new(me);
+            let mut s_on = |lane: LaneIndex| cache.get(&net, lane).0;
             prev = prev.filter(|&l| l != v.target_lane && s_on(l).lo() <= switch_at(l));
             let mut targets = [Some(v.target_lane), prev, None];
             if s_on(v.target_lane).hi() > switch_at(v.target_lane) {
@@ -290,20 +323,22 @@ impl IntervalScene {
                     pool[a] = None;
                 }
             }
-            let mut dist = [Interval::ENTIRE; 5];
-            let mut best = f64::INFINITY;
-            for (d, l) in dist.iter_mut().zip(&pool) {
-                if let Some(l) = *l {
-                    *d = lane_distance(net.lane(l), &me, profile);
-                    best = best.min(d.hi());
-                }
-            }
             let mut lanes = [Some(v.lane), None, None];
-            let mut n_lanes = 1;
-            for (d, l) in dist.iter().zip(&pool).skip(1) {
-                if l.is_some() && d.lo() <= best && n_lanes < lanes.len() {
-                    lanes[n_lanes] = *l;
-                    n_lanes += 1;
+            if pool[1..].iter().any(Option::is_some) {
+                let mut dist = [Interval::ENTIRE; 5];
+                let mut best = f64::INFINITY;
+                for (d, l) in dist.iter_mut().zip(&pool) {
+                    if let Some(l) = *l {
+                        *d = lane_distance(net.lane(l), cache.get(&net, l), &me, profile);
+                        best = best.min(d.hi());
+                    }
+                }
+                let mut n_lanes = 1;
+                for (d, l) in dist.iter().zip(&pool).skip(1) {
+                    if l.is_some() && d.lo() <= best && n_lanes < lanes.len() {
+                        lanes[n_lanes] = *l;
+                        n_lanes += 1;
+                    }
                 }
             }
             prev_lane = prev_lane.filter(|p| lanes.contains(&Some(*p)));
@@ -314,24 +349,30 @@ impl IntervalScene {
             } else {
                 let mut steering: Option<Interval> = None;
                 for c in targets.iter().flatten() {
-                    let d = sound::steering(&me, &theta, net.lane(*c), profile);
+                    let d =
+                        sound::steering(&me, &theta, net.lane(*c), cache.get(&net, *c), profile);
                     steering = Some(steering.map_or(d, |s| s.hull(d)));
                 }
-                let law = |lane: LaneIndex, f: Option<usize>| {
+                let law = |s_me: Interval, lane: LaneIndex, f: Option<usize>| {
                     let fb = f.map(|j| self.box_of(j));
+                    let front = fb
+                        .as_ref()
+                        .map(|b| (b, geometry::local_coordinates(net.lane(lane), b.position()).0));
                     sound::acceleration(
                         &me,
+                        s_me,
                         v.target_speed,
-                        fb.as_ref(),
+                        front,
                         &theta,
                         &v.params,
-                        net.lane(lane),
                         profile,
                     )
                 };
                 if profile == Profile::V1_12 {
                     for (m, c) in targets.iter().enumerate() {
-                        if let Some(c) = *c {
+                        if let Some(c) = *c
+                            && lanes.iter().any(|l| l.is_some_and(|l| l != c))
+                        {
                             target_fronts[m] = self.nominal.neighbours(i, Some(c)).0;
                         }
                     }
@@ -341,13 +382,14 @@ impl IntervalScene {
                     let Some(l) = *l else { continue };
                     let front = self.nominal.neighbours(i, Some(l)).0;
                     fronts[n] = front;
-                    let a_lane = law(l, front);
+                    let s_me = cache.get(&net, l).0;
+                    let a_lane = law(s_me, l, front);
                     for (m, c) in targets.iter().enumerate() {
                         let Some(c) = *c else { continue };
                         let a = if profile == Profile::V2018 || c == l {
                             a_lane
                         } else {
-                            a_lane.min(law(l, target_fronts[m]))
+                            a_lane.min(law(s_me, l, target_fronts[m]))
                         };
                         acc = Some(acc.map_or(a, |x| x.hull(a)));
                     }
@@ -410,7 +452,7 @@ impl IntervalScene {
         self.nominal.step(dt);
     }
 
-    fn collide(&mut self, dt: f64, pre: Option<&[StateBounds]>) {
+    fn collide(&mut self, dt: f64) {
         let profile = self.nominal.profile();
         let Some(e) = self.nominal.vehicles().iter().position(Vehicle::is_ego) else { return };
         for k in 0..self.tracked.len() {
@@ -423,7 +465,12 @@ impl IntervalScene {
                     !other.crashed && worst_case_collision(&ego, &t.bounds, other.heading, profile)
                 }
                 CollisionTest::Sound => {
-                    let b = pre.and_then(|p| p.get(k)).map_or(t.bounds, |p| p.hull(&t.bounds));
+                    // 2018 checks each vehicle right after it steps, against vehicles that may
+                    // not have stepped yet: cover the pre-step box too.
+                    let b = match profile {
+                        Profile::V2018 => t.pre_bounds.hull(&t.bounds),
+                        Profile::V1_12 => t.bounds,
+                    };
                     possible_collision(&ego, &b, profile, dt)
                 }
             };

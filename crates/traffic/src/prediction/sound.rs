@@ -44,15 +44,21 @@ fn symmetric(m: f64) -> Interval {
 /// `not_zero`'s threshold: above it, `not_zero(v) = v`.
 const NOT_ZERO_EPS: f64 = 0.01;
 
-/// Encloses `Vehicle::linear_steering` towards `lane` (clipped to ±max steering).
-pub(crate) fn steering(b: &SoundBox, theta: &ThetaBox, lane: &Lane, profile: Profile) -> Interval {
+/// Encloses `Vehicle::linear_steering` towards `lane` (clipped to ±max steering), given the
+/// box's local coordinates `(s, r)` on that lane.
+pub(crate) fn steering(
+    b: &SoundBox,
+    theta: &ThetaBox,
+    lane: &Lane,
+    (s, r): (Interval, Interval),
+    profile: Profile,
+) -> Interval {
     let c = profile.control();
     let clip = symmetric(c.max_steering);
     if b.speed.lo() <= NOT_ZERO_EPS {
         // Documented fallback: 1/not_zero(v) is unbounded near 0; the clip bounds δ anyway.
         return clip;
     }
-    let (s, r) = geometry::local_coordinates(lane, b.position());
     let psi_l = geometry::heading_at(lane, s + b.speed * c.pursuit_tau);
     let v = b.speed;
     let f0 = geometry::wrap(psi_l - b.heading) * LENGTH / v;
@@ -63,28 +69,27 @@ pub(crate) fn steering(b: &SoundBox, theta: &ThetaBox, lane: &Lane, profile: Pro
     }
 }
 
-/// Encloses the linear acceleration law of `me` behind `front` (both boxes), with distances
-/// measured on `lane` (the vehicle's current lane), before the ±a_max clip.
+/// Encloses the linear acceleration law of `me` behind `front` (both boxes, with their
+/// longitudinal coordinates `s_me`, `s_front` on the vehicle's current lane), before the ±a_max
+/// clip.
 pub(crate) fn acceleration(
     me: &SoundBox,
+    s_me: Interval,
     target_speed: f64,
-    front: Option<&SoundBox>,
+    front: Option<(&SoundBox, Interval)>,
     theta: &ThetaBox,
     params: &DriverParams,
-    lane: &Lane,
     profile: Profile,
 ) -> Interval {
     let vt = target_speed - me.speed;
     let (mut dv, mut dp) = (Interval::ZERO, Interval::ZERO);
-    if let Some(f) = front {
+    if let Some((f, s_f)) = front {
         let d_safe = match profile {
             Profile::V1_12 => {
                 me.speed.max(Interval::ZERO) * params.time_wanted + params.distance_wanted
             }
             Profile::V2018 => me.speed * params.time_wanted + params.distance_wanted + LENGTH,
         };
-        let s_me = geometry::local_coordinates(lane, me.position()).0;
-        let s_f = geometry::local_coordinates(lane, f.position()).0;
         let d = s_f - s_me;
         dv = (f.speed - me.speed).min(Interval::ZERO);
         dp = (d - d_safe).min(Interval::ZERO);
@@ -158,7 +163,7 @@ mod tests {
             speed: iv(0.0, 3.0),
         };
         let t = ThetaBox { a: [iv(0.1, 0.2); 3], b: [iv(4.0, 6.0), iv(7.0, 9.0)] };
-        let d = steering(&b, &t, &lane, Profile::V1_12);
+        let d = steering(&b, &t, &lane, (iv(1.0, 2.0), iv(0.0, 0.5)), Profile::V1_12);
         let m = Profile::V1_12.control().max_steering;
         assert_eq!((d.lo(), d.hi()), (-m, m));
     }

@@ -224,7 +224,7 @@ fn run(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
 
     /// Every sampled roundabout trajectory stays in the sound bounds for 75 frames.
     #[test]
@@ -374,7 +374,7 @@ struct Outcome2 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 4000, ..ProptestConfig::default() })]
 
     /// Property 1 in traffic: the interval MDP's discounted sum of reward lower bounds never
     /// exceeds the point return of the same actions with any θ ∈ Θ.
@@ -404,4 +404,48 @@ fn lower_bound_property_covers_most_decisions() {
         400 * 5
     );
     assert!(compared * 2 > 400 * 5, "only {compared} decisions compared");
+}
+
+#[test]
+fn bad_inputs_are_errors_naming_the_value() {
+    let profile = Profile::V1_12;
+    let scene = roundabout(profile, 1);
+    let mut bad = ParamBox::nominal(profile);
+    bad.lo.theta_b[1] = 20.0;
+    let e = IntervalScene::new(&scene, bad, Predictor::Sound, CollisionTest::Sound).unwrap_err();
+    assert_eq!(
+        e,
+        traffic::PredictionError::InvalidParameterBox {
+            component: "theta_b[1]",
+            lo: 20.0,
+            hi: bad.hi.theta_b[1]
+        }
+    );
+    assert!(e.to_string().contains("theta_b[1]") && e.to_string().contains("20"), "{e}");
+    let theta = ParamBox::nominal(profile);
+    let e = IntervalScene::with_interval_vehicles(
+        &scene,
+        &[9],
+        theta,
+        Predictor::Sound,
+        CollisionTest::Sound,
+    )
+    .unwrap_err();
+    assert_eq!(e, traffic::PredictionError::NoSuchVehicle { index: 9, count: 5 });
+    let e = IntervalScene::with_interval_vehicles(
+        &scene,
+        &[0],
+        theta,
+        Predictor::Sound,
+        CollisionTest::Sound,
+    )
+    .unwrap_err();
+    assert_eq!(e, traffic::PredictionError::NotLinear { index: 0, found: "the ego" });
+    let mut nan = theta;
+    nan.hi.theta_a[0] = f64::NAN;
+    let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
+    assert!(matches!(
+        IntervalRoundabout::new(env, nan, Predictor::Sound, CollisionTest::Sound),
+        Err(traffic::PredictionError::InvalidParameterBox { component: "theta_a[0]", .. })
+    ));
 }
