@@ -1,8 +1,10 @@
 //! Project automation, run as `cargo xtask <task>` (see matklad/cargo-xtask).
 //!
 //! Tasks:
-//! * `experiment`: the main job, the paper's Table 1 (the harness lands with issue 6; until then
-//!   this prints what it will run);
+//! * `experiment`: the main job, the paper's Table 1 on the roundabout (`harness` crate): runs
+//!   the agents of a config in parallel, resumably, and prints the table beside the paper's
+//!   numbers;
+//! * `merge --out DIR SHARD...`: combines the output folders of `experiment --shard k/n` runs;
 //! * `replay FILE...`: replays highway-env reference recordings with the `traffic` crate and
 //!   prints per file the maximum errors (exit status 1 when one exceeds `--tolerance`);
 //! * `ci`: the checks `.ci/run` performs, runnable locally.
@@ -22,8 +24,43 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Task {
-    /// Reproduce the paper's Table 1 on the roundabout.
-    Experiment,
+    /// Reproduce the paper's Table 1 on the roundabout (resumes an interrupted run).
+    Experiment {
+        /// A config file, or a built-in one: `table1` (as the authors ran it, the default) or
+        /// `table1-fair` (equal budgets and discounts).
+        #[arg(long)]
+        config: Option<String>,
+        /// Episodes per agent (default: the config's, 100 for Table 1).
+        #[arg(long)]
+        episodes: Option<u64>,
+        /// Master seed; episode i is seeded from (seed, i).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Simulator profile: `v2018` (the paper's, default) or `v1.12`.
+        #[arg(long, value_parser = parse_harness_profile)]
+        profile: Option<harness::Profile>,
+        /// Output folder (default: target/experiments/<name>-<fingerprint>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only shard k of n (episodes with index % n == k), e.g. `0/2`.
+        #[arg(long, value_parser = parse_shard)]
+        shard: Option<harness::Shard>,
+        /// Never draw the progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Merge the output folders (or records.jsonl files) of sharded runs into one.
+    Merge {
+        /// Where to write the merged run.
+        #[arg(long)]
+        out: PathBuf,
+        /// Shard output folders or records files.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+    },
     /// Replay highway-env reference recordings and compare every frame.
     Replay {
         /// Recording files (reference schema: straight-road, roundabout and interval files).
@@ -45,8 +82,33 @@ enum Task {
 
 fn main() -> Result<ExitCode> {
     match Cli::parse().task {
-        Task::Experiment => {
-            experiment_plan();
+        Task::Experiment { config, episodes, seed, threads, profile, out, shard, quiet } => {
+            let cwd = std::env::current_dir()?;
+            // A config argument that names an existing file is a path (relative to where the
+            // command was typed); anything else is a built-in name.
+            let config = config.map(|c| {
+                let path = cwd.join(&c);
+                if path.is_file() { path.display().to_string() } else { c }
+            });
+            let args = harness::ExperimentArgs {
+                config,
+                episodes,
+                seed,
+                threads,
+                profile,
+                out: out.map(|o| cwd.join(o)),
+                shard,
+                quiet,
+            };
+            // Default outputs go under the workspace's target/, wherever the command is typed.
+            std::env::set_current_dir(workspace_root()?)?;
+            let report = harness::experiment(&args, &harness::RoundaboutRunner)?;
+            print_report(&report);
+            Ok(ExitCode::SUCCESS)
+        }
+        Task::Merge { out, inputs } => {
+            let report = harness::merge_shards(&harness::MergeArgs { inputs, out })?;
+            print_report(&report);
             Ok(ExitCode::SUCCESS)
         }
         Task::Replay { files, profile, json, tolerance } => {
@@ -143,24 +205,31 @@ fn replay(
 }
 
 #[allow(clippy::print_stdout)]
-fn experiment_plan() {
-    println!(
-        "The experiment harness is not built yet (issue 6). When it is, this command will run the\n\
-         paper's Table 1 on the roundabout: 5 agents x 100 episodes, 11 decisions each:\n\
-         \x20 Oracle              OPD on the true scene,                  budget 75, gamma 0.9\n\
-         \x20 Discrete nominal    OPD on randomly redrawn routes,         budget 50, gamma 0.8\n\
-         \x20 Discrete DROP       DROP over M = 2 route models,           budget 50, gamma 0.9\n\
-         \x20 Continuous nominal  OPD on redrawn behaviour parameters,    budget 50, gamma 0.8\n\
-         \x20 Continuous IRC      optimistic planning on interval scenes, budget 75, gamma 0.9\n\
-         and print worst-case and mean returns beside the paper's numbers."
-    );
+fn print_report(report: &harness::RunReport) {
+    if let Some(summary) = &report.summary {
+        println!("{}", summary.format_table());
+    }
+    println!("{}", report.status());
+}
+
+fn parse_harness_profile(s: &str) -> Result<harness::Profile, String> {
+    s.parse().map_err(|e: harness::ConfigError| e.to_string())
+}
+
+fn parse_shard(s: &str) -> Result<harness::Shard, String> {
+    s.parse().map_err(|e: harness::HarnessError| e.to_string())
+}
+
+fn workspace_root() -> Result<PathBuf> {
+    Ok(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .context("xtask has no parent dir")?
+        .to_path_buf())
 }
 
 fn ci() -> Result<()> {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .context("xtask has no parent dir")?;
-    let status = Command::new("bash").arg(root.join(".ci/run")).current_dir(root).status()?;
+    let root = workspace_root()?;
+    let status = Command::new("bash").arg(root.join(".ci/run")).current_dir(&root).status()?;
     if !status.success() {
         bail!(".ci/run failed with {status}");
     }

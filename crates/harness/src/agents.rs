@@ -11,9 +11,10 @@
 //! | `random-routes` | a copy in which every other vehicle's branch at its next intersection is redrawn at random |
 //! | `route-branches` | M = 2 copies: every vehicle takes branch 0 (stay in the ring), every vehicle takes branch 1 (exit) |
 //! | `random-behaviour` | a copy in which every linear vehicle's parameters are redrawn uniformly in the box |
-//! | `interval-behaviour` | the interval scene (IRC); not available until the interval predictor lands |
+//! | `interval-behaviour` | the interval scene (IRC) as the authors ran it: every other vehicle becomes an interval vehicle with the nominal parameters and the parameter box, predicted by highway-env's corner-propagating observer, with its worst-case collision test |
+//! | `sound-interval-behaviour` | the same interval scene predicted by the sound predictor, with the sound collision test: the reward is a guaranteed lower bound over the interval state |
 //!
-//! The planner (OPD for one model, DROP for two) plays the root child with the largest robust
+//! The planner (OPD for one model, DROP for two, OPD on the interval MDP for IRC) plays the root child with the largest robust
 //! u-value, ties going to the first action in the environment's order. The agent's own
 //! randomness (the nominal agents' redraws) comes from a ChaCha8 stream seeded with the
 //! episode's seed mixed with a fixed salt, so an episode is a pure function of its seed. The
@@ -24,7 +25,10 @@ use std::time::Instant;
 
 use drop::{Budget as DropBudget, Model, PlanError, Planner, PlannerConfig};
 use mdp::{MdpError, checked_step};
-use traffic::{ParamBox, Roundabout, RoundaboutConfig, Scene, SceneRng, TrafficError};
+use traffic::{
+    CollisionTest, IntervalRoundabout, ParamBox, PredictionError, Predictor, Roundabout,
+    RoundaboutConfig, Scene, SceneRng, TrafficError,
+};
 
 use crate::{Episode, EpisodeOutcome, EpisodeRunner, ModelSet, Profile, splitmix64};
 
@@ -45,11 +49,9 @@ pub enum AgentError {
     /// The environment produced a reward outside [0, 1].
     #[error("environment: {0}")]
     Mdp(#[from] MdpError),
-    /// The model set is not implemented by this runner yet.
-    #[error(
-        "model set `{0}` is not available yet: the traffic interval predictor (issue 5) has not landed"
-    )]
-    Unavailable(&'static str),
+    /// The interval predictor refused its configuration or the scene.
+    #[error("interval prediction: {0}")]
+    Prediction(#[from] PredictionError),
     /// The decision count does not fit the simulator's counter.
     #[error("decisions = {0}: expected at most {max}", max = u32::MAX)]
     TooManyDecisions(usize),
@@ -89,6 +91,21 @@ impl EpisodeRunner for RoundaboutRunner {
             Planner::new(PlannerConfig::new(ep.agent.gamma, DropBudget::Expansions(expansions)))?;
         let behaviour_box = ParamBox::nominal(traffic_profile(ep.profile));
         let mut agent_rng = SceneRng::seed_from_u64(splitmix64(ep.seed ^ AGENT_SALT));
+        // IRC plans on the interval MDP, with a planner of its own state type.
+        let prediction = match ep.agent.models {
+            ModelSet::IntervalBehaviour => Some((Predictor::Compat, CollisionTest::Reference)),
+            ModelSet::SoundIntervalBehaviour => Some((Predictor::Sound, CollisionTest::Sound)),
+            _ => None,
+        };
+        let mut interval = match prediction {
+            Some((predictor, collision)) => {
+                let mdp =
+                    IntervalRoundabout::new(env.clone(), behaviour_box, predictor, collision)?;
+                let planner = Planner::new(*planner.config())?;
+                Some((mdp, planner))
+            }
+            None => None,
+        };
         let mut scene = env.reset(ep.seed);
         let mut outcome =
             EpisodeOutcome { rewards: Vec::with_capacity(ep.decisions), ..Default::default() };
@@ -105,13 +122,16 @@ impl EpisodeRunner for RoundaboutRunner {
                 ModelSet::RandomBehaviour => {
                     models.push(scene.with_resampled_behaviors(&mut agent_rng, &behaviour_box));
                 }
-                ModelSet::IntervalBehaviour => {
-                    return Err(AgentError::Unavailable("interval-behaviour"));
-                }
+                ModelSet::IntervalBehaviour | ModelSet::SoundIntervalBehaviour => {}
             }
-            let pairs: Vec<Model<'_, Roundabout>> =
-                models.iter().map(|s| Model::new(&env, s)).collect();
-            let action = planner.plan(&pairs)?.action;
+            let action = if let Some((mdp, interval_planner)) = interval.as_mut() {
+                let state = mdp.interval_state(&scene)?;
+                interval_planner.plan(&[Model::new(&*mdp, &state)])?.action
+            } else {
+                let pairs: Vec<Model<'_, Roundabout>> =
+                    models.iter().map(|s| Model::new(&env, s)).collect();
+                planner.plan(&pairs)?.action
+            };
             outcome.planning_seconds += started.elapsed().as_secs_f64();
             let step = checked_step(&env, &mut scene, action)?;
             outcome.rewards.push(step.reward);
@@ -146,15 +166,10 @@ mod tests {
     }
 
     #[test]
-    fn every_available_table1_agent_runs_an_episode_deterministically() {
+    fn every_table1_agent_runs_an_episode_deterministically() {
         let config = ExperimentConfig::builtin("table1").expect("built-in config");
         for (i, agent) in config.agents.iter().enumerate() {
-            let first = episode(&config, i, 3);
-            if agent.models == ModelSet::IntervalBehaviour {
-                assert_eq!(first, Err(AgentError::Unavailable("interval-behaviour")));
-                continue;
-            }
-            let first = first.expect("runs");
+            let first = episode(&config, i, 3).expect("runs");
             let again = episode(&config, i, 3).expect("runs");
             assert_eq!(first.rewards, again.rewards, "{}", agent.name);
             assert!(!first.rewards.is_empty() && first.rewards.len() <= 11);

@@ -82,8 +82,13 @@ pub enum ModelSet {
     RouteBranches,
     /// One model with every vehicle's behaviour parameters redrawn from their box.
     RandomBehaviour,
-    /// The interval scene: nominal parameters plus their box (IRC).
+    /// The interval scene: nominal parameters plus their box (IRC), predicted as the authors
+    /// did: highway-env's corner-propagating observer and its worst-case collision test (not a
+    /// guaranteed enclosure).
     IntervalBehaviour,
+    /// The interval scene predicted by the sound predictor, with the sound collision test (a
+    /// guaranteed lower bound of the reward, Property 1).
+    SoundIntervalBehaviour,
 }
 
 /// The unit of an agent's budget.
@@ -144,6 +149,7 @@ named_enum!(ModelSet, |s: &str| ConfigError::UnknownModelSet { agent: String::ne
     RouteBranches => "route-branches",
     RandomBehaviour => "random-behaviour",
     IntervalBehaviour => "interval-behaviour",
+    SoundIntervalBehaviour => "sound-interval-behaviour",
 });
 named_enum!(BudgetUnit, |s: &str| ConfigError::UnknownBudgetUnit { agent: String::new(), value: s.into() }, {
     Authors => "authors",
@@ -162,7 +168,9 @@ impl Planner {
                 )
             }
             Self::Drop => models == ModelSet::RouteBranches,
-            Self::Irc => models == ModelSet::IntervalBehaviour,
+            Self::Irc => {
+                matches!(models, ModelSet::IntervalBehaviour | ModelSet::SoundIntervalBehaviour)
+            }
         }
     }
 
@@ -170,7 +178,7 @@ impl Planner {
         match self {
             Self::Opd => "\"true\", \"random-routes\" or \"random-behaviour\"",
             Self::Drop => "\"route-branches\"",
-            Self::Irc => "\"interval-behaviour\"",
+            Self::Irc => "\"interval-behaviour\" or \"sound-interval-behaviour\"",
         }
     }
 }
@@ -619,6 +627,7 @@ mod tests {
                 (Planner::Opd, ModelSet::RandomBehaviour),
                 (Planner::Drop, ModelSet::RouteBranches),
                 (Planner::Irc, ModelSet::IntervalBehaviour),
+                (Planner::Irc, ModelSet::SoundIntervalBehaviour),
             ]
         );
     }

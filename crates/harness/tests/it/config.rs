@@ -79,6 +79,7 @@ fn table1_is_as_the_authors_ran_it() {
             ("Discrete / DROP", Planner::Drop, ModelSet::RouteBranches, 50, 0.9),
             ("Continuous / Nominal", Planner::Opd, ModelSet::RandomBehaviour, 50, 0.8),
             ("Continuous / IRC", Planner::Irc, ModelSet::IntervalBehaviour, 75, 0.9),
+            ("Continuous / IRC (sound)", Planner::Irc, ModelSet::SoundIntervalBehaviour, 75, 0.9),
         ]
     );
     let paper: Vec<_> =
@@ -91,6 +92,7 @@ fn table1_is_as_the_authors_ran_it() {
             Some((8.99, 10.78, 0.34)),
             Some((1.99, 9.95, 2.38)),
             Some((7.88, 10.73, 0.61)),
+            None,
         ]
     );
 }
@@ -99,7 +101,8 @@ fn table1_is_as_the_authors_ran_it() {
 fn table1_fair_has_equal_budgets_and_discounts() {
     let fair = ExperimentConfig::builtin("table1-fair").expect("built-in parses");
     let table1 = ExperimentConfig::builtin("table1").expect("built-in parses");
-    assert_eq!(fair.agents.len(), 5);
+    assert_eq!(fair.agents.len(), 6);
+    assert_eq!(fair.agents.len(), table1.agents.len());
     for (f, t) in fair.agents.iter().zip(&table1.agents) {
         assert_eq!((f.budget.value, f.budget.unit, f.gamma), (75, BudgetUnit::Authors, 0.9));
         assert_eq!(
