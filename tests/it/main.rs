@@ -1,5 +1,6 @@
 //! Cross-crate tests: the workspace's architecture invariants, checked as ordinary tests.
 
+mod experiment;
 mod layering;
 mod tidy;
 
