@@ -26,6 +26,7 @@ struct Tracked {
     /// The bounds before the current frame's step.
     pre_bounds: StateBounds,
     theta: ParamBox,
+    theta_box: ThetaBox,
     /// A road-previous target lane some trajectories may still follow.
     prev_target: Option<LaneIndex>,
     /// The nominal's previous current lane, while some of the box may still be closest to it.
@@ -207,6 +208,7 @@ impl IntervalScene {
                     bounds: StateBounds::point(v),
                     pre_bounds: StateBounds::point(v),
                     theta,
+                    theta_box: theta_box(&theta),
                     prev_target: None,
                     prev_lane: None,
                     decision: FrameDecision::nominal(v),
@@ -283,11 +285,11 @@ impl IntervalScene {
         let profile = self.nominal.profile();
         let net = self.nominal.network().clone();
         for k in 0..self.tracked.len() {
-            let t = self.tracked[k];
+            let t = &self.tracked[k];
             let i = t.index;
-            let v = self.nominal.vehicles()[i];
+            let v = &self.nominal.vehicles()[i];
             let me = sound_box(&t.bounds);
-            let theta = theta_box(&t.theta);
+            let theta = t.theta_box;
             // Road-previous targets stay candidates while some of the box has not reached the
             // switching point of `follow_road`.
             let mut prev = t.prev_target;

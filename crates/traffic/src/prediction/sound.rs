@@ -41,6 +41,23 @@ fn symmetric(m: f64) -> Interval {
     Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
 }
 
+/// Replaces bounds of magnitude below 1e-300 by ±1e-300 outwards (or 0 inwards of the sign): a
+/// sound widening. Outward rounding turns every exact 0 into ±5e-324, and products with
+/// subnormal operands or results are slow (microcode assists); 1e-300 keeps the products with
+/// the model's O(1)–O(100) factors normal.
+#[inline]
+pub(crate) fn ftz(x: Interval) -> Interval {
+    const TINY: f64 = 1e-300;
+    let (mut lo, mut hi) = x.bounds();
+    if lo.abs() < TINY {
+        lo = if lo < 0.0 { -TINY } else { 0.0 };
+    }
+    if hi.abs() < TINY {
+        hi = if hi > 0.0 { TINY } else { 0.0 };
+    }
+    Interval::new(lo, hi).unwrap_or(x)
+}
+
 /// `not_zero`'s threshold: above it, `not_zero(v) = v`.
 const NOT_ZERO_EPS: f64 = 0.01;
 
@@ -61,10 +78,10 @@ pub(crate) fn steering(
     }
     let psi_l = geometry::heading_at(lane, s + b.speed * c.pursuit_tau);
     let v = b.speed;
-    let f0 = geometry::wrap(psi_l - b.heading) * LENGTH / v;
-    let f1 = -r * LENGTH / (v * v);
+    let f0 = ftz(geometry::wrap(psi_l - b.heading)) * LENGTH / v;
+    let f1 = -ftz(r) * LENGTH / (v * v);
     match (f0, f1) {
-        (Ok(f0), Ok(f1)) => (theta.b[0] * f0 + theta.b[1] * f1).clamp(clip),
+        (Ok(f0), Ok(f1)) => (theta.b[0] * ftz(f0) + theta.b[1] * ftz(f1)).clamp(clip),
         _ => clip,
     }
 }
@@ -81,8 +98,7 @@ pub(crate) fn acceleration(
     params: &DriverParams,
     profile: Profile,
 ) -> Interval {
-    let vt = target_speed - me.speed;
-    let (mut dv, mut dp) = (Interval::ZERO, Interval::ZERO);
+    let vt = ftz(target_speed - me.speed);
     if let Some((f, s_f)) = front {
         let d_safe = match profile {
             Profile::V1_12 => {
@@ -91,10 +107,13 @@ pub(crate) fn acceleration(
             Profile::V2018 => me.speed * params.time_wanted + params.distance_wanted + LENGTH,
         };
         let d = s_f - s_me;
-        dv = (f.speed - me.speed).min(Interval::ZERO);
-        dp = (d - d_safe).min(Interval::ZERO);
+        let dv = ftz((f.speed - me.speed).min(Interval::ZERO));
+        let dp = ftz((d - d_safe).min(Interval::ZERO));
+        theta.a[0] * vt + theta.a[1] * dv + theta.a[2] * dp
+    } else {
+        // θ·0 = 0 exactly: the last two terms vanish without a front vehicle.
+        theta.a[0] * vt
     }
-    theta.a[0] * vt + theta.a[1] * dv + theta.a[2] * dp
 }
 
 /// Clips an acceleration interval to ±a_max.
@@ -111,6 +130,8 @@ pub(crate) fn kinematics(
     profile: Profile,
 ) -> SoundBox {
     let v = b.speed;
+    let steering = ftz(steering);
+    let acceleration = ftz(acceleration);
     match profile {
         Profile::V1_12 => {
             let mut a = acceleration;
@@ -122,23 +143,23 @@ pub(crate) fn kinematics(
                 let limited = a.max(-MAX_SPEED - v);
                 a = if v.hi() < -MAX_SPEED { limited } else { a.hull(limited) };
             }
-            let beta = (steering.tan().unwrap_or(Interval::ENTIRE) * 0.5).atan();
+            let beta = ftz((ftz(steering.tan().unwrap_or(Interval::ENTIRE)) * 0.5).atan());
             let ang = b.heading + beta;
-            let yaw = (v * beta.sin() / (LENGTH / 2.0)).unwrap_or(Interval::ENTIRE);
+            let yaw = (v * ftz(beta.sin()) / (LENGTH / 2.0)).unwrap_or(Interval::ENTIRE);
             SoundBox {
-                x: b.x + v * ang.cos() * dt,
-                y: b.y + v * ang.sin() * dt,
-                heading: b.heading + yaw * dt,
+                x: b.x + v * ftz(ang.cos()) * dt,
+                y: b.y + v * ftz(ang.sin()) * dt,
+                heading: b.heading + ftz(yaw) * dt,
                 speed: v + a * dt,
             }
         }
         Profile::V2018 => {
-            let yaw = (v * steering.tan().unwrap_or(Interval::ENTIRE) / LENGTH)
+            let yaw = (v * ftz(steering.tan().unwrap_or(Interval::ENTIRE)) / LENGTH)
                 .unwrap_or(Interval::ENTIRE);
             SoundBox {
-                x: b.x + v * b.heading.cos() * dt,
-                y: b.y + v * b.heading.sin() * dt,
-                heading: b.heading + yaw * dt,
+                x: b.x + v * ftz(b.heading.cos()) * dt,
+                y: b.y + v * ftz(b.heading.sin()) * dt,
+                heading: b.heading + ftz(yaw) * dt,
                 speed: v + acceleration * dt,
             }
         }
