@@ -106,6 +106,7 @@
 mod collision;
 mod compat;
 mod geometry;
+mod lpv;
 mod scene;
 mod sound;
 
@@ -122,6 +123,9 @@ pub enum Predictor {
     Sound,
     /// highway-env's "partial" observer (not an enclosure).
     Compat,
+    /// highway-env's LPV interval predictor, "predictor" mode (not an enclosure: its lateral
+    /// part diverges, and it is not sound for the nonlinear model).
+    CompatLpv,
 }
 
 /// Bounds of one vehicle's state, `[lo, hi]` per component. Always ordered for the sound

@@ -8,6 +8,7 @@ use mdp::{DeterministicMdp, Outcome};
 use super::collision::{CollisionTest, possible_collision, worst_case_collision};
 use super::compat::{ObserverInputs, partial_step};
 use super::geometry;
+use super::lpv::{LpvInputs, LpvPair};
 use super::sound::{self, SoundBox, ThetaBox};
 use super::{FrameDecision, PredictionError, Predictor, StateBounds};
 use crate::lane::VEHICLE_LENGTH;
@@ -19,7 +20,7 @@ use crate::vehicle::{Behavior, MetaAction, Vehicle};
 
 /// One interval vehicle: its index in the nominal scene, its bounds and what the last frame
 /// decided.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 struct Tracked {
     index: usize,
     bounds: StateBounds,
@@ -34,6 +35,8 @@ struct Tracked {
     decision: FrameDecision,
     steering: Interval,
     acceleration: Interval,
+    /// The LPVs of the compatibility LPV predictor, once created.
+    lpv: Option<Box<LpvPair>>,
 }
 
 /// Encloses the closest-lane metric of the profile over the box: the L1 lane distance, plus
@@ -214,6 +217,7 @@ impl IntervalScene {
                     decision: FrameDecision::nominal(v),
                     steering: Interval::ZERO,
                     acceleration: Interval::ZERO,
+                    lpv: None,
                 }
             })
             .collect();
@@ -269,7 +273,7 @@ impl IntervalScene {
         }
         match self.predictor {
             Predictor::Sound => self.sound_frame(dt),
-            Predictor::Compat => self.compat_frame(dt),
+            Predictor::Compat | Predictor::CompatLpv => self.compat_frame(dt),
         }
         self.collide(dt);
     }
@@ -425,24 +429,39 @@ impl IntervalScene {
         for i in 0..view.vehicles().len() {
             if let Some(k) = self.tracked.iter().position(|t| t.index == i) {
                 let v = view.vehicles()[i];
-                let t = self.tracked[k];
+                let (t_bounds, t_theta) = (self.tracked[k].bounds, self.tracked[k].theta);
+                let front = view.neighbours(i, Some(v.lane)).0;
+                let front_bounds = front.map(|j| {
+                    self.tracked_bounds(j)
+                        .unwrap_or_else(|| StateBounds::point(&view.vehicles()[j]))
+                });
                 let bounds = if v.crashed {
                     StateBounds::point(&v)
+                } else if self.predictor == Predictor::CompatLpv {
+                    let tr = &mut self.tracked[k];
+                    if tr.lpv.as_ref().is_none_or(|l| l.target() != v.target_lane) {
+                        let input = LpvInputs {
+                            nominal: &v,
+                            lane: net.lane(v.lane),
+                            target: net.lane(v.target_lane),
+                            front: front
+                                .zip(front_bounds)
+                                .map(|(j, b)| (b, view.vehicles()[j].speed)),
+                            theta: &t_theta,
+                        };
+                        tr.lpv = Some(Box::new(LpvPair::new(&t_bounds, &input)));
+                    }
+                    tr.lpv.as_mut().map_or(t_bounds, |l| l.step(dt, net.lane(v.target_lane)))
                 } else {
-                    let front = view.neighbours(i, Some(v.lane)).0;
-                    let front_bounds = front.map(|j| {
-                        self.tracked_bounds(j)
-                            .unwrap_or_else(|| StateBounds::point(&view.vehicles()[j]))
-                    });
                     let input = ObserverInputs {
                         nominal: &v,
                         lane: net.lane(v.lane),
                         target: net.lane(v.target_lane),
                         front: front_bounds,
-                        theta: &t.theta,
+                        theta: &t_theta,
                         params: &v.params,
                     };
-                    partial_step(&t.bounds, &input, dt, profile)
+                    partial_step(&t_bounds, &input, dt, profile)
                 };
                 let tr = &mut self.tracked[k];
                 tr.bounds = bounds;
@@ -458,20 +477,21 @@ impl IntervalScene {
         let profile = self.nominal.profile();
         let Some(e) = self.nominal.vehicles().iter().position(Vehicle::is_ego) else { return };
         for k in 0..self.tracked.len() {
-            let t = self.tracked[k];
+            let t = &self.tracked[k];
+            let (index, bounds, pre_bounds) = (t.index, t.bounds, t.pre_bounds);
             let ego = self.nominal.vehicles()[e];
-            let other = self.nominal.vehicles()[t.index];
+            let other = self.nominal.vehicles()[index];
             let hit = match self.collision {
                 CollisionTest::Off => false,
                 CollisionTest::Reference => {
-                    !other.crashed && worst_case_collision(&ego, &t.bounds, other.heading, profile)
+                    !other.crashed && worst_case_collision(&ego, &bounds, other.heading, profile)
                 }
                 CollisionTest::Sound => {
                     // 2018 checks each vehicle right after it steps, against vehicles that may
                     // not have stepped yet: cover the pre-step box too.
                     let b = match profile {
-                        Profile::V2018 => t.pre_bounds.hull(&t.bounds),
-                        Profile::V1_12 => t.bounds,
+                        Profile::V2018 => pre_bounds.hull(&bounds),
+                        Profile::V1_12 => bounds,
                     };
                     possible_collision(&ego, &b, profile, dt)
                 }
@@ -482,8 +502,8 @@ impl IntervalScene {
                 let vs = self.nominal.vehicles_mut();
                 vs[e].speed = speed;
                 vs[e].crashed = true;
-                vs[t.index].speed = speed;
-                vs[t.index].crashed = true;
+                vs[index].speed = speed;
+                vs[index].crashed = true;
             }
         }
     }
