@@ -102,8 +102,12 @@ fn main() -> Result<ExitCode> {
             };
             // Default outputs go under the workspace's target/, wherever the command is typed.
             std::env::set_current_dir(workspace_root()?)?;
+            let resolved = args.resolve()?;
             let report = harness::experiment(&args, &harness::RoundaboutRunner)?;
             print_report(&report);
+            if report.summary.is_some() && args.shard.is_none() {
+                write_pictures(&resolved.config, &report.out_dir)?;
+            }
             Ok(ExitCode::SUCCESS)
         }
         Task::Merge { out, inputs } => {
@@ -210,6 +214,60 @@ fn print_report(report: &harness::RunReport) {
         println!("{}", summary.format_table());
     }
     println!("{}", report.status());
+}
+
+/// Episode strips of the robust agents (episode 0) and the prediction figures (the paper's
+/// figure 4b, sound predictor and highway-env's observer) next to the summary.
+#[allow(clippy::print_stdout)]
+fn write_pictures(config: &harness::ExperimentConfig, out: &std::path::Path) -> Result<()> {
+    use harness::{Episode, Planner, RoundaboutRunner, episode_seed, render};
+    let settings = &config.experiment;
+    let seed = episode_seed(settings.seed, 0);
+    let mut written = Vec::new();
+    for agent in config.agents.iter().filter(|a| a.planner != Planner::Opd) {
+        let ep = Episode {
+            agent,
+            profile: agent.profile_or(settings.profile),
+            index: 0,
+            seed,
+            decisions: settings.decisions,
+        };
+        let slug: String = agent
+            .name
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+            .collect();
+        let slug = slug.split('-').filter(|p| !p.is_empty()).collect::<Vec<_>>().join("-");
+        let file = out.join(format!("episode-{slug}.svg"));
+        std::fs::write(&file, harness::render_episode(&ep)?)?;
+        written.push(file);
+    }
+    let env = RoundaboutRunner::environment(settings.profile, settings.decisions)?;
+    let scene = env.reset(seed);
+    let profile = env.config().profile;
+    let duration = env.config().duration;
+    let actions = [traffic::MetaAction::Idle; 5];
+    for (predictor, name) in
+        [(traffic::Predictor::Sound, "sound"), (traffic::Predictor::Compat, "observer")]
+    {
+        let svg = render::prediction_figure(
+            &scene,
+            &actions,
+            traffic::ParamBox::nominal(profile),
+            predictor,
+            20,
+            5,
+            seed,
+            duration,
+        )?;
+        let file = out.join(format!("prediction-{name}.svg"));
+        std::fs::write(&file, svg)?;
+        written.push(file);
+    }
+    for file in written {
+        println!("wrote {}", file.display());
+    }
+    Ok(())
 }
 
 fn parse_harness_profile(s: &str) -> Result<harness::Profile, String> {

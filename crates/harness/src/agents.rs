@@ -26,10 +26,12 @@ use std::time::Instant;
 use drop::{Budget as DropBudget, Model, PlanError, Planner, PlannerConfig};
 use mdp::{MdpError, checked_step};
 use traffic::{
-    CollisionTest, IntervalRoundabout, ParamBox, PredictionError, Predictor, Roundabout,
-    RoundaboutConfig, Scene, SceneRng, TrafficError,
+    CollisionTest, DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene, MetaAction,
+    ParamBox, PredictionError, Predictor, Roundabout, RoundaboutConfig, Scene, SceneRng,
+    TrafficError, simulate_decision,
 };
 
+use crate::render::{Overlay, strip_svg};
 use crate::{Episode, EpisodeOutcome, EpisodeRunner, ModelSet, Profile, splitmix64};
 
 /// Salt mixed into the episode seed for the agent's own generator, so that it never shares a
@@ -81,10 +83,40 @@ impl RoundaboutRunner {
     }
 }
 
+/// What an observer of [`RoundaboutRunner::run_observed`] sees at each decision, before the
+/// true scene is stepped.
+#[derive(Debug)]
+pub struct DecisionView<'a> {
+    /// Index of the decision in the episode.
+    pub index: usize,
+    /// The true scene.
+    pub scene: &'a Scene,
+    /// The point models the planner was given (empty for IRC).
+    pub models: &'a [Scene],
+    /// The interval state the planner was given (IRC only).
+    pub interval: Option<&'a IntervalScene>,
+    /// The planner's best action sequence; its first action is played.
+    pub plan: &'a [MetaAction],
+}
+
 impl EpisodeRunner for RoundaboutRunner {
     type Error = AgentError;
 
     fn run(&self, ep: &Episode<'_>) -> Result<EpisodeOutcome, AgentError> {
+        self.run_observed(ep, |_| {})
+    }
+}
+
+impl RoundaboutRunner {
+    /// [`EpisodeRunner::run`], calling `observe` at every decision (for pictures and debugging).
+    ///
+    /// # Errors
+    /// As [`EpisodeRunner::run`].
+    pub fn run_observed(
+        &self,
+        ep: &Episode<'_>,
+        mut observe: impl FnMut(&DecisionView<'_>),
+    ) -> Result<EpisodeOutcome, AgentError> {
         let env = Self::environment(ep.profile, ep.decisions)?;
         let expansions = usize::try_from(ep.agent.budget.expansions()).unwrap_or(usize::MAX);
         let mut planner =
@@ -110,7 +142,7 @@ impl EpisodeRunner for RoundaboutRunner {
         let mut outcome =
             EpisodeOutcome { rewards: Vec::with_capacity(ep.decisions), ..Default::default() };
         let mut models: Vec<Scene> = Vec::with_capacity(2);
-        for _ in 0..ep.decisions {
+        for index in 0..ep.decisions {
             let started = Instant::now();
             models.clear();
             match ep.agent.models {
@@ -124,15 +156,23 @@ impl EpisodeRunner for RoundaboutRunner {
                 }
                 ModelSet::IntervalBehaviour | ModelSet::SoundIntervalBehaviour => {}
             }
-            let action = if let Some((mdp, interval_planner)) = interval.as_mut() {
+            let (decision, state) = if let Some((mdp, interval_planner)) = interval.as_mut() {
                 let state = mdp.interval_state(&scene)?;
-                interval_planner.plan(&[Model::new(&*mdp, &state)])?.action
+                (interval_planner.plan(&[Model::new(&*mdp, &state)])?, Some(state))
             } else {
                 let pairs: Vec<Model<'_, Roundabout>> =
                     models.iter().map(|s| Model::new(&env, s)).collect();
-                planner.plan(&pairs)?.action
+                (planner.plan(&pairs)?, None)
             };
             outcome.planning_seconds += started.elapsed().as_secs_f64();
+            let action = decision.action;
+            observe(&DecisionView {
+                index,
+                scene: &scene,
+                models: &models,
+                interval: state.as_ref(),
+                plan: &decision.sequence,
+            });
             let step = checked_step(&env, &mut scene, action)?;
             outcome.rewards.push(step.reward);
             if step.terminal {
@@ -142,6 +182,56 @@ impl EpisodeRunner for RoundaboutRunner {
         outcome.crashed = scene.ego().is_some_and(|ego| ego.crashed);
         Ok(outcome)
     }
+}
+
+/// An episode strip: one panel per decision showing the true scene, the ego's planned path (on
+/// the planner's first model, or on the interval state's nominal scene for IRC), and for IRC the
+/// predicted interval hulls of the other vehicles along the plan (every 5 frames).
+///
+/// # Errors
+/// As [`EpisodeRunner::run`].
+pub fn render_episode(ep: &Episode<'_>) -> Result<String, AgentError> {
+    let mut panels = Vec::new();
+    let duration =
+        u32::try_from(ep.decisions).map_err(|_| AgentError::TooManyDecisions(ep.decisions))?;
+    let outcome = RoundaboutRunner.run_observed(ep, |view| {
+        let mut overlay =
+            Overlay { title: format!("decision {}", view.index + 1), ..Overlay::default() };
+        if let Some(interval) = view.interval {
+            let mut state = interval.clone();
+            let mut frame = 0;
+            for &a in view.plan {
+                state.step_decision_with(a, FRAMES_PER_DECISION, DT, duration, |s| {
+                    frame += 1;
+                    if let Some(ego) = s.nominal().ego() {
+                        overlay.plan.push(ego.position);
+                    }
+                    if frame % 5 == 0 {
+                        overlay.hulls.extend(s.interval_vehicles().filter_map(|i| s.bounds(i)));
+                    }
+                });
+            }
+        } else if let Some(model) = view.models.first() {
+            let mut s = model.clone();
+            for &a in view.plan {
+                simulate_decision(&mut s, a, FRAMES_PER_DECISION, DT, duration, |s| {
+                    if let Some(ego) = s.ego() {
+                        overlay.plan.push(ego.position);
+                    }
+                });
+            }
+        }
+        panels.push((view.scene.clone(), overlay));
+    })?;
+    let title = format!(
+        "{}: episode {} (seed {}), return {:.2}{}",
+        ep.agent.name,
+        ep.index,
+        ep.seed,
+        outcome.total_return(),
+        if outcome.crashed { ", crashed" } else { "" }
+    );
+    Ok(strip_svg(&title, &panels, 300.0))
 }
 
 #[cfg(test)]

@@ -29,7 +29,7 @@
 //!
 //! let config = ExperimentConfig::builtin("table1")?
 //!     .with_overrides(&Overrides { episodes: Some(2), ..Overrides::default() })?;
-//! assert_eq!(config.agents.len(), 5);
+//! assert_eq!(config.agents.len(), 6); // the five of Table 1 and the sound IRC
 //! assert_eq!(config.agents[0].budget.expansions(), 15); // "Oracle": budget 75 / 5 actions
 //!
 //! let toy = |ep: &Episode<'_>| -> Result<EpisodeOutcome, std::io::Error> {
@@ -40,7 +40,7 @@
 //! # let _ = std::fs::remove_dir_all(&out);
 //! let options = RunOptions { threads: 2, shard: Shard::ALL, progress: Progress::Hidden };
 //! let report = run_experiment(&config, &toy, &out, &options)?;
-//! assert_eq!((report.ran, report.recorded, report.expected), (10, 10, 10));
+//! assert_eq!((report.ran, report.recorded, report.expected), (12, 12, 12));
 //! let summary = report.summary.as_ref().expect("complete run");
 //! assert_eq!(summary.agents[0].agent, "Oracle");
 //! assert!(summary.format_table().contains("Continuous / IRC"));
@@ -48,7 +48,7 @@
 //!
 //! // Running again resumes: nothing is left to run.
 //! let again = run_experiment(&config, &toy, &out, &options)?;
-//! assert_eq!((again.ran, again.reused), (0, 10));
+//! assert_eq!((again.ran, again.reused), (0, 12));
 //! # std::fs::remove_dir_all(&out).ok();
 //! # Ok::<(), harness::HarnessError>(())
 //! ```
@@ -74,12 +74,13 @@ mod episode;
 mod error;
 mod plot;
 mod records;
+pub mod render;
 mod run;
 mod stats;
 mod summary;
 pub mod svg;
 
-pub use agents::{AgentError, RoundaboutRunner};
+pub use agents::{AgentError, DecisionView, RoundaboutRunner, render_episode};
 pub use args::{
     DEFAULT_CONFIG, DEFAULT_OUT_ROOT, ExperimentArgs, MergeArgs, ResolvedExperiment,
     default_out_dir, experiment, merge_shards,
