@@ -36,7 +36,7 @@ fn steps(c: &mut Criterion) {
         for (label, predictor) in [("sound", Predictor::Sound), ("compat", Predictor::Compat)] {
             let collision = match predictor {
                 Predictor::Sound => CollisionTest::Sound,
-                Predictor::Compat => CollisionTest::Reference,
+                Predictor::Compat | Predictor::CompatLpv => CollisionTest::Reference,
             };
             let mdp = IntervalRoundabout::new(
                 env.clone(),
