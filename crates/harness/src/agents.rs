@@ -23,7 +23,7 @@
 
 use std::time::Instant;
 
-use drop::{Budget as DropBudget, Model, PlanError, Planner, PlannerConfig};
+use drop::{Budget as DropBudget, Decision, Model, PlanError, Planner, PlannerConfig};
 use mdp::{MdpError, checked_step};
 use traffic::{
     CollisionTest, DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene, MetaAction,
@@ -107,6 +107,108 @@ impl EpisodeRunner for RoundaboutRunner {
     }
 }
 
+/// One agent's decision machinery for an episode: its planner(s), model-building generator and,
+/// for IRC, the interval MDP. Build it once per episode with [`Agent::new`], then call
+/// [`Agent::decide`] at every decision.
+pub struct Agent {
+    models_kind: ModelSet,
+    env: Roundabout,
+    planner: Planner<Roundabout>,
+    interval: Option<(IntervalRoundabout, Planner<IntervalRoundabout>)>,
+    behaviour_box: ParamBox,
+    rng: SceneRng,
+    models: Vec<Scene>,
+    state: Option<IntervalScene>,
+}
+
+impl std::fmt::Debug for Agent {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Agent").field("models", &self.models_kind).finish_non_exhaustive()
+    }
+}
+
+impl Agent {
+    /// The agent of `ep` (its planner, budget, discount and model set) on `env`.
+    ///
+    /// # Errors
+    /// [`AgentError::Plan`] or [`AgentError::Prediction`] for an invalid configuration.
+    pub fn new(ep: &Episode<'_>, env: &Roundabout) -> Result<Self, AgentError> {
+        let expansions = usize::try_from(ep.agent.budget.expansions()).unwrap_or(usize::MAX);
+        let planner =
+            Planner::new(PlannerConfig::new(ep.agent.gamma, DropBudget::Expansions(expansions)))?;
+        let behaviour_box = ParamBox::nominal(traffic_profile(ep.profile));
+        // IRC plans on the interval MDP, with a planner of its own state type.
+        let prediction = match ep.agent.models {
+            ModelSet::IntervalBehaviour => Some((Predictor::Compat, CollisionTest::Reference)),
+            ModelSet::SoundIntervalBehaviour => Some((Predictor::Sound, CollisionTest::Sound)),
+            _ => None,
+        };
+        let interval = match prediction {
+            Some((predictor, collision)) => {
+                let mdp =
+                    IntervalRoundabout::new(env.clone(), behaviour_box, predictor, collision)?;
+                Some((mdp, Planner::new(*planner.config())?))
+            }
+            None => None,
+        };
+        Ok(Self {
+            models_kind: ep.agent.models,
+            env: env.clone(),
+            planner,
+            interval,
+            behaviour_box,
+            rng: SceneRng::seed_from_u64(splitmix64(ep.seed ^ AGENT_SALT)),
+            models: Vec::with_capacity(2),
+            state: None,
+        })
+    }
+
+    /// Builds the model set from the true `scene` and plans: returns the planner's decision.
+    /// [`Agent::models`] and [`Agent::interval_state`] then show what the planner was given.
+    ///
+    /// # Errors
+    /// [`AgentError::Plan`] or [`AgentError::Prediction`].
+    pub fn decide(&mut self, scene: &Scene) -> Result<Decision<MetaAction>, AgentError> {
+        self.models.clear();
+        self.state = None;
+        match self.models_kind {
+            ModelSet::True => self.models.push(scene.clone()),
+            ModelSet::RandomRoutes => self.models.push(scene.with_random_routes(&mut self.rng)),
+            ModelSet::RouteBranches => {
+                self.models.extend([scene.with_route_branch(0), scene.with_route_branch(1)]);
+            }
+            ModelSet::RandomBehaviour => {
+                self.models
+                    .push(scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box));
+            }
+            ModelSet::IntervalBehaviour | ModelSet::SoundIntervalBehaviour => {}
+        }
+        if let Some((mdp, planner)) = self.interval.as_mut() {
+            let state = mdp.interval_state(scene)?;
+            let decision = planner.plan(&[Model::new(&*mdp, &state)])?;
+            self.state = Some(state);
+            Ok(decision)
+        } else {
+            let env = &self.env;
+            let pairs: Vec<Model<'_, Roundabout>> =
+                self.models.iter().map(|s| Model::new(env, s)).collect();
+            Ok(self.planner.plan(&pairs)?)
+        }
+    }
+
+    /// The point models of the last decision (empty for IRC).
+    #[must_use]
+    pub fn models(&self) -> &[Scene] {
+        &self.models
+    }
+
+    /// The interval state of the last decision (IRC only).
+    #[must_use]
+    pub fn interval_state(&self) -> Option<&IntervalScene> {
+        self.state.as_ref()
+    }
+}
+
 impl RoundaboutRunner {
     /// [`EpisodeRunner::run`], calling `observe` at every decision (for pictures and debugging).
     ///
@@ -118,62 +220,22 @@ impl RoundaboutRunner {
         mut observe: impl FnMut(&DecisionView<'_>),
     ) -> Result<EpisodeOutcome, AgentError> {
         let env = Self::environment(ep.profile, ep.decisions)?;
-        let expansions = usize::try_from(ep.agent.budget.expansions()).unwrap_or(usize::MAX);
-        let mut planner =
-            Planner::new(PlannerConfig::new(ep.agent.gamma, DropBudget::Expansions(expansions)))?;
-        let behaviour_box = ParamBox::nominal(traffic_profile(ep.profile));
-        let mut agent_rng = SceneRng::seed_from_u64(splitmix64(ep.seed ^ AGENT_SALT));
-        // IRC plans on the interval MDP, with a planner of its own state type.
-        let prediction = match ep.agent.models {
-            ModelSet::IntervalBehaviour => Some((Predictor::Compat, CollisionTest::Reference)),
-            ModelSet::SoundIntervalBehaviour => Some((Predictor::Sound, CollisionTest::Sound)),
-            _ => None,
-        };
-        let mut interval = match prediction {
-            Some((predictor, collision)) => {
-                let mdp =
-                    IntervalRoundabout::new(env.clone(), behaviour_box, predictor, collision)?;
-                let planner = Planner::new(*planner.config())?;
-                Some((mdp, planner))
-            }
-            None => None,
-        };
+        let mut agent = Agent::new(ep, &env)?;
         let mut scene = env.reset(ep.seed);
         let mut outcome =
             EpisodeOutcome { rewards: Vec::with_capacity(ep.decisions), ..Default::default() };
-        let mut models: Vec<Scene> = Vec::with_capacity(2);
         for index in 0..ep.decisions {
             let started = Instant::now();
-            models.clear();
-            match ep.agent.models {
-                ModelSet::True => models.push(scene.clone()),
-                ModelSet::RandomRoutes => models.push(scene.with_random_routes(&mut agent_rng)),
-                ModelSet::RouteBranches => {
-                    models.extend([scene.with_route_branch(0), scene.with_route_branch(1)]);
-                }
-                ModelSet::RandomBehaviour => {
-                    models.push(scene.with_resampled_behaviors(&mut agent_rng, &behaviour_box));
-                }
-                ModelSet::IntervalBehaviour | ModelSet::SoundIntervalBehaviour => {}
-            }
-            let (decision, state) = if let Some((mdp, interval_planner)) = interval.as_mut() {
-                let state = mdp.interval_state(&scene)?;
-                (interval_planner.plan(&[Model::new(&*mdp, &state)])?, Some(state))
-            } else {
-                let pairs: Vec<Model<'_, Roundabout>> =
-                    models.iter().map(|s| Model::new(&env, s)).collect();
-                (planner.plan(&pairs)?, None)
-            };
+            let decision = agent.decide(&scene)?;
             outcome.planning_seconds += started.elapsed().as_secs_f64();
-            let action = decision.action;
             observe(&DecisionView {
                 index,
                 scene: &scene,
-                models: &models,
-                interval: state.as_ref(),
+                models: agent.models(),
+                interval: agent.interval_state(),
                 plan: &decision.sequence,
             });
-            let step = checked_step(&env, &mut scene, action)?;
+            let step = checked_step(&env, &mut scene, decision.action)?;
             outcome.rewards.push(step.reward);
             if step.terminal {
                 break;

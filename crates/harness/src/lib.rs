@@ -80,7 +80,7 @@ mod stats;
 mod summary;
 pub mod svg;
 
-pub use agents::{AgentError, DecisionView, RoundaboutRunner, render_episode};
+pub use agents::{Agent, AgentError, DecisionView, RoundaboutRunner, render_episode};
 pub use args::{
     DEFAULT_CONFIG, DEFAULT_OUT_ROOT, ExperimentArgs, MergeArgs, ResolvedExperiment,
     default_out_dir, experiment, merge_shards,

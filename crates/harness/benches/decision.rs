@@ -1,0 +1,34 @@
+//! One planning decision of every Table 1 agent on the initial roundabout scene of episode 0
+//! (2018 profile): the figure rl-agents takes about 1.5 s of CPU for at these budgets.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use harness::{Agent, Episode, ExperimentConfig, RoundaboutRunner, episode_seed};
+
+fn bench(c: &mut Criterion) {
+    let config = ExperimentConfig::builtin("table1").expect("built-in config");
+    let settings = &config.experiment;
+    let env =
+        RoundaboutRunner::environment(settings.profile, settings.decisions).expect("valid env");
+    let seed = episode_seed(settings.seed, 0);
+    let scene = env.reset(seed);
+    let mut group = c.benchmark_group("decision");
+    for agent in &config.agents {
+        let ep = Episode {
+            agent,
+            profile: settings.profile,
+            index: 0,
+            seed,
+            decisions: settings.decisions,
+        };
+        let mut planner = Agent::new(&ep, &env).expect("valid agent");
+        group.bench_function(agent.name.as_str(), |b| {
+            b.iter(|| planner.decide(black_box(&scene)).expect("plans").action);
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
