@@ -18,7 +18,25 @@ pub fn wrap_to_pi(a: f64) -> f64 {
     if (0.0..TAU).contains(&m) {
         return m - PI;
     }
-    let m = m % TAU;
+    // fmod is exact, and within two turns it is a single exact subtraction (Sterbenz), so
+    // these branches return the same bits as the general `%` below.
+    let m = if m < 0.0 && m > -TAU {
+        m
+    } else if m <= -TAU && m > -2.0 * TAU {
+        m + TAU
+    } else if (TAU..2.0 * TAU).contains(&m) {
+        m - TAU
+    } else {
+        m % TAU
+    };
+    let m = if m < 0.0 { m + TAU } else { m };
+    m - PI
+}
+
+/// The reference formula of [`wrap_to_pi`] (always through `%`), for the bit-identity tests.
+#[cfg(test)]
+fn wrap_to_pi_reference(a: f64) -> f64 {
+    let m = (a + PI) % TAU;
     let m = if m < 0.0 { m + TAU } else { m };
     m - PI
 }
@@ -310,11 +328,18 @@ impl Lane {
     #[must_use]
     pub fn metric_within(&self, p: DVec2, heading: Option<f64>, bound: f64) -> Option<f64> {
         let (s, r) = self.local_coordinates_near(p, bound)?;
+        Some(self.metric_local(s, r, heading))
+    }
+
+    /// The closest-lane metric from already computed local coordinates `(s, r)`: the same
+    /// operations, in the same order, as [`Lane::distance`] and [`Lane::distance_with_heading`].
+    #[inline]
+    pub(crate) fn metric_local(&self, s: f64, r: f64, heading: Option<f64>) -> f64 {
         let d = r.abs() + (s - self.length).max(0.0) + (0.0 - s).max(0.0);
-        Some(match heading {
+        match heading {
             Some(h) => d + wrap_to_pi(h - self.heading_at(s)).abs(),
             None => d,
-        })
+        }
     }
 
     /// Heading of the lane at longitudinal `s`.
@@ -345,6 +370,17 @@ impl Lane {
         r.abs() <= self.width / 2.0 + margin
             && -VEHICLE_LENGTH <= s
             && s < self.length + VEHICLE_LENGTH
+    }
+
+    /// A cheap necessary condition of [`Lane::on_lane`] with the same margin: `false` only when
+    /// `p` lies farther than the longitudinal slack (5 m) plus w/2 + margin from the centre
+    /// line's bounding box along an axis, so that the exact predicate is false too.
+    #[inline]
+    pub(crate) fn may_be_on_lane(&self, p: DVec2, margin: f64) -> bool {
+        // 1 µm of slack absorbs the rounding of the computed local coordinates.
+        let reach = VEHICLE_LENGTH + self.width / 2.0 + margin + 1e-6;
+        let out = (self.bbox_min - p).max(p - self.bbox_max);
+        out.x <= reach && out.y <= reach
     }
 
     /// `is_reachable_from`: not forbidden, |r| ≤ 2w and 0 ≤ s < length + 5.
@@ -486,6 +522,73 @@ mod tests {
         assert_eq!(not_zero(-0.005, true), -0.01);
         assert_eq!(not_zero(3.0, false), 3.0);
         assert_eq!(lmap(0.5, [0.0, 1.0], [0.0, 10.0]), 5.0);
+    }
+
+    #[test]
+    fn wrap_fast_paths_are_bit_identical_at_the_branch_edges() {
+        let edges = [0.0, -TAU, -2.0 * TAU, TAU, 2.0 * TAU, -PI, PI, 3.0 * PI, -3.0 * PI];
+        for e in edges {
+            let mut x = e;
+            for _ in 0..4 {
+                x = x.next_down();
+            }
+            for _ in 0..9 {
+                for a in [x - PI, x] {
+                    assert_eq!(wrap_to_pi(a).to_bits(), wrap_to_pi_reference(a).to_bits(), "{a:e}");
+                }
+                x = x.next_up();
+            }
+        }
+        for a in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e300] {
+            assert_eq!(wrap_to_pi(a).to_bits(), wrap_to_pi_reference(a).to_bits(), "{a:e}");
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn wrap_fast_paths_are_bit_identical(a in -40.0f64..40.0) {
+            proptest::prop_assert_eq!(wrap_to_pi(a).to_bits(), wrap_to_pi_reference(a).to_bits());
+        }
+
+        #[test]
+        fn metric_local_matches_the_distances(
+            x in -60.0f64..60.0, y in -60.0f64..60.0, h in -10.0f64..10.0, k in 0usize..3
+        ) {
+            let lane = lanes()[k];
+            let p = DVec2::new(x, y);
+            let (s, r) = lane.local_coordinates(p);
+            proptest::prop_assert_eq!(lane.metric_local(s, r, None).to_bits(), lane.distance(p).to_bits());
+            proptest::prop_assert_eq!(
+                lane.metric_local(s, r, Some(h)).to_bits(),
+                lane.distance_with_heading(p, h).to_bits()
+            );
+        }
+    }
+
+    #[test]
+    fn the_on_lane_prefilter_never_rejects_a_point_on_the_lane() {
+        for lane in lanes() {
+            for i in -60..=60 {
+                for j in -60..=60 {
+                    let p = DVec2::new(f64::from(i) * 1.7, f64::from(j) * 1.9 + 30.0);
+                    for margin in [0.0, 1.0] {
+                        if lane.on_lane(p, margin) {
+                            assert!(lane.may_be_on_lane(p, margin), "{lane:?} {p}");
+                        }
+                    }
+                }
+            }
+            // Points built on the lane's edge, beyond both ends.
+            for s in [-4.99, -2.0, 0.0, lane.length() / 2.0, lane.length() + 4.99] {
+                for r in [-2.99, -1.99, 0.0, 1.99, 2.99] {
+                    let p = lane.position(s, r);
+                    let margin = 1.0;
+                    if lane.on_lane(p, margin) {
+                        assert!(lane.may_be_on_lane(p, margin), "{lane:?} {s} {r}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

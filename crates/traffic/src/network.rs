@@ -134,6 +134,11 @@ struct LaneGrid {
     reach: f64,
     starts: Vec<u32>,
     items: Vec<u16>,
+    // The pruning box of each item, side by side with `items`.
+    item_boxes: Vec<[f64; 5]>,
+    // Every scan index in order and its box (the full scan, when the grid cannot answer).
+    all: Vec<u16>,
+    all_boxes: Vec<[f64; 5]>,
 }
 
 impl LaneGrid {
@@ -168,25 +173,29 @@ impl LaneGrid {
             }
         }
         starts.push(items.len() as u32);
-        Self { origin, cell, nx, ny, reach, starts, items }
+        let item_boxes = items.iter().map(|&k| boxes[usize::from(k)]).collect();
+        let all = (0..boxes.len()).map(|k| k as u16).collect();
+        let all_boxes = boxes.to_vec();
+        Self { origin, cell, nx, ny, reach, starts, items, item_boxes, all, all_boxes }
     }
 
-    /// The candidate lanes (scan indices) for a point, when the query's cap allows it.
-    fn candidates(&self, p: DVec2, cap: f64) -> Option<&[u16]> {
-        // NaN caps or points fall through to the full scan.
-        if cap.is_nan() || cap > self.reach {
-            return None;
-        }
+    /// The candidate lanes (scan indices and their boxes) for a point: the cell's list when the
+    /// query's cap allows it, else every lane.
+    fn candidates(&self, p: DVec2, cap: f64) -> (&[u16], &[[f64; 5]]) {
         let q = (p - self.origin) / self.cell;
-        if q.x.is_nan() || q.y.is_nan() || q.x < 0.0 || q.y < 0.0 {
-            return None;
+        // NaN caps or points fall through to the full scan (every comparison is false).
+        let inside = cap <= self.reach
+            && q.x >= 0.0
+            && q.y >= 0.0
+            && q.x < self.nx as f64
+            && q.y < self.ny as f64;
+        if !inside {
+            return (&self.all, &self.all_boxes);
         }
-        let (i, j) = (q.x as usize, q.y as usize);
-        if i >= self.nx || j >= self.ny {
-            return None;
-        }
-        let c = j * self.nx + i;
-        Some(&self.items[self.starts[c] as usize..self.starts[c + 1] as usize])
+        // In range and non-negative: the truncation is the cell index.
+        let c = (q.y as u32 as usize) * self.nx + q.x as u32 as usize;
+        let range = self.starts[c] as usize..self.starts[c + 1] as usize;
+        (&self.items[range.clone()], &self.item_boxes[range])
     }
 }
 
@@ -363,42 +372,52 @@ impl RoadNetwork {
         heading: Option<f64>,
         hint: Option<LaneIndex>,
     ) -> LaneIndex {
-        let metric = |l: &Lane| match heading {
-            Some(h) => l.distance_with_heading(p, h),
-            None => l.distance(p),
+        self.closest_lane_local(p, heading, hint).0
+    }
+
+    /// [`RoadNetwork::closest_lane`], also returning the hint lane's local coordinates of `p`
+    /// (exactly [`Lane::local_coordinates`]'s values) when a hint was given: the search computes
+    /// them anyway, and they are the vehicle's coordinates on its lane whenever the lane stays.
+    pub(crate) fn closest_lane_local(
+        &self,
+        p: DVec2,
+        heading: Option<f64>,
+        hint: Option<LaneIndex>,
+    ) -> (LaneIndex, Option<(f64, f64)>) {
+        let hint_local = hint.map(|h| self.lane(h).local_coordinates(p));
+        let hint_distance = match (hint, hint_local) {
+            (Some(h), Some((s, r))) => Some(self.lane(h).metric_local(s, r, heading)),
+            _ => None,
         };
-        let hint_distance = hint.map(|h| metric(self.lane(h)));
         let cap = hint_distance.map_or(f64::INFINITY, |d| d * (1.0 + 1e-12) + 1e-9);
         let cap2 = cap * cap;
         let mut best = f64::INFINITY;
         let mut best_index = self.scan.first().copied().unwrap_or_default();
-        let mut visit = |k: usize| {
-            let (index, lane, b) = (self.scan[k], &self.scan_lanes[k], &self.scan_boxes[k]);
+        let grid = self.grid.get_or_init(|| LaneGrid::build(&self.scan_boxes));
+        let (list, boxes) = grid.candidates(p, cap);
+        for (&k, b) in list.iter().zip(boxes) {
+            let k = usize::from(k);
             let dx = (b[0] - p.x).max(p.x - b[2]).max(0.0);
             let dy = (b[1] - p.y).max(p.y - b[3]).max(0.0);
             // Skip when the lower bound |p − box| / factor exceeds the hint's distance.
             if dx * dx + dy * dy > cap2 * b[4] {
-                return;
+                continue;
             }
+            let index = self.scan[k];
             let d = match hint_distance {
                 Some(d) if Some(index) == hint => d,
                 // A lane whose |r| alone exceeds the best so far cannot be a (first) minimum.
-                _ => match lane.metric_within(p, heading, best.min(cap)) {
+                _ => match self.scan_lanes[k].metric_within(p, heading, best.min(cap)) {
                     Some(d) => d,
-                    None => return,
+                    None => continue,
                 },
             };
             if d < best {
                 best = d;
                 best_index = index;
             }
-        };
-        let grid = self.grid.get_or_init(|| LaneGrid::build(&self.scan_boxes));
-        match grid.candidates(p, cap) {
-            Some(list) => list.iter().for_each(|&k| visit(usize::from(k))),
-            None => (0..self.scan.len()).for_each(visit),
         }
-        best_index
+        (best_index, hint_local)
     }
 
     /// `side_lanes`: the lower id first, then the higher id.

@@ -22,7 +22,14 @@ pub struct Scene {
     rng: SceneRng,
     /// Decisions taken so far (the env's step counter).
     pub(crate) decisions: u32,
+    /// Local coordinates the last step computed, one slot per vehicle (the first
+    /// [`CACHED_VEHICLES`]): a pure memo of `Lane::local_coordinates` keyed by lane and exact
+    /// position, so a stale slot (a hook moved the vehicle) simply never matches.
+    local_cache: [MemoEntry; CACHED_VEHICLES],
 }
+
+/// Vehicles whose lane coordinates a scene carries from one step to the next decision.
+const CACHED_VEHICLES: usize = 8;
 
 /// A clonable handle on a ChaCha8 stream (rand 0.10's `ChaCha8Rng` is not `Clone`): the seed
 /// and the word position. Draws are rare (2018 next-road draws, hooks, spawning), so the
@@ -78,6 +85,7 @@ impl Scene {
             grid,
             rng: SceneRng::seed_from_u64(seed),
             decisions: 0,
+            local_cache: [MemoEntry::EMPTY; CACHED_VEHICLES],
         }
     }
 
@@ -135,26 +143,25 @@ impl Scene {
     /// The ego's high-level action (`MDPVehicle.act(name)`), applied to the first ego vehicle.
     pub fn ego_act(&mut self, action: MetaAction) {
         if let Some(i) = self.vehicles.iter().position(Vehicle::is_ego) {
-            let mut v = self.vehicles[i];
-            let world = World::new(&self.network, self.profile, &self.grid);
-            world.mdp_act(&mut v, Some(action), &mut self.rng);
-            self.vehicles[i] = v;
+            let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
+            world.mdp_act(i, &mut self.vehicles[i], Some(action), &mut self.rng);
         }
     }
 
     /// `Road.act()`: every vehicle decides in list order; later vehicles see the set-points of
     /// earlier ones.
     pub fn act(&mut self) {
-        let world = World::new(&self.network, self.profile, &self.grid);
+        let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
         for i in 0..self.vehicles.len() {
-            let mut v = self.vehicles[i];
+            // A decision never reads its own entry of the list, so the vehicle is decided in
+            // place while the others are seen through the two slices around it.
+            let (before, rest) = self.vehicles.split_at_mut(i);
+            let Some((v, after)) = rest.split_first_mut() else { break };
+            let others = Others { before, after };
             match v.behavior {
-                Behavior::Ego { .. } => world.mdp_act(&mut v, None, &mut self.rng),
-                Behavior::Idm | Behavior::Linear(_) => {
-                    world.idm_act(i, &mut v, &self.vehicles, &mut self.rng)
-                }
+                Behavior::Ego { .. } => world.mdp_act(i, v, None, &mut self.rng),
+                Behavior::Idm | Behavior::Linear(_) => world.idm_act(v, others, &mut self.rng),
             }
-            self.vehicles[i] = v;
         }
     }
 
@@ -165,8 +172,9 @@ impl Scene {
         let net = &*self.network;
         match self.profile {
             Profile::V1_12 => {
-                for v in &mut self.vehicles {
-                    v.step(dt, net, Profile::V1_12);
+                for (i, v) in self.vehicles.iter_mut().enumerate() {
+                    let local = v.step_local(dt, net, Profile::V1_12);
+                    remember(&mut self.local_cache, i, v, local);
                 }
                 let n = self.vehicles.len();
                 for i in 0..n {
@@ -179,7 +187,8 @@ impl Scene {
             Profile::V2018 => {
                 let n = self.vehicles.len();
                 for i in 0..n {
-                    self.vehicles[i].step(dt, net, Profile::V2018);
+                    let local = self.vehicles[i].step_local(dt, net, Profile::V2018);
+                    remember(&mut self.local_cache, i, &self.vehicles[i], local);
                     for j in 0..n {
                         if i != j {
                             let (a, b) = pair_mut(&mut self.vehicles, i, j);
@@ -196,8 +205,48 @@ impl Scene {
     #[must_use]
     pub fn neighbours(&self, me: usize, lane: Option<LaneIndex>) -> (Option<usize>, Option<usize>) {
         let v = &self.vehicles[me];
-        let world = World::new(&self.network, self.profile, &self.grid);
-        world.neighbours(me, v, lane.unwrap_or(v.lane), &self.vehicles)
+        let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
+        let others = Others { before: &self.vehicles[..me], after: &self.vehicles[me + 1..] };
+        world.neighbours(v, lane.unwrap_or(v.lane), others)
+    }
+}
+
+/// Records the coordinates a step computed for vehicle `i` (positions change only in steps and
+/// hooks, so they stay valid for the next decision's memo).
+fn remember(
+    cache: &mut [MemoEntry; CACHED_VEHICLES],
+    i: usize,
+    v: &Vehicle,
+    local: Option<(f64, f64)>,
+) {
+    if let (Some(slot), Some((s, r))) = (cache.get_mut(i), local) {
+        *slot =
+            MemoEntry { lane: v.lane, x: v.position.x.to_bits(), y: v.position.y.to_bits(), s, r };
+    }
+}
+
+/// The other vehicles of a decision: the list without the deciding vehicle `me`, as the slices
+/// before and after it (indices are those of the full list).
+#[derive(Clone, Copy)]
+struct Others<'a> {
+    before: &'a [Vehicle],
+    after: &'a [Vehicle],
+}
+
+impl<'a> Others<'a> {
+    /// Vehicle `j` of the full list (`j` ≠ `me`).
+    fn get(self, j: usize) -> &'a Vehicle {
+        let me = self.before.len();
+        if j < me { &self.before[j] } else { &self.after[j - me - 1] }
+    }
+
+    /// The others in list order, with their indices in the full list.
+    fn iter(self) -> impl Iterator<Item = (usize, &'a Vehicle)> {
+        let me = self.before.len();
+        self.before
+            .iter()
+            .enumerate()
+            .chain(self.after.iter().enumerate().map(move |(k, u)| (me + 1 + k, u)))
     }
 }
 
@@ -219,9 +268,11 @@ struct World<'a> {
     profile: Profile,
     grid: &'a SpeedGrid,
     memo: std::cell::RefCell<Memo>,
+    /// What the last step left, slot `j` for vehicle `j`.
+    carried: &'a [MemoEntry; CACHED_VEHICLES],
 }
 
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct MemoEntry {
     lane: LaneIndex,
     x: u64,
@@ -230,16 +281,55 @@ struct MemoEntry {
     r: f64,
 }
 
-#[derive(Default)]
+impl MemoEntry {
+    /// A slot no lookup matches: its position is NaN with a payload no arithmetic produces.
+    const EMPTY: Self = Self {
+        lane: LaneIndex { road: u16::MAX, id: u16::MAX },
+        x: u64::MAX,
+        y: u64::MAX,
+        s: 0.0,
+        r: 0.0,
+    };
+}
+
+const MEMO_LEN: usize = 16;
+
 struct Memo {
-    entries: [MemoEntry; 16],
+    entries: [MemoEntry; MEMO_LEN],
     len: usize,
     next: usize,
 }
 
 impl<'a> World<'a> {
-    fn new(net: &'a RoadNetwork, profile: Profile, grid: &'a SpeedGrid) -> Self {
-        Self { net, profile, grid, memo: std::cell::RefCell::new(Memo::default()) }
+    /// A decision context whose memo starts with the coordinates the last step left.
+    fn new(
+        net: &'a RoadNetwork,
+        profile: Profile,
+        grid: &'a SpeedGrid,
+        carried: &'a [MemoEntry; CACHED_VEHICLES],
+    ) -> Self {
+        let mut entries = [MemoEntry::EMPTY; MEMO_LEN];
+        let mut len = 0;
+        for e in carried.iter().filter(|e| e.lane != MemoEntry::EMPTY.lane) {
+            entries[len] = *e;
+            len += 1;
+        }
+        let memo = Memo { entries, len, next: len % MEMO_LEN };
+        Self { net, profile, grid, memo: std::cell::RefCell::new(memo), carried }
+    }
+
+    /// The coordinates of vehicle `j` (at `u`'s position) on `lane` if the last step left them.
+    #[inline]
+    fn carried(&self, j: usize, u: &Vehicle, lane: LaneIndex) -> Option<(f64, f64)> {
+        let e = self.carried.get(j)?;
+        (e.lane == lane && e.x == u.position.x.to_bits() && e.y == u.position.y.to_bits())
+            .then_some((e.s, e.r))
+    }
+
+    /// [`World::local`] of vehicle `j`'s position, trying its carried slot first.
+    #[inline]
+    fn local_of(&self, j: usize, u: &Vehicle, lane: LaneIndex) -> (f64, f64) {
+        self.carried(j, u, lane).unwrap_or_else(|| self.local(lane, u.position))
     }
 
     /// Local coordinates of `p` on `lane`, memoised.
@@ -254,8 +344,8 @@ impl<'a> World<'a> {
         let (s, r) = self.net.lane(lane).local_coordinates(p);
         let at = memo.next;
         memo.entries[at] = MemoEntry { lane, x, y, s, r };
-        memo.next = (at + 1) % 16;
-        memo.len = (memo.len + 1).min(16);
+        memo.next = (at + 1) % MEMO_LEN;
+        memo.len = (memo.len + 1).min(MEMO_LEN);
         (s, r)
     }
 
@@ -264,9 +354,9 @@ impl<'a> World<'a> {
         self.local(a.lane, b.position).0 - self.local(a.lane, a.position).0
     }
 
-    fn follow_road(&self, v: &mut Vehicle, rng: &mut SceneRng) {
+    fn follow_road(&self, me: usize, v: &mut Vehicle, rng: &mut SceneRng) {
         let lane = self.net.lane(v.target_lane);
-        if self.local(v.target_lane, v.position).0 > lane.length() - crate::VEHICLE_LENGTH / 2.0 {
+        if self.local_of(me, v, v.target_lane).0 > lane.length() - crate::VEHICLE_LENGTH / 2.0 {
             let mut draw = |n: usize| rng.with(|r| below(r, n));
             v.target_lane = self.net.next_lane(
                 v.target_lane,
@@ -279,7 +369,7 @@ impl<'a> World<'a> {
     }
 
     /// ControlledVehicle.act(meta) with MDPVehicle's FASTER/SLOWER on the speed grid.
-    fn mdp_act(&self, v: &mut Vehicle, action: Option<MetaAction>, rng: &mut SceneRng) {
+    fn mdp_act(&self, me: usize, v: &mut Vehicle, action: Option<MetaAction>, rng: &mut SceneRng) {
         let change = match action {
             Some(MetaAction::Faster) => Some(1i64),
             Some(MetaAction::Slower) => Some(-1i64),
@@ -294,7 +384,7 @@ impl<'a> World<'a> {
         } else {
             action
         };
-        self.follow_road(v, rng);
+        self.follow_road(me, v, rng);
         let side = match lateral {
             Some(MetaAction::LaneRight) => Some(1i64),
             Some(MetaAction::LaneLeft) => Some(-1i64),
@@ -308,27 +398,28 @@ impl<'a> World<'a> {
                 v.target_lane = candidate;
             }
         }
-        let (s, r) = self.local(v.target_lane, v.position);
+        let (s, r) = self.local_of(me, v, v.target_lane);
         v.steering = v.steering_control_at(self.net.lane(v.target_lane), s, r, self.profile);
         v.acceleration = self.profile.control().kp_a * (v.target_speed - v.speed);
     }
 
     /// IDMVehicle.act / LinearVehicle.act.
-    fn idm_act(&self, me: usize, v: &mut Vehicle, all: &[Vehicle], rng: &mut SceneRng) {
+    fn idm_act(&self, v: &mut Vehicle, all: Others<'_>, rng: &mut SceneRng) {
+        let me = all.before.len();
         if v.crashed {
             return;
         }
         // 2018 quirk: the front vehicle is searched before follow_road / MOBIL, on the current
         // lane only, and is not min-combined with the target lane.
         let front_2018 = match self.profile {
-            Profile::V2018 => self.neighbours(me, v, v.lane, all).0,
+            Profile::V2018 => self.neighbours(v, v.lane, all).0,
             Profile::V1_12 => None,
         };
-        self.follow_road(v, rng);
+        self.follow_road(me, v, rng);
         if v.enable_lane_change {
-            self.change_lane_policy(me, v, all);
+            self.change_lane_policy(v, all);
         }
-        let (s, r) = self.local(v.target_lane, v.position);
+        let (s, r) = self.local_of(me, v, v.target_lane);
         let target = self.net.lane(v.target_lane);
         let steering = match v.behavior {
             Behavior::Linear(p) => v.linear_steering_at(p.theta_b, target, s, r, self.profile),
@@ -336,13 +427,15 @@ impl<'a> World<'a> {
         };
         let caller: &Vehicle = v;
         let acc = match self.profile {
-            Profile::V2018 => self.acceleration(caller, Some(caller), front_2018.map(|j| &all[j])),
+            Profile::V2018 => {
+                self.acceleration(caller, Some(caller), front_2018.map(|j| all.get(j)))
+            }
             Profile::V1_12 => {
-                let (front, _) = self.neighbours(me, caller, caller.lane, all);
-                let mut a = self.acceleration(caller, Some(caller), front.map(|j| &all[j]));
+                let (front, _) = self.neighbours(caller, caller.lane, all);
+                let mut a = self.acceleration(caller, Some(caller), front.map(|j| all.get(j)));
                 if caller.lane != caller.target_lane {
-                    let (front, _) = self.neighbours(me, caller, caller.target_lane, all);
-                    a = a.min(self.acceleration(caller, Some(caller), front.map(|j| &all[j])));
+                    let (front, _) = self.neighbours(caller, caller.target_lane, all);
+                    a = a.min(self.acceleration(caller, Some(caller), front.map(|j| all.get(j))));
                 }
                 a
             }
@@ -422,11 +515,11 @@ impl<'a> World<'a> {
         d0 + ego.speed * p.time_wanted + ego.speed * dv / (2.0 * ab.sqrt())
     }
 
-    fn change_lane_policy(&self, me: usize, v: &mut Vehicle, all: &[Vehicle]) {
+    fn change_lane_policy(&self, v: &mut Vehicle, all: Others<'_>) {
         if v.lane != v.target_lane {
             if v.lane.road == v.target_lane.road {
-                for (j, u) in all.iter().enumerate() {
-                    if j != me && u.lane != v.target_lane && u.target_lane == v.target_lane {
+                for (_, u) in all.iter() {
+                    if u.lane != v.target_lane && u.target_lane == v.target_lane {
                         let d = self.lane_distance(v, u);
                         let d_star = self.desired_gap(&v.params, v, u);
                         if 0.0 < d && d < d_star {
@@ -451,23 +544,23 @@ impl<'a> World<'a> {
             if self.profile == Profile::V1_12 && v.speed.abs() < 1.0 {
                 continue;
             }
-            if self.mobil(me, v, side, all) {
+            if self.mobil(v, side, all) {
                 v.target_lane = side;
             }
         }
     }
 
-    fn mobil(&self, me: usize, v: &Vehicle, lane: LaneIndex, all: &[Vehicle]) -> bool {
+    fn mobil(&self, v: &Vehicle, lane: LaneIndex, all: Others<'_>) -> bool {
         let p = &v.params;
-        let get = |j: Option<usize>| j.map(|j| &all[j]);
-        let (new_front, new_rear) = self.neighbours(me, v, lane, all);
+        let get = |j: Option<usize>| j.map(|j| all.get(j));
+        let (new_front, new_rear) = self.neighbours(v, lane, all);
         let (new_front, new_rear) = (get(new_front), get(new_rear));
         let new_rear_a = self.acceleration(v, new_rear, new_front);
         let new_rear_pred_a = self.acceleration(v, new_rear, Some(v));
         if new_rear_pred_a < -p.lane_change_max_braking_imposed {
             return false;
         }
-        let (old_front, old_rear) = self.neighbours(me, v, v.lane, all);
+        let (old_front, old_rear) = self.neighbours(v, v.lane, all);
         let (old_front, old_rear) = (get(old_front), get(old_rear));
         let self_pred_a = self.acceleration(v, Some(v), new_front);
         // 2018 quirk: a route lane id of 0 is falsy, so it counts as "no lane preference".
@@ -504,13 +597,12 @@ impl<'a> World<'a> {
     /// downstream road).
     fn neighbours(
         &self,
-        me: usize,
         v: &Vehicle,
         lane_index: LaneIndex,
-        all: &[Vehicle],
+        all: Others<'_>,
     ) -> (Option<usize>, Option<usize>) {
         let lane = self.net.lane(lane_index);
-        let s = self.local(lane_index, v.position).0;
+        let s = self.local_of(all.before.len(), v, lane_index).0;
         let margin = match self.profile {
             Profile::V1_12 => 1.0,
             Profile::V2018 => 0.0,
@@ -518,18 +610,21 @@ impl<'a> World<'a> {
         let lane_end = self.net.road_nodes(lane_index.road).1;
         let mut front: Option<(usize, f64)> = None;
         let mut rear: Option<(usize, f64)> = None;
-        for (j, u) in all.iter().enumerate() {
-            if j == me {
-                continue;
-            }
+        for (j, u) in all.iter() {
             if self.profile == Profile::V2018
                 && u.lane != lane_index
                 && !(u.lane.id == lane_index.id && self.net.road_nodes(u.lane.road).0 == lane_end)
             {
                 continue;
             }
-            let Some((su, ru)) =
-                lane.local_coordinates_near(u.position, lane.width() / 2.0 + margin)
+            if !lane.may_be_on_lane(u.position, margin) {
+                continue;
+            }
+            // Exactly `local_coordinates_near`'s values: the carried ones when `u` is on the lane
+            // (`on_lane_local` below applies the same |r| bound).
+            let Some((su, ru)) = self
+                .carried(j, u, lane_index)
+                .or_else(|| lane.local_coordinates_near(u.position, lane.width() / 2.0 + margin))
             else {
                 continue;
             };

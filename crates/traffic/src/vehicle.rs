@@ -252,6 +252,18 @@ impl Vehicle {
     /// Integrates one step of the kinematics of `profile` with the stored command, then
     /// recomputes the closest lane (spec §5; 2018: §14).
     pub fn step(&mut self, dt: f64, network: &RoadNetwork, profile: Profile) {
+        let _ = self.step_local(dt, network, profile);
+    }
+
+    /// [`Vehicle::step`], returning the local coordinates of the new position on the new lane
+    /// when the closest-lane search computed them (the lane did not change): exactly
+    /// [`crate::Lane::local_coordinates`]'s values, which the next decision reuses.
+    pub(crate) fn step_local(
+        &mut self,
+        dt: f64,
+        network: &RoadNetwork,
+        profile: Profile,
+    ) -> Option<(f64, f64)> {
         if !self.is_ego() {
             self.timer += dt;
         }
@@ -285,11 +297,14 @@ impl Vehicle {
                 self.speed += self.acceleration * dt;
             }
         }
-        self.lane = network.closest_lane(
+        let previous = self.lane;
+        let (lane, local) = network.closest_lane_local(
             self.position,
             closest_heading(profile, self.heading),
-            Some(self.lane),
+            Some(previous),
         );
+        self.lane = lane;
+        local.filter(|_| lane == previous)
     }
 
     /// The controlled vehicle's steering law towards `lane` (spec §6; 2018 §14), clipped.
