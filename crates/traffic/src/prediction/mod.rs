@@ -1,107 +1,10 @@
 //! Interval prediction of the other vehicles (the paper's "interval predictor"): the linear
 //! vehicles' states are bounded for **all** parameters θ = (θ_a, θ_b) in a box Θ, around their
 //! nominal trajectory, and the ego is checked against those bounds with a worst-case collision
-//! test. Two predictors are provided.
+//! test. A sound predictor and two compatibility modes (highway-env's) are provided.
 //!
-//! # The sound predictor ([`Predictor::Sound`])
-//!
-//! The appendix's region-based scheme — interval features, interval commands, an interval
-//! derivative box and an Euler step at the 15 Hz frame rate — applied to the **actual** point
-//! model of this crate (the profile's kinematics with the linear laws, clips and saturations)
-//! and made sound with the `interval` crate:
-//!
-//! * every primitive is rounded outwards; formulas mirror the point code operation by
-//!   operation, so the box also covers the point code's own rounding (round-to-nearest is
-//!   monotone);
-//! * products are the tight interval product (not the paper's p/n sum); `sin`/`cos` are the
-//!   quadrant-scan versions (sound for any heading, unlike the paper's rule);
-//! * `1/v` is only taken when the speed box lies above `not_zero`'s threshold (0.01 m/s);
-//!   otherwise the steering command is bounded by its saturation `±π/3`, which the point code
-//!   applies anyway (a conservative fallback, not an error);
-//! * `wrap_to_pi(ψ_L − ψ)` is enclosed by a shift of 2π·k when the interval lies in one
-//!   period, `[−π, π]` otherwise;
-//! * lane geometry over the box: straight lanes are affine (exact up to rounding); sine lanes
-//!   are interval-evaluated from their local-coordinate formulas (`r − A sin(ωs + φ)`,
-//!   `atan(Aω cos(ωs + φ))`); circular lanes take the radius by interval `sqrt` and the polar
-//!   angle from the box's four corners (over a convex set missing the centre the angle is
-//!   extremal at a vertex), widened by 1e-12 rad; a box that may contain the centre or spans a
-//!   quarter turn gives the whole line for `s` (and so a saturated steering bound);
-//! * the 1.12.1 speed saturation at ±40 m/s is hulled in when the box straddles it.
-//!
-//! **What the soundness is relative to.** The discrete choices of a vehicle — its current lane
-//! (closest lane), its target lane (`follow_road`, MOBIL), its front vehicle, its route, the
-//! crash flags of the other vehicles — are taken from the nominal vehicle, as in the reference.
-//! The bounds therefore contain every trajectory with θ ∈ Θ (each vehicle its own θ) **that
-//! makes the same discrete decisions** as the nominal one, with one widening built in: when
-//! the box straddles the end of the target lane, some trajectories have switched to the next
-//! lane of the route and some have not, so the steering and acceleration are hulled over both
-//! lanes (the candidates are recorded in [`FrameDecision`]). The front vehicle's bounds are
-//! its own interval (all vehicles are uncertain at once). Vehicles that are not interval
-//! vehicles (see [`IntervalScene::with_interval_vehicles`]) are simulated as exact points.
-//!
-//! # The compatibility observer ([`Predictor::Compat`])
-//!
-//! highway-env's `IntervalVehicle` in "partial" mode (spec §12.2, §14): only the lower-corner
-//! and upper-corner boxes are propagated and merged; the heading model is the linearised
-//! `θ_b0·(ψ_L − ψ) + θ_b1·(−r/v)` with the face-wise `integrator_interval`; the paper's p/n
-//! product and cos/sin rules; the lane geometry at the nominal state; plain round-to-nearest
-//! arithmetic on raw bound pairs that may invert; ±0.3·dt inflation of position and heading in
-//! 1.12.1, none in 2018 (where the speed derivative also uses the integrator bound and the
-//! heading merge takes the corners' bounds directly). Each interval vehicle is updated in list
-//! order, seeing the vehicles before it already stepped, as `Road.step` does. It reproduces
-//! every "partial" `d_interval_*` recording of both profiles within 1e-6 (tests/it).
-//!
-//! It is **not** an enclosure: sampled trajectories with θ ∈ Θ leave its bounds. Measured by
-//! the integration tests (`compat_observer_miss_rate`, 1.12.1 and 2018 roundabout scenes and
-//! straight roads, θ at the box's vertices and inside, every frame over 5 s): the fraction of
-//! sampled vehicle states (x, y, ψ, v) outside the compat bounds is printed by the test and
-//! reported in `docs/` — see the figures below. The sound predictor misses none (asserted).
-//!
-//! MISS-RATE-FIGURES
-//!
-//! # Worst-case collisions
-//!
-//! [`worst_case_collision`] is highway-env's test (spec §12.4): the ego's position projected
-//! on the box, rectangles at the nominal heading. highway-env 1.12.1 never calls it (only
-//! pairs i < j are checked and the ego is first); the 2018 tree does. Here it is live in both
-//! profiles ([`CollisionTest::Reference`]). [`possible_collision`] is a sound disc test
-//! ([`CollisionTest::Sound`]): it fires whenever some position of the box could trigger the
-//! point simulator's collision test, so a crash of any sampled trajectory is flagged no later
-//! than it happens.
-//!
-//! # The interval MDP
-//!
-//! [`IntervalRoundabout`] implements [`mdp::DeterministicMdp`] on [`IntervalScene`]s: the
-//! reward is the lower bound of the reward over the interval state (crashed as soon as the
-//! worst-case test fires) and the state is terminal once possibly crashed. This is what the
-//! authors' interval robust planner ran, and what `drop` can plan on directly.
-//!
-//! ```
-//! use mdp::DeterministicMdp;
-//! use traffic::{
-//!     CollisionTest, IntervalRoundabout, MetaAction, ParamBox, Predictor, Profile, Roundabout,
-//!     RoundaboutConfig,
-//! };
-//!
-//! let profile = Profile::V2018;
-//! let env = Roundabout::new(RoundaboutConfig::paper(profile))?;
-//! let scene = env.reset(2);
-//! let mdp = IntervalRoundabout::new(
-//!     env,
-//!     ParamBox::nominal(profile),
-//!     Predictor::Sound,
-//!     CollisionTest::Sound,
-//! )?;
-//! let mut state = mdp.interval_state(&scene)?;
-//! let outcome = mdp.step(&mut state, MetaAction::Idle);
-//! assert!((0.0..=1.0).contains(&outcome.reward));
-//! // The nominal trajectory lies in the bounds of every interval vehicle.
-//! for i in state.interval_vehicles() {
-//!     let b = state.bounds(i).expect("interval vehicle");
-//!     assert!(b.contains(&state.nominal().vehicles()[i]));
-//! }
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
+//! The full discussion (sound predictor, compatibility modes, assumptions, measured miss rates
+//! and costs) is the documentation of [`Predictor`], so that it appears in the public docs.
 
 mod collision;
 mod compat;
@@ -117,6 +20,160 @@ use crate::network::LaneIndex;
 use crate::vehicle::Vehicle;
 
 /// Which interval predictor an [`IntervalScene`] runs.
+///
+/// # The sound predictor ([`Predictor::Sound`])
+///
+/// The appendix's region-based scheme — interval features, interval commands, an interval
+/// derivative box and an Euler step at the 15 Hz frame rate — applied to the **actual** point
+/// model of this crate (the profile's kinematics with the linear laws, clips and saturations)
+/// and made sound with the `interval` crate:
+///
+/// * every primitive is rounded outwards; formulas mirror the point code operation by
+///   operation, so the box also covers the point code's own rounding (round-to-nearest is
+///   monotone);
+/// * products are the tight interval product (not the paper's p/n sum); `sin`/`cos` are the
+///   quadrant-scan versions (sound for any heading, unlike the paper's rule);
+/// * `1/v` is only taken when the speed box lies above `not_zero`'s threshold (0.01 m/s);
+///   otherwise the steering command is bounded by its saturation `±π/3`, which the point code
+///   applies anyway (a conservative fallback, not an error);
+/// * `wrap_to_pi(ψ_L − ψ)` is enclosed by a shift of 2π·k when the interval lies in one
+///   period, `[−π, π]` otherwise;
+/// * lane geometry over the box: straight lanes are affine (exact up to rounding); sine lanes
+///   are interval-evaluated from their local-coordinate formulas (`r − A sin(ωs + φ)`,
+///   `atan(Aω cos(ωs + φ))`); circular lanes take the radius by interval `sqrt` and the polar
+///   angle as the box centre's angle ± the box's angular radius `asin(h/ρ) ≤ x/√(1 − x²)`
+///   (`x = h/ρ`, `h` the half-diagonal), widened by 1e-12 rad; a box too close to the centre
+///   (`x ≥ 1/2`) or whose range could cross the angle cut gives the whole line for `s` (and so
+///   a saturated steering bound);
+/// * bounds below 1e-300 in magnitude are flushed outwards before products (outward rounding
+///   turns exact zeros into subnormals, which made the step 1.5× slower);
+/// * the 1.12.1 speed saturation at ±40 m/s is hulled in when the box straddles it.
+///
+/// **What the soundness is relative to.** The discrete choices of a vehicle — its current lane
+/// (closest lane), its target lane (`follow_road`, MOBIL), its front vehicle, its route, the
+/// crash flags of the other vehicles — are taken from the nominal vehicle, as in the reference.
+/// The bounds therefore contain every trajectory with θ ∈ Θ (each vehicle its own θ) **that
+/// makes the same discrete decisions** as the nominal one, with two widenings built in, which
+/// detect when a decision is ambiguous over the box:
+///
+/// * target lane: when the box straddles the `follow_road` switching point of the target
+///   lane, some trajectories have switched to the next lane of the route and some have not,
+///   so the steering and acceleration are hulled over both lanes;
+/// * current lane: the closest-lane metric (L1 lane distance, plus the heading term in 1.12.1)
+///   is interval-evaluated on a small pool (the nominal lane, its previous one, the candidate
+///   targets); every lane whose distance may be the smallest is a candidate, and the
+///   acceleration (front vehicle and gap measured on that lane) is hulled over them.
+///
+/// The candidates are recorded per frame in [`FrameDecision`]; the property tests check a
+/// sampled vehicle while its own decisions are among them (87.7–99.6 % of sampled
+/// vehicle-frames, see the table in the next section; the rest are MOBIL lane changes or front-vehicle
+/// changes that differ from the nominal's). The front vehicle's bounds are its own interval
+/// (all vehicles are uncertain at once); collisions between other vehicles are outside the
+/// guarantee. Vehicles that are not interval vehicles (see
+/// [`IntervalScene::with_interval_vehicles`]) are simulated as exact points.
+///
+/// # The compatibility observer ([`Predictor::Compat`])
+///
+/// highway-env's `IntervalVehicle` in "partial" mode (spec §12.2, §14): only the lower-corner
+/// and upper-corner boxes are propagated and merged; the heading model is the linearised
+/// `θ_b0·(ψ_L − ψ) + θ_b1·(−r/v)` with the face-wise `integrator_interval`; the paper's p/n
+/// product and cos/sin rules; the lane geometry at the nominal state; plain round-to-nearest
+/// arithmetic on raw bound pairs that may invert; ±0.3·dt inflation of position and heading in
+/// 1.12.1, none in 2018 (where the speed derivative also uses the integrator bound and the
+/// heading merge takes the corners' bounds directly). Each interval vehicle is updated in list
+/// order, seeing the vehicles before it already stepped, as `Road.step` does. It reproduces
+/// every "partial" `d_interval_*` recording of both profiles (eight files) within 6e-14
+/// (`tests/it/prediction_compat.rs`; the tolerance asserted is 1e-6).
+///
+/// [`Predictor::CompatLpv`] is highway-env's LPV interval predictor ("predictor" mode, spec
+/// §12.3, 1.12.1 only): it reproduces the four `d_interval_*_predictor` recordings to 1e-14
+/// relative (its lateral part diverges to ~1e11 m by design of the reference, see `lpv`).
+///
+/// Neither is an enclosure: sampled trajectories with θ ∈ Θ leave their bounds. Measured by
+/// the integration test `compat_observer_miss_rate` (150 scenes × 4 samples per row, 5 random
+/// ego decisions = 75 frames, θ drawn per vehicle and component at the lower vertex, the upper
+/// vertex or uniformly inside; a vehicle-frame counts when the sample is within the scope of
+/// the sound guarantee above), the fraction of sampled vehicle states outside the
+/// compatibility observer's bounds ("partial" mode), next to the sound predictor's:
+///
+/// | profile | scene | vehicle-frames checked | sound misses | compat misses (any) | x | y | ψ | v |
+/// |---|---|---:|---:|---:|---:|---:|---:|---:|
+/// | 2018 | roundabout | 145 924 | 0 | 86.3 % | 65.8 % | 37.2 % | 36.5 % | 1.0 % |
+/// | 2018 | straight road | 91 748 | 0 | 87.0 % | 24.7 % | 2.8 % | 80.2 % | 2.1 % |
+/// | 1.12.1 | roundabout | 152 574 | 0 | 88.5 % | 42.3 % | 48.0 % | 38.9 % | 5.5 % |
+/// | 1.12.1 | straight road | 89 281 | 0 | 4.4 % | 0.7 % | 2.6 % | 0.4 % | 1.5 % |
+///
+/// (The 2018 observer has no noise inflation, and on curved lanes the corner propagation and
+/// the nominal lane geometry miss most of the spread; the recordings' own Monte-Carlo
+/// envelopes leave the 2018 observer's heading bounds in 66–69 of 75 frames as well.)
+///
+/// # Worst-case collisions
+///
+/// [`worst_case_collision`] is highway-env's test (spec §12.4): the ego's position projected
+/// on the box, rectangles at the nominal heading. highway-env 1.12.1 never calls it (only
+/// pairs i < j are checked and the ego is first); the 2018 tree does. Here it is live in both
+/// profiles ([`CollisionTest::Reference`]). [`possible_collision`] is a sound disc test
+/// ([`CollisionTest::Sound`]): it fires whenever some position of the box could trigger the
+/// point simulator's collision test, so a crash of any sampled trajectory is flagged no later
+/// than it happens.
+///
+/// # The interval MDP
+///
+/// [`IntervalRoundabout`] implements [`mdp::DeterministicMdp`] on [`IntervalScene`]s: the
+/// reward is the lower bound of the reward over the interval state (crashed as soon as the
+/// worst-case test fires) and the state is terminal once possibly crashed. This is what the
+/// authors' interval robust planner ran, and what `drop` can plan on directly. Property 1
+/// (the discounted sum of reward lower bounds never exceeds the point return of the same
+/// actions with any θ ∈ Θ) is a property test in `tests/it/prediction.rs`.
+///
+/// # Cost
+///
+/// `cargo bench -p traffic --bench prediction -- --warm-up-time 1 --measurement-time 2`
+/// (release, shared 2-core machine under load, ±20 %), roundabout with the ego and four linear
+/// vehicles:
+///
+/// | step | point | sound interval | ratio | compat observer | ratio |
+/// |---|---:|---:|---:|---:|---:|
+/// | frame, 2018 | 0.86 µs | 2.40 µs | 2.8× | 2.81 µs | 3.3× |
+/// | decision (15 frames), 2018 | 9.6 µs | 38.9 µs | 4.1× | 42.1 µs | 4.4× |
+/// | frame, 1.12.1 | 0.84 µs | 4.02 µs | 4.8× | 3.76 µs | 4.5× |
+/// | decision (15 frames), 1.12.1 | 12.7 µs | 73.3 µs | 5.8× | 57.5 µs | 4.5× |
+///
+/// The interval step includes the nominal point step. The 3× target is met for the 2018
+/// frame only; the interval work (≈ 0.4–0.8 µs per vehicle and frame: interval `sin`/`cos`/
+/// `tan`/`atan` of the kinematics, the lane geometry and the ambiguity checks) is spread over
+/// many small costs with no single hot spot left.
+///
+/// # Example
+///
+/// One decision of the interval MDP on a fresh roundabout episode:
+///
+/// ```
+/// use mdp::DeterministicMdp;
+/// use traffic::{
+///     CollisionTest, IntervalRoundabout, MetaAction, ParamBox, Predictor, Profile, Roundabout,
+///     RoundaboutConfig,
+/// };
+///
+/// let profile = Profile::V2018;
+/// let env = Roundabout::new(RoundaboutConfig::paper(profile))?;
+/// let scene = env.reset(2);
+/// let mdp = IntervalRoundabout::new(
+///     env,
+///     ParamBox::nominal(profile),
+///     Predictor::Sound,
+///     CollisionTest::Sound,
+/// )?;
+/// let mut state = mdp.interval_state(&scene)?;
+/// let outcome = mdp.step(&mut state, MetaAction::Idle);
+/// assert!((0.0..=1.0).contains(&outcome.reward));
+/// // The nominal trajectory lies in the bounds of every interval vehicle.
+/// for i in state.interval_vehicles() {
+///     let b = state.bounds(i).expect("interval vehicle");
+///     assert!(b.contains(&state.nominal().vehicles()[i]));
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Predictor {
     /// The sound region-based predictor.
