@@ -134,13 +134,13 @@ use crate::vehicle::Vehicle;
 ///
 /// | step | point | sound interval | ratio | compat observer | ratio |
 /// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.75 µs | 2.30 µs | 3.1× | 2.16 µs | 2.9× |
-/// | decision (15 frames), 2018 | 8.7 µs | 37.0 µs | 4.2× | 31.5 µs | 3.6× |
-/// | frame, 1.12.1 | 0.83 µs | 3.02 µs | 3.6× | 2.51 µs | 3.0× |
-/// | decision (15 frames), 1.12.1 | 11.7 µs | 50.9 µs | 4.3× | 38.2 µs | 3.3× |
+/// | frame, 2018 | 0.75 µs | 2.25 µs | 3.0× | 2.16 µs | 2.9× |
+/// | decision (15 frames), 2018 | 8.7 µs | 36.7 µs | 4.2× | 31.5 µs | 3.6× |
+/// | frame, 1.12.1 | 0.83 µs | 3.00 µs | 3.6× | 2.51 µs | 3.0× |
+/// | decision (15 frames), 1.12.1 | 11.7 µs | 44.6 µs | 3.8× | 38.2 µs | 3.3× |
 ///
-/// The interval step includes the nominal point step. The 3× target is not met (3.1–3.6× per
-/// frame, 4.2–4.3× per decision, where the boxes have grown and more candidate lanes are
+/// The interval step includes the nominal point step. The 3× target is met for the 2018 frame
+/// only (3.0–3.6× per frame, 3.8–4.2× per decision, where the boxes have grown and more candidate lanes are
 /// checked); the interval work (≈ 0.4–0.6 µs per vehicle and frame: interval `sin`/`cos`/
 /// `tan`/`atan` of the kinematics, the lane geometry and the ambiguity checks) is spread over
 /// many small costs with no single hot spot left.

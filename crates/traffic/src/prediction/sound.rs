@@ -58,6 +58,25 @@ pub(crate) fn ftz(x: Interval) -> Interval {
     Interval::new(lo, hi).unwrap_or(x)
 }
 
+/// `(−1.5, 1.5)` rad: inside `(−π/2, π/2)`, where `sin` and `tan` are increasing.
+const MONOTONE: Interval = match Interval::new(-1.5, 1.5) {
+    Ok(i) => i,
+    Err(_) => Interval::ENTIRE,
+};
+
+/// `tan` of a steering interval (|δ| ≤ π/3 after the clip): on `(−1.5, 1.5)` rad it is
+/// increasing, so the widened endpoint values bound it without the interval `tan`'s pole scan.
+fn tan_small(x: Interval) -> Interval {
+    x.map_increasing("tan", MONOTONE, interval::LIBM_ULPS, f64::tan)
+        .or_else(|_| x.tan())
+        .unwrap_or(Interval::ENTIRE)
+}
+
+/// `sin` of a slip angle (|β| < 0.72 rad): increasing on `(−1.5, 1.5)`, as [`tan_small`].
+fn sin_small(x: Interval) -> Interval {
+    x.map_increasing("sin", MONOTONE, interval::LIBM_ULPS, f64::sin).unwrap_or_else(|_| x.sin())
+}
+
 /// `not_zero`'s threshold: above it, `not_zero(v) = v`.
 const NOT_ZERO_EPS: f64 = 0.01;
 
@@ -143,9 +162,9 @@ pub(crate) fn kinematics(
                 let limited = a.max(-MAX_SPEED - v);
                 a = if v.hi() < -MAX_SPEED { limited } else { a.hull(limited) };
             }
-            let beta = ftz((ftz(steering.tan().unwrap_or(Interval::ENTIRE)) * 0.5).atan());
+            let beta = ftz((ftz(tan_small(steering)) * 0.5).atan());
             let ang = b.heading + beta;
-            let yaw = (v * ftz(beta.sin()) / (LENGTH / 2.0)).unwrap_or(Interval::ENTIRE);
+            let yaw = (v * ftz(sin_small(beta)) / (LENGTH / 2.0)).unwrap_or(Interval::ENTIRE);
             SoundBox {
                 x: b.x + v * ftz(ang.cos()) * dt,
                 y: b.y + v * ftz(ang.sin()) * dt,
@@ -154,8 +173,7 @@ pub(crate) fn kinematics(
             }
         }
         Profile::V2018 => {
-            let yaw = (v * ftz(steering.tan().unwrap_or(Interval::ENTIRE)) / LENGTH)
-                .unwrap_or(Interval::ENTIRE);
+            let yaw = (v * ftz(tan_small(steering)) / LENGTH).unwrap_or(Interval::ENTIRE);
             SoundBox {
                 x: b.x + v * ftz(b.heading.cos()) * dt,
                 y: b.y + v * ftz(b.heading.sin()) * dt,
