@@ -140,10 +140,10 @@ use crate::vehicle::Vehicle;
 /// | decision (15 frames), 1.12.1 | 11.7 µs | 44.6 µs | 3.8× | 38.2 µs | 3.3× |
 ///
 /// The interval step includes the nominal point step. The 3× target is met for the 2018 frame
-/// only (3.0–3.6× per frame, 3.8–4.2× per decision, where the boxes have grown and more candidate lanes are
-/// checked); the interval work (≈ 0.4–0.6 µs per vehicle and frame: interval `sin`/`cos`/
-/// `tan`/`atan` of the kinematics, the lane geometry and the ambiguity checks) is spread over
-/// many small costs with no single hot spot left.
+/// only (3.0–3.6× per frame; 3.8–4.2× per decision, where the boxes have grown and more
+/// candidate lanes are checked). The interval work (≈ 0.4–0.6 µs per vehicle and frame:
+/// interval `sin`/`cos`/`atan` of the kinematics, the lane geometry and the ambiguity checks)
+/// is spread over many small costs with no single hot spot left.
 ///
 /// # Example
 ///
