@@ -372,15 +372,15 @@ impl Lane {
             && s < self.length + VEHICLE_LENGTH
     }
 
-    /// A cheap necessary condition of [`Lane::on_lane`] with the same margin: `false` only when
-    /// `p` lies farther than the longitudinal slack (5 m) plus w/2 + margin from the centre
-    /// line's bounding box along an axis, so that the exact predicate is false too.
+    /// A cheap necessary condition of [`Lane::on_lane`] with the same margin: the box
+    /// `[min x, min y, max x, max y]` outside which the exact predicate is certainly false (the
+    /// centre line's bounding box grown by the longitudinal slack, 5 m, plus w/2 + margin).
     #[inline]
-    pub(crate) fn may_be_on_lane(&self, p: DVec2, margin: f64) -> bool {
+    pub(crate) fn on_lane_box(&self, margin: f64) -> [f64; 4] {
         // 1 µm of slack absorbs the rounding of the computed local coordinates.
         let reach = VEHICLE_LENGTH + self.width / 2.0 + margin + 1e-6;
-        let out = (self.bbox_min - p).max(p - self.bbox_max);
-        out.x <= reach && out.y <= reach
+        let (lo, hi) = (self.bbox_min - reach, self.bbox_max + reach);
+        [lo.x, lo.y, hi.x, hi.y]
     }
 
     /// `is_reachable_from`: not forbidden, |r| ≤ 2w and 0 ≤ s < length + 5.
@@ -565,6 +565,10 @@ mod tests {
         }
     }
 
+    fn in_box(b: [f64; 4], p: DVec2) -> bool {
+        b[0] <= p.x && p.x <= b[2] && b[1] <= p.y && p.y <= b[3]
+    }
+
     #[test]
     fn the_on_lane_prefilter_never_rejects_a_point_on_the_lane() {
         for lane in lanes() {
@@ -573,7 +577,7 @@ mod tests {
                     let p = DVec2::new(f64::from(i) * 1.7, f64::from(j) * 1.9 + 30.0);
                     for margin in [0.0, 1.0] {
                         if lane.on_lane(p, margin) {
-                            assert!(lane.may_be_on_lane(p, margin), "{lane:?} {p}");
+                            assert!(in_box(lane.on_lane_box(margin), p), "{lane:?} {p}");
                         }
                     }
                 }
@@ -584,7 +588,7 @@ mod tests {
                     let p = lane.position(s, r);
                     let margin = 1.0;
                     if lane.on_lane(p, margin) {
-                        assert!(lane.may_be_on_lane(p, margin), "{lane:?} {s} {r}");
+                        assert!(in_box(lane.on_lane_box(margin), p), "{lane:?} {s} {r}");
                     }
                 }
             }

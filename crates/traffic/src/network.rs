@@ -133,16 +133,22 @@ struct LaneGrid {
     ny: usize,
     reach: f64,
     starts: Vec<u32>,
-    items: Vec<u16>,
-    // The pruning box of each item, side by side with `items`.
-    item_boxes: Vec<[f64; 5]>,
-    // Every scan index in order and its box (the full scan, when the grid cannot answer).
-    all: Vec<u16>,
-    all_boxes: Vec<[f64; 5]>,
+    items: Vec<Candidate>,
+    // Every lane in scan order (the full scan, when the grid cannot answer).
+    all: Vec<Candidate>,
+}
+
+/// One lane of a candidate list: its pruning box, scan position and index, side by side.
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    bbox: [f64; 5],
+    scan: u16,
+    lane: LaneIndex,
 }
 
 impl LaneGrid {
-    fn build(boxes: &[[f64; 5]]) -> Self {
+    fn build(boxes: &[[f64; 5]], scan: &[LaneIndex]) -> Self {
+        let candidate = |k: usize| Candidate { bbox: boxes[k], scan: k as u16, lane: scan[k] };
         let reach = 3.0;
         let mut lo = DVec2::splat(f64::INFINITY);
         let mut hi = DVec2::splat(f64::NEG_INFINITY);
@@ -167,21 +173,19 @@ impl LaneGrid {
                     let dy = (b[1] - c1.y).max(c0.y - b[3]).max(0.0);
                     // Keep with a relative margin so that rounding never drops a needed lane.
                     if dx * dx + dy * dy <= (reach * reach * b[4]) * (1.0 + 1e-9) + 1e-9 {
-                        items.push(k as u16);
+                        items.push(candidate(k));
                     }
                 }
             }
         }
         starts.push(items.len() as u32);
-        let item_boxes = items.iter().map(|&k| boxes[usize::from(k)]).collect();
-        let all = (0..boxes.len()).map(|k| k as u16).collect();
-        let all_boxes = boxes.to_vec();
-        Self { origin, cell, nx, ny, reach, starts, items, item_boxes, all, all_boxes }
+        let all = (0..boxes.len()).map(candidate).collect();
+        Self { origin, cell, nx, ny, reach, starts, items, all }
     }
 
     /// The candidate lanes (scan indices and their boxes) for a point: the cell's list when the
     /// query's cap allows it, else every lane.
-    fn candidates(&self, p: DVec2, cap: f64) -> (&[u16], &[[f64; 5]]) {
+    fn candidates(&self, p: DVec2, cap: f64) -> &[Candidate] {
         let q = (p - self.origin) / self.cell;
         // NaN caps or points fall through to the full scan (every comparison is false).
         let inside = cap <= self.reach
@@ -190,12 +194,11 @@ impl LaneGrid {
             && q.x < self.nx as f64
             && q.y < self.ny as f64;
         if !inside {
-            return (&self.all, &self.all_boxes);
+            return &self.all;
         }
         // In range and non-negative: the truncation is the cell index.
         let c = (q.y as u32 as usize) * self.nx + q.x as u32 as usize;
-        let range = self.starts[c] as usize..self.starts[c + 1] as usize;
-        (&self.items[range.clone()], &self.item_boxes[range])
+        &self.items[self.starts[c] as usize..self.starts[c + 1] as usize]
     }
 }
 
@@ -393,21 +396,24 @@ impl RoadNetwork {
         let cap2 = cap * cap;
         let mut best = f64::INFINITY;
         let mut best_index = self.scan.first().copied().unwrap_or_default();
-        let grid = self.grid.get_or_init(|| LaneGrid::build(&self.scan_boxes));
-        let (list, boxes) = grid.candidates(p, cap);
-        for (&k, b) in list.iter().zip(boxes) {
-            let k = usize::from(k);
+        let grid = self.grid.get_or_init(|| LaneGrid::build(&self.scan_boxes, &self.scan));
+        for c in grid.candidates(p, cap) {
+            let b = &c.bbox;
             let dx = (b[0] - p.x).max(p.x - b[2]).max(0.0);
             let dy = (b[1] - p.y).max(p.y - b[3]).max(0.0);
             // Skip when the lower bound |p − box| / factor exceeds the hint's distance.
             if dx * dx + dy * dy > cap2 * b[4] {
                 continue;
             }
-            let index = self.scan[k];
+            let index = c.lane;
             let d = match hint_distance {
                 Some(d) if Some(index) == hint => d,
                 // A lane whose |r| alone exceeds the best so far cannot be a (first) minimum.
-                _ => match self.scan_lanes[k].metric_within(p, heading, best.min(cap)) {
+                _ => match self.scan_lanes[usize::from(c.scan)].metric_within(
+                    p,
+                    heading,
+                    best.min(cap),
+                ) {
                     Some(d) => d,
                     None => continue,
                 },

@@ -602,35 +602,41 @@ impl<'a> World<'a> {
         all: Others<'_>,
     ) -> (Option<usize>, Option<usize>) {
         let lane = self.net.lane(lane_index);
-        let s = self.local_of(all.before.len(), v, lane_index).0;
+        let me = all.before.len();
         let margin = match self.profile {
             Profile::V1_12 => 1.0,
             Profile::V2018 => 0.0,
         };
+        let filter_2018 = self.profile == Profile::V2018;
         let lane_end = self.net.road_nodes(lane_index.road).1;
+        let b = lane.on_lane_box(margin);
+        // The decider's own s, computed once when a candidate first needs it (same value).
+        let mut s: Option<f64> = None;
         let mut front: Option<(usize, f64)> = None;
         let mut rear: Option<(usize, f64)> = None;
         for (j, u) in all.iter() {
-            if self.profile == Profile::V2018
+            if filter_2018
                 && u.lane != lane_index
                 && !(u.lane.id == lane_index.id && self.net.road_nodes(u.lane.road).0 == lane_end)
             {
                 continue;
             }
-            if !lane.may_be_on_lane(u.position, margin) {
+            let p = u.position;
+            if !(b[0] <= p.x && p.x <= b[2] && b[1] <= p.y && p.y <= b[3]) {
                 continue;
             }
             // Exactly `local_coordinates_near`'s values: the carried ones when `u` is on the lane
             // (`on_lane_local` below applies the same |r| bound).
             let Some((su, ru)) = self
                 .carried(j, u, lane_index)
-                .or_else(|| lane.local_coordinates_near(u.position, lane.width() / 2.0 + margin))
+                .or_else(|| lane.local_coordinates_near(p, lane.width() / 2.0 + margin))
             else {
                 continue;
             };
             if !lane.on_lane_local(su, ru, margin) {
                 continue;
             }
+            let s = *s.get_or_insert_with(|| self.local_of(me, v, lane_index).0);
             if s <= su && front.is_none_or(|(_, sf)| su <= sf) {
                 front = Some((j, su));
             }
