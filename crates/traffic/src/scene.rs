@@ -172,8 +172,13 @@ impl Scene {
         let net = &*self.network;
         match self.profile {
             Profile::V1_12 => {
+                // Kinematics, then the closest lanes: each vehicle's step reads only itself, so
+                // the two passes give the same values (and independent work to overlap).
+                for v in &mut self.vehicles {
+                    v.integrate(dt, Profile::V1_12);
+                }
                 for (i, v) in self.vehicles.iter_mut().enumerate() {
-                    let local = v.step_local(dt, net, Profile::V1_12);
+                    let local = v.relocate(net, Profile::V1_12);
                     remember(&mut self.local_cache, i, v, local);
                 }
                 let n = self.vehicles.len();
@@ -187,14 +192,20 @@ impl Scene {
             Profile::V2018 => {
                 let n = self.vehicles.len();
                 for i in 0..n {
-                    let local = self.vehicles[i].step_local(dt, net, Profile::V2018);
-                    remember(&mut self.local_cache, i, &self.vehicles[i], local);
+                    self.vehicles[i].integrate(dt, Profile::V2018);
                     for j in 0..n {
                         if i != j {
                             let (a, b) = pair_mut(&mut self.vehicles, i, j);
                             check_collision_2018(a, b);
                         }
                     }
+                }
+                // The closest lanes last: collisions change speeds and flags, never positions
+                // or headings, and nothing above reads a lane, so this is the interleaved
+                // order's result.
+                for (i, v) in self.vehicles.iter_mut().enumerate() {
+                    let local = v.relocate(net, Profile::V2018);
+                    remember(&mut self.local_cache, i, v, local);
                 }
             }
         }

@@ -264,6 +264,12 @@ impl Vehicle {
         network: &RoadNetwork,
         profile: Profile,
     ) -> Option<(f64, f64)> {
+        self.integrate(dt, profile);
+        self.relocate(network, profile)
+    }
+
+    /// The kinematic half of [`Vehicle::step`] (everything but the closest-lane update).
+    pub(crate) fn integrate(&mut self, dt: f64, profile: Profile) {
         if !self.is_ego() {
             self.timer += dt;
         }
@@ -297,6 +303,15 @@ impl Vehicle {
                 self.speed += self.acceleration * dt;
             }
         }
+    }
+
+    /// The closest-lane half of [`Vehicle::step`], returning the new lane's local coordinates
+    /// when the lane stayed (see [`Vehicle::step_local`]).
+    pub(crate) fn relocate(
+        &mut self,
+        network: &RoadNetwork,
+        profile: Profile,
+    ) -> Option<(f64, f64)> {
         let previous = self.lane;
         let (lane, local) = network.closest_lane_local(
             self.position,
