@@ -804,6 +804,40 @@ fn point_in_rotated_rectangle(p: DVec2, r: Rect) -> bool {
 mod tests {
     use super::*;
 
+    /// Runs `frames` frames of act + step, moving vehicle 1 every fourth frame (a hook), and
+    /// forgetting the carried coordinates before every act when `forget` is set.
+    fn run(mut scene: Scene, frames: usize, forget: bool) -> Vec<String> {
+        let mut states = Vec::new();
+        for f in 0..frames {
+            if f % 4 == 3
+                && let Some(v) = scene.vehicles_mut().get_mut(1)
+            {
+                v.position += DVec2::new(0.3, -0.2);
+            }
+            if forget {
+                scene.local_cache = [MemoEntry::EMPTY; CACHED_VEHICLES];
+            }
+            scene.act();
+            scene.step(crate::DT);
+            states.push(format!("{:?}", scene.vehicles()));
+        }
+        states
+    }
+
+    #[test]
+    fn carried_coordinates_never_change_a_result() {
+        for profile in Profile::ALL {
+            let config = crate::RoundaboutConfig::paper(profile);
+            let env = crate::Roundabout::new(config).expect("valid config");
+            for seed in 0..4 {
+                let scene = env.reset(seed);
+                // Debug prints every float exactly (shortest round trip), so equal strings are
+                // equal bits.
+                assert_eq!(run(scene.clone(), 90, false), run(scene, 90, true), "{profile:?}");
+            }
+        }
+    }
+
     #[test]
     fn mirrored_rectangle_quirk() {
         let rect = (DVec2::ZERO, 10.0, 2.0, std::f64::consts::FRAC_PI_4);
