@@ -250,16 +250,16 @@ fn write_pictures(config: &harness::ExperimentConfig, out: &std::path::Path) -> 
     for (predictor, name) in
         [(traffic::Predictor::Sound, "sound"), (traffic::Predictor::Compat, "observer")]
     {
-        let svg = render::prediction_figure(
-            &scene,
-            &actions,
-            traffic::ParamBox::nominal(profile),
+        let spec = render::PredictionSpec {
+            actions: &actions,
+            theta: traffic::ParamBox::nominal(profile),
             predictor,
-            20,
-            5,
+            samples: 20,
+            every: 5,
             seed,
             duration,
-        )?;
+        };
+        let svg = render::prediction_figure(&scene, &spec)?;
         let file = out.join(format!("prediction-{name}.svg"));
         std::fs::write(&file, svg)?;
         written.push(file);

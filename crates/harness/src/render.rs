@@ -193,44 +193,48 @@ pub fn strip_svg(title: &str, panels: &[(Scene, Overlay)], panel_width: f64) -> 
     doc.to_string()
 }
 
-/// The paper's figures 2 and 4b: from `scene`, the ego follows `actions`; draws the interval
-/// hulls the predictor gives every `every` frames, and the trajectories of `samples` point
-/// simulations whose behaviour parameters are drawn uniformly in `theta` (seeded).
+/// What [`prediction_figure`] predicts and samples.
+#[derive(Clone, Copy, Debug)]
+pub struct PredictionSpec<'a> {
+    /// The ego's actions, one per decision.
+    pub actions: &'a [MetaAction],
+    /// The behaviour-parameter box Θ.
+    pub theta: ParamBox,
+    /// The predictor whose hulls are drawn.
+    pub predictor: Predictor,
+    /// Point simulations with parameters drawn uniformly in Θ.
+    pub samples: usize,
+    /// A hull is drawn every `every` frames.
+    pub every: usize,
+    /// Seed of the parameter draws.
+    pub seed: u64,
+    /// The episode length in decisions (the 2018 profile stops simulating at it).
+    pub duration: u32,
+}
+
+/// The paper's figures 2 and 4b: from `scene`, the ego follows `spec.actions`; draws the interval
+/// hulls of the predictor every `spec.every` frames, and the trajectories of `spec.samples`
+/// point simulations whose behaviour parameters are drawn uniformly in `spec.theta`.
 ///
 /// # Errors
 /// [`PredictionError`] if the interval scene cannot be built.
-#[allow(clippy::too_many_arguments)]
 pub fn prediction_figure(
     scene: &Scene,
-    actions: &[MetaAction],
-    theta: ParamBox,
-    predictor: Predictor,
-    samples: usize,
-    every: usize,
-    seed: u64,
-    duration: u32,
+    spec: &PredictionSpec<'_>,
 ) -> Result<String, PredictionError> {
-    let overlay =
-        prediction_overlay(scene, actions, theta, predictor, samples, every, seed, duration)?;
-    Ok(scene_svg(scene, &overlay, 900.0))
+    Ok(scene_svg(scene, &prediction_overlay(scene, spec)?, 900.0))
 }
 
 /// The overlay [`prediction_figure`] draws: the ego's path (first sample), every other
-/// vehicle's sampled trajectories, and the predicted position boxes every `every` frames.
+/// vehicle's sampled trajectories, and the predicted position boxes.
 ///
 /// # Errors
 /// [`PredictionError`] if the interval scene cannot be built.
-#[allow(clippy::too_many_arguments)]
 pub fn prediction_overlay(
     scene: &Scene,
-    actions: &[MetaAction],
-    theta: ParamBox,
-    predictor: Predictor,
-    samples: usize,
-    every: usize,
-    seed: u64,
-    duration: u32,
+    spec: &PredictionSpec<'_>,
 ) -> Result<Overlay, PredictionError> {
+    let PredictionSpec { actions, theta, predictor, samples, every, seed, duration } = *spec;
     let every = every.max(1);
     let mut interval = IntervalScene::new(scene, theta, predictor, CollisionTest::Off)?;
     let mut hulls = Vec::new();
@@ -321,8 +325,16 @@ mod tests {
         let others = scene.vehicles().iter().filter(|v| !v.is_ego()).count();
         let theta = ParamBox::nominal(Profile::V2018);
         for predictor in [Predictor::Sound, Predictor::Compat] {
-            let overlay = prediction_overlay(&scene, &actions, theta, predictor, 3, 5, 1, duration)
-                .expect("predicts");
+            let spec = PredictionSpec {
+                actions: &actions,
+                theta,
+                predictor,
+                samples: 3,
+                every: 5,
+                seed: 1,
+                duration,
+            };
+            let overlay = prediction_overlay(&scene, &spec).expect("predicts");
             // At most a hull every 5 of the 30 frames for every tracked vehicle (the prediction
             // stops early at a possible crash); 3 samples of every other vehicle.
             assert!(
@@ -332,8 +344,7 @@ mod tests {
             assert_eq!(overlay.trajectories.len(), 3 * others);
             assert!(overlay.trajectories.iter().all(|t| t.len() == 31));
             assert_eq!(overlay.plan.len(), 31);
-            let svg = prediction_figure(&scene, &actions, theta, predictor, 3, 5, 1, duration)
-                .expect("draws");
+            let svg = prediction_figure(&scene, &spec).expect("draws");
             assert!(svg.contains("3 sampled trajectories"));
         }
     }
