@@ -387,11 +387,33 @@ impl RoadNetwork {
         heading: Option<f64>,
         hint: Option<LaneIndex>,
     ) -> (LaneIndex, Option<(f64, f64)>) {
-        let hint_local = hint.map(|h| self.lane(h).local_coordinates(p));
-        let hint_distance = match (hint, hint_local) {
-            (Some(h), Some((s, r))) => Some(self.lane(h).metric_local(s, r, heading)),
-            _ => None,
-        };
+        let hint_metric = hint.map(|h| self.hint_metric(p, heading, h));
+        let lane = self.closest_lane_scan(p, heading, hint, hint_metric.map(|m| m.1));
+        (lane, hint_metric.map(|m| m.0))
+    }
+
+    /// The first half of [`RoadNetwork::closest_lane_local`]: the hint lane's local
+    /// coordinates of `p` and its closest-lane metric.
+    pub(crate) fn hint_metric(
+        &self,
+        p: DVec2,
+        heading: Option<f64>,
+        hint: LaneIndex,
+    ) -> ((f64, f64), f64) {
+        let lane = self.lane(hint);
+        let (s, r) = lane.local_coordinates(p);
+        ((s, r), lane.metric_local(s, r, heading))
+    }
+
+    /// The second half of [`RoadNetwork::closest_lane_local`]: the search, given the hint's
+    /// metric from [`RoadNetwork::hint_metric`] (`None` without a hint).
+    pub(crate) fn closest_lane_scan(
+        &self,
+        p: DVec2,
+        heading: Option<f64>,
+        hint: Option<LaneIndex>,
+        hint_distance: Option<f64>,
+    ) -> LaneIndex {
         let cap = hint_distance.map_or(f64::INFINITY, |d| d * (1.0 + 1e-12) + 1e-9);
         let cap2 = cap * cap;
         let mut best = f64::INFINITY;
@@ -423,7 +445,7 @@ impl RoadNetwork {
                 best_index = index;
             }
         }
-        (best_index, hint_local)
+        best_index
     }
 
     /// `side_lanes`: the lower id first, then the higher id.

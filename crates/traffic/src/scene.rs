@@ -169,7 +169,6 @@ impl Scene {
     /// i < j with the swept SAT test; 2018 interleaves (vehicle i steps, then checks every other
     /// vehicle, stepped or not).
     pub fn step(&mut self, dt: f64) {
-        let net = &*self.network;
         match self.profile {
             Profile::V1_12 => {
                 // Kinematics, then the closest lanes: each vehicle's step reads only itself, so
@@ -177,10 +176,7 @@ impl Scene {
                 for v in &mut self.vehicles {
                     v.integrate(dt, Profile::V1_12);
                 }
-                for (i, v) in self.vehicles.iter_mut().enumerate() {
-                    let local = v.relocate(net, Profile::V1_12);
-                    remember(&mut self.local_cache, i, v, local);
-                }
+                self.relocate_all(Profile::V1_12);
                 let n = self.vehicles.len();
                 for i in 0..n {
                     for j in i + 1..n {
@@ -203,10 +199,23 @@ impl Scene {
                 // The closest lanes last: collisions change speeds and flags, never positions
                 // or headings, and nothing above reads a lane, so this is the interleaved
                 // order's result.
-                for (i, v) in self.vehicles.iter_mut().enumerate() {
-                    let local = v.relocate(net, Profile::V2018);
-                    remember(&mut self.local_cache, i, v, local);
-                }
+                self.relocate_all(Profile::V2018);
+            }
+        }
+    }
+
+    /// The closest-lane updates of a frame, staged across vehicles (every vehicle's current-lane
+    /// metric, then every search: the same operations per vehicle, as independent work).
+    fn relocate_all(&mut self, profile: Profile) {
+        let net = &*self.network;
+        for (c, chunk) in self.vehicles.chunks_mut(CACHED_VEHICLES).enumerate() {
+            let mut metrics = [((0.0, 0.0), 0.0); CACHED_VEHICLES];
+            for (m, v) in metrics.iter_mut().zip(chunk.iter()) {
+                *m = v.relocate_begin(net, profile);
+            }
+            for (k, (m, v)) in metrics.iter().zip(chunk.iter_mut()).enumerate() {
+                let local = v.relocate_end(net, profile, *m);
+                remember(&mut self.local_cache, c * CACHED_VEHICLES + k, v, local);
             }
         }
     }

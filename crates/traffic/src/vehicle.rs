@@ -312,14 +312,35 @@ impl Vehicle {
         network: &RoadNetwork,
         profile: Profile,
     ) -> Option<(f64, f64)> {
+        let metric = self.relocate_begin(network, profile);
+        self.relocate_end(network, profile, metric)
+    }
+
+    /// The first part of [`Vehicle::relocate`]: the current lane's coordinates and metric.
+    pub(crate) fn relocate_begin(
+        &self,
+        network: &RoadNetwork,
+        profile: Profile,
+    ) -> ((f64, f64), f64) {
+        network.hint_metric(self.position, closest_heading(profile, self.heading), self.lane)
+    }
+
+    /// The rest of [`Vehicle::relocate`], from [`Vehicle::relocate_begin`]'s result.
+    pub(crate) fn relocate_end(
+        &mut self,
+        network: &RoadNetwork,
+        profile: Profile,
+        (local, metric): ((f64, f64), f64),
+    ) -> Option<(f64, f64)> {
         let previous = self.lane;
-        let (lane, local) = network.closest_lane_local(
+        let lane = network.closest_lane_scan(
             self.position,
             closest_heading(profile, self.heading),
             Some(previous),
+            Some(metric),
         );
         self.lane = lane;
-        local.filter(|_| lane == previous)
+        (lane == previous).then_some(local)
     }
 
     /// The controlled vehicle's steering law towards `lane` (spec §6; 2018 §14), clipped.
