@@ -106,7 +106,7 @@ pub use prediction::{
 pub use profile::{ControlConstants, DriverParams, LinearParams, ParamBox, Profile};
 pub use replay::{RecordedState, Recording, RecordingKind, ReplayReport, StateErrors, replay_text};
 pub use roundabout::{
-    DESTINATIONS, DT, FRAMES_PER_DECISION, OtherVehicles, RewardModel, Roundabout,
+    DESTINATIONS, DT, FRAMES_PER_DECISION, OtherVehicles, RewardModel, RewardScale, Roundabout,
     RoundaboutConfig, default_params, roundabout_network, simulate_decision,
 };
 pub use scene::{Scene, SceneRng};

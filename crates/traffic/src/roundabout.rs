@@ -160,10 +160,13 @@ pub struct RoundaboutConfig {
     pub incoming_destination: Option<usize>,
     /// Episode length in decisions (11).
     pub duration: u32,
+    /// How the reward is mapped to \[0, 1\].
+    pub reward: RewardScale,
 }
 
 impl RoundaboutConfig {
-    /// The paper's setting in a profile: linear vehicles, random destinations, 11 decisions.
+    /// The paper's setting in a profile: linear vehicles, random destinations, 11 decisions,
+    /// and a reward in \[0, 1\] ([`RewardScale::Normalised`], which in 2018 is the code's own).
     #[must_use]
     pub fn paper(profile: Profile) -> Self {
         Self {
@@ -171,21 +174,41 @@ impl RoundaboutConfig {
             other_vehicles: OtherVehicles::Linear,
             incoming_destination: None,
             duration: 11,
+            reward: RewardScale::Normalised,
         }
     }
+}
+
+/// How the roundabout's reward is mapped to \[0, 1\].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum RewardScale {
+    /// As the profile's code computes it. 1.12.1 maps \[−1, 0.2\] to \[0, 1\], so a crash during
+    /// a lane change earns −0.04, which the authors' planners (and ours) refuse.
+    Reference,
+    /// The 2018 mapping of \[−1.05, 0.2\] (collision + lane change, high speed) to \[0, 1\], then
+    /// × on_road in 1.12.1: always in \[0, 1\]. In 2018 it is the code's own reward; for
+    /// 1.12.1 it is the patch ("P2") with which the authors' planners were measured there.
+    Normalised,
 }
 
 /// The reward of each profile (spec §11.2, §14).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RewardModel {
     profile: Profile,
+    scale: RewardScale,
 }
 
 impl RewardModel {
-    /// The profile's reward.
+    /// The profile's reward, as its code computes it ([`RewardScale::Reference`]).
     #[must_use]
     pub fn of(profile: Profile) -> Self {
-        Self { profile }
+        Self { profile, scale: RewardScale::Reference }
+    }
+
+    /// The profile's reward with the given scale.
+    #[must_use]
+    pub fn new(profile: Profile, scale: RewardScale) -> Self {
+        Self { profile, scale }
     }
 
     /// Reward after a decision taking `action`. 2018: lmap(−crashed + 0.2·index/3 − 0.05·lc,
@@ -209,7 +232,11 @@ impl RewardModel {
             Profile::V1_12 => {
                 let r = -crashed + 0.2 * (index / 2.0) + -0.05 * lane_change;
                 let on_road = if ego.on_road(scene.network()) { 1.0 } else { 0.0 };
-                lmap(r, [-1.0, 0.2], [0.0, 1.0]) * on_road
+                let low = match self.scale {
+                    RewardScale::Reference => -1.0,
+                    RewardScale::Normalised => -1.05,
+                };
+                lmap(r, [low, 0.2], [0.0, 1.0]) * on_road
             }
         }
     }
@@ -290,7 +317,7 @@ impl Roundabout {
         Ok(Self {
             config,
             network: Arc::new(roundabout_network(config.profile)),
-            reward: RewardModel::of(config.profile),
+            reward: RewardModel::new(config.profile, config.reward),
         })
     }
 
@@ -298,6 +325,12 @@ impl Roundabout {
     #[must_use]
     pub fn config(&self) -> &RoundaboutConfig {
         &self.config
+    }
+
+    /// The reward model.
+    #[must_use]
+    pub fn reward_model(&self) -> RewardModel {
+        self.reward
     }
 
     /// The shared network.

@@ -322,3 +322,40 @@ fn collisions_follow_each_profile() {
         }
     }
 }
+
+#[test]
+fn the_normalised_reward_keeps_1_12_crashes_during_lane_changes_in_the_unit_interval() {
+    use traffic::{RewardModel, RewardScale};
+    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).unwrap();
+    assert_eq!(env.config().reward, RewardScale::Normalised);
+    let mut scene = env.reset(1);
+    let reference = RewardModel::new(Profile::V1_12, RewardScale::Reference);
+    let normalised = env.reward_model();
+    for crashed in [false, true] {
+        for index in 0..3_u8 {
+            let ego = &mut scene.vehicles_mut()[0];
+            ego.crashed = crashed;
+            ego.behavior = Behavior::Ego { speed_index: index };
+            for action in [MetaAction::Idle, MetaAction::LaneLeft] {
+                let r = normalised.reward(&scene, action);
+                assert!(
+                    (0.0..=1.0).contains(&r),
+                    "crashed {crashed}, index {index}, {action:?}: {r}"
+                );
+            }
+        }
+    }
+    // The reference 1.12.1 mapping gives −0.04 to a crash during a lane change (at speed index 0);
+    // the 2018 mapping gives 0.
+    let ego = &mut scene.vehicles_mut()[0];
+    ego.crashed = true;
+    ego.behavior = Behavior::Ego { speed_index: 0 };
+    assert!((reference.reward(&scene, MetaAction::LaneLeft) - (-0.05 / 1.2)).abs() < 1e-12);
+    assert!(normalised.reward(&scene, MetaAction::LaneLeft).abs() < 1e-12);
+    // Without a crash at top speed both give 1.
+    let ego = &mut scene.vehicles_mut()[0];
+    ego.crashed = false;
+    ego.behavior = Behavior::Ego { speed_index: 2 };
+    assert!((reference.reward(&scene, MetaAction::Idle) - 1.0).abs() < 1e-12);
+    assert!((normalised.reward(&scene, MetaAction::Idle) - 1.0).abs() < 1e-12);
+}
