@@ -173,8 +173,20 @@ impl Scene {
             Profile::V1_12 => {
                 // Kinematics, then the closest lanes: each vehicle's step reads only itself, so
                 // the two passes give the same values (and independent work to overlap).
-                for v in &mut self.vehicles {
-                    v.integrate(dt, Profile::V1_12);
+                // Staged across vehicles (same calls on the same values): the tangents, the
+                // slip angles, then the rest, so that the CPU overlaps independent chains.
+                for chunk in self.vehicles.chunks_mut(CACHED_VEHICLES) {
+                    let mut beta = [0.0; CACHED_VEHICLES];
+                    for (b, v) in beta.iter_mut().zip(chunk.iter_mut()) {
+                        v.integrate_begin(dt, Profile::V1_12);
+                        *b = v.steering.tan();
+                    }
+                    for b in &mut beta[..chunk.len()] {
+                        *b = (0.5 * *b).atan();
+                    }
+                    for (b, v) in beta.iter().zip(chunk.iter_mut()) {
+                        v.integrate_end_1_12(dt, *b);
+                    }
                 }
                 self.relocate_all(Profile::V1_12);
                 let n = self.vehicles.len();

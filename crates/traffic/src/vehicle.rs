@@ -270,30 +270,11 @@ impl Vehicle {
 
     /// The kinematic half of [`Vehicle::step`] (everything but the closest-lane update).
     pub(crate) fn integrate(&mut self, dt: f64, profile: Profile) {
-        if !self.is_ego() {
-            self.timer += dt;
-        }
-        if self.crashed {
-            self.steering = 0.0;
-            self.acceleration = -self.speed;
-        }
+        self.integrate_begin(dt, profile);
         match profile {
             Profile::V1_12 => {
-                if self.speed > MAX_SPEED {
-                    self.acceleration = self.acceleration.min(MAX_SPEED - self.speed);
-                } else if self.speed < -MAX_SPEED {
-                    self.acceleration = self.acceleration.max(-MAX_SPEED - self.speed);
-                }
                 let beta = (0.5 * self.steering.tan()).atan();
-                let a = self.heading + beta;
-                self.position.x += self.speed * a.cos() * dt;
-                self.position.y += self.speed * a.sin() * dt;
-                if let Some(impact) = self.impact.take() {
-                    self.position += impact;
-                    self.crashed = true;
-                }
-                self.heading += self.speed * beta.sin() / (LENGTH / 2.0) * dt;
-                self.speed += self.acceleration * dt;
+                self.integrate_end_1_12(dt, beta);
             }
             Profile::V2018 => {
                 // 2018 quirk: no slip angle, full length in the yaw rate, no speed clipping.
@@ -303,6 +284,38 @@ impl Vehicle {
                 self.speed += self.acceleration * dt;
             }
         }
+    }
+
+    /// The commands' bookkeeping that precedes the kinematics: lane-change timer, a crashed
+    /// vehicle's commands, 1.12.1's speed saturation.
+    pub(crate) fn integrate_begin(&mut self, dt: f64, profile: Profile) {
+        if !self.is_ego() {
+            self.timer += dt;
+        }
+        if self.crashed {
+            self.steering = 0.0;
+            self.acceleration = -self.speed;
+        }
+        if profile == Profile::V1_12 {
+            if self.speed > MAX_SPEED {
+                self.acceleration = self.acceleration.min(MAX_SPEED - self.speed);
+            } else if self.speed < -MAX_SPEED {
+                self.acceleration = self.acceleration.max(-MAX_SPEED - self.speed);
+            }
+        }
+    }
+
+    /// 1.12.1's kinematics once the slip angle `beta = atan(tan(steering) / 2)` is known.
+    pub(crate) fn integrate_end_1_12(&mut self, dt: f64, beta: f64) {
+        let a = self.heading + beta;
+        self.position.x += self.speed * a.cos() * dt;
+        self.position.y += self.speed * a.sin() * dt;
+        if let Some(impact) = self.impact.take() {
+            self.position += impact;
+            self.crashed = true;
+        }
+        self.heading += self.speed * beta.sin() / (LENGTH / 2.0) * dt;
+        self.speed += self.acceleration * dt;
     }
 
     /// The closest-lane half of [`Vehicle::step`], returning the new lane's local coordinates
