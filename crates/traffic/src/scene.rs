@@ -145,6 +145,7 @@ impl Scene {
         if let Some(i) = self.vehicles.iter().position(Vehicle::is_ego) {
             let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
             world.mdp_act(i, &mut self.vehicles[i], Some(action), &mut self.rng);
+            world.steer(i, &mut self.vehicles[i]);
         }
     }
 
@@ -162,6 +163,11 @@ impl Scene {
                 Behavior::Ego { .. } => world.mdp_act(i, v, None, &mut self.rng),
                 Behavior::Idm | Behavior::Linear(_) => world.idm_act(v, others, &mut self.rng),
             }
+        }
+        // The steering commands last: no decision reads another vehicle's steering, and each
+        // depends only on that vehicle's state once decided (independent work to overlap).
+        for (i, v) in self.vehicles.iter_mut().enumerate() {
+            world.steer(i, v);
         }
     }
 
@@ -430,9 +436,22 @@ impl<'a> World<'a> {
                 v.target_lane = candidate;
             }
         }
-        let (s, r) = self.local_of(me, v, v.target_lane);
-        v.steering = v.steering_control_at(self.net.lane(v.target_lane), s, r, self.profile);
         v.acceleration = self.profile.control().kp_a * (v.target_speed - v.speed);
+    }
+
+    /// The steering command of a decided vehicle towards its target lane (the controlled
+    /// vehicle's law, or the linear vehicle's); a crashed IDM or linear vehicle keeps its
+    /// command, as its decision returns early.
+    fn steer(&self, me: usize, v: &mut Vehicle) {
+        if v.crashed && !v.is_ego() {
+            return;
+        }
+        let (s, r) = self.local_of(me, v, v.target_lane);
+        let target = self.net.lane(v.target_lane);
+        v.steering = match v.behavior {
+            Behavior::Linear(p) => v.linear_steering_at(p.theta_b, target, s, r, self.profile),
+            _ => v.steering_control_at(target, s, r, self.profile),
+        };
     }
 
     /// IDMVehicle.act / LinearVehicle.act.
@@ -451,12 +470,6 @@ impl<'a> World<'a> {
         if v.enable_lane_change {
             self.change_lane_policy(v, all);
         }
-        let (s, r) = self.local_of(me, v, v.target_lane);
-        let target = self.net.lane(v.target_lane);
-        let steering = match v.behavior {
-            Behavior::Linear(p) => v.linear_steering_at(p.theta_b, target, s, r, self.profile),
-            _ => v.steering_control_at(target, s, r, self.profile),
-        };
         let caller: &Vehicle = v;
         let acc = match self.profile {
             Profile::V2018 => {
@@ -473,7 +486,6 @@ impl<'a> World<'a> {
             }
         };
         let max = v.params.acc_max;
-        v.steering = steering;
         v.acceleration = acc.clamp(-max, max);
     }
 
