@@ -117,18 +117,24 @@ pub(crate) fn heading_at(lane: &Lane, s: Interval) -> Interval {
 /// the interval: a shift by a multiple of 2π when the whole interval lies in one period, else
 /// `[−π, π]`.
 pub(crate) fn wrap(a: Interval) -> Interval {
+    wrap_shift(a).unwrap_or(FULL_TURN)
+}
+
+/// [`wrap`] when the whole interval lies in one period, where the point `wrap_to_pi` is the
+/// continuous shift `a − 2π·q` (slope 1); `None` otherwise.
+pub(crate) fn wrap_shift(a: Interval) -> Option<Interval> {
     if !a.is_bounded() {
-        return FULL_TURN;
+        return None;
     }
     let t = a + PI;
     let q = (t.lo() / TAU).floor();
     if !q.is_finite() {
-        return FULL_TURN;
+        return None;
     }
     // m = t − q·2π must lie in [0, 2π) for every point: then the point code's remainder is
     // exactly t − q·2π (or its rounding, for negative t), which this enclosure contains.
     let m = t - Interval::new(q, q).map_or(Interval::ENTIRE, |q| q * TAU);
-    if m.lo() >= 0.0 && m.hi() < TAU { m - PI } else { FULL_TURN }
+    (m.lo() >= 0.0 && m.hi() < TAU).then(|| m - PI)
 }
 
 #[cfg(test)]

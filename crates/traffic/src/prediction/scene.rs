@@ -35,6 +35,9 @@ struct Tracked {
     decision: FrameDecision,
     steering: Interval,
     acceleration: Interval,
+    /// The next heading by monotonicity in the heading (see [`sound::heading_step`]), when
+    /// established for every candidate target lane.
+    heading: Option<Interval>,
     /// The LPVs of the compatibility LPV predictor, once created.
     lpv: Option<Box<LpvPair>>,
 }
@@ -217,6 +220,7 @@ impl IntervalScene {
                     decision: FrameDecision::nominal(v),
                     steering: Interval::ZERO,
                     acceleration: Interval::ZERO,
+                    heading: None,
                     lpv: None,
                 }
             })
@@ -350,6 +354,7 @@ impl IntervalScene {
             prev_lane = prev_lane.filter(|p| lanes.contains(&Some(*p)));
             let mut fronts = [None; 3];
             let mut target_fronts = [None; 3];
+            let mut heading = None;
             let (steering, acceleration) = if v.crashed {
                 (Interval::ZERO, -me.speed)
             } else {
@@ -358,6 +363,19 @@ impl IntervalScene {
                     let d =
                         sound::steering(&me, &theta, net.lane(*c), cache.get(&net, *c), profile);
                     steering = Some(steering.map_or(d, |s| s.hull(d)));
+                }
+                // Each candidate target's monotone heading bound; their hull covers every
+                // trajectory following one of them.
+                if let Some(d) = steering {
+                    for c in targets.iter().flatten() {
+                        let sr = cache.get(&net, *c);
+                        let n = sound::heading_step(&me, &theta, net.lane(*c), sr, d, dt, profile);
+                        let Some(n) = n else {
+                            heading = None;
+                            break;
+                        };
+                        heading = Some(heading.map_or(n, |h: Interval| h.hull(n)));
+                    }
                 }
                 let law = |s_me: Interval, lane: LaneIndex, f: Option<usize>| {
                     let fb = f.map(|j| self.box_of(j));
@@ -411,10 +429,15 @@ impl IntervalScene {
             tr.decision = FrameDecision { lanes, fronts, targets, target_fronts };
             tr.steering = steering;
             tr.acceleration = acceleration;
+            tr.heading = heading;
         }
         for t in &mut self.tracked {
-            let b =
+            let mut b =
                 sound::kinematics(&sound_box(&t.bounds), t.steering, t.acceleration, dt, profile);
+            // Both enclose the next heading: so does their intersection.
+            if let Some(h) = t.heading.and_then(|h| h.intersect(b.heading)) {
+                b.heading = h;
+            }
             t.bounds = bounds_of(&b);
         }
         self.nominal.step(dt);

@@ -164,24 +164,119 @@ pub(crate) fn kinematics(
             }
             let beta = ftz((ftz(tan_small(steering)) * 0.5).atan());
             let ang = b.heading + beta;
-            let yaw = (v * ftz(sin_small(beta)) / (LENGTH / 2.0)).unwrap_or(Interval::ENTIRE);
             SoundBox {
                 x: b.x + v * ftz(ang.cos()) * dt,
                 y: b.y + v * ftz(ang.sin()) * dt,
-                heading: b.heading + ftz(yaw) * dt,
+                heading: b.heading + ftz(yaw_1_12(v, beta)) * dt,
                 speed: v + a * dt,
             }
         }
-        Profile::V2018 => {
-            let yaw = (v * ftz(tan_small(steering)) / LENGTH).unwrap_or(Interval::ENTIRE);
-            SoundBox {
-                x: b.x + v * ftz(b.heading.cos()) * dt,
-                y: b.y + v * ftz(b.heading.sin()) * dt,
-                heading: b.heading + ftz(yaw) * dt,
-                speed: v + acceleration * dt,
-            }
-        }
+        Profile::V2018 => SoundBox {
+            x: b.x + v * ftz(b.heading.cos()) * dt,
+            y: b.y + v * ftz(b.heading.sin()) * dt,
+            heading: b.heading + ftz(yaw_2018(v, steering)) * dt,
+            speed: v + acceleration * dt,
+        },
     }
+}
+
+/// 1.12.1's yaw rate `v·sin β / (L/2)` from the slip angle.
+fn yaw_1_12(v: Interval, beta: Interval) -> Interval {
+    (v * ftz(sin_small(beta)) / (LENGTH / 2.0)).unwrap_or(Interval::ENTIRE)
+}
+
+/// 2018's yaw rate `v·tan δ / L`.
+fn yaw_2018(v: Interval, steering: Interval) -> Interval {
+    (v * ftz(tan_small(steering)) / LENGTH).unwrap_or(Interval::ENTIRE)
+}
+
+/// The heading after one step of the kinematics with the steering law towards `lane`, for the
+/// box's speed and local coordinates and one heading `psi` (a point).
+fn heading_from(
+    b: &SoundBox,
+    psi: f64,
+    theta: &ThetaBox,
+    lane: &Lane,
+    sr: (Interval, Interval),
+    dt: f64,
+    profile: Profile,
+) -> Interval {
+    let psi = Interval::point(psi).unwrap_or(Interval::ENTIRE);
+    let at = SoundBox { heading: psi, ..*b };
+    let d = ftz(steering(&at, theta, lane, sr, profile));
+    let yaw = match profile {
+        Profile::V1_12 => yaw_1_12(b.speed, ftz((ftz(tan_small(d)) * 0.5).atan())),
+        Profile::V2018 => yaw_2018(b.speed, d),
+    };
+    psi + ftz(yaw) * dt
+}
+
+/// Encloses the next heading of every point of the box steering towards `lane` (with local
+/// coordinates `sr`), by monotonicity in the heading: `None` when the monotonicity condition
+/// below cannot be established (then only the plain interval step applies).
+///
+/// `steering` is the enclosure of the clipped steering over the whole box.
+///
+/// **Why it holds.** Fix θ, the speed `v`, the local coordinates `(s, r)` (hence `ψ_L`) and
+/// let `g(ψ) = ψ + dt·Y(δ(ψ))` be the real-arithmetic step of the point formulas, with
+/// `δ(ψ) = clip(θ_b0·wrap(ψ_L − ψ)·L/nz(v) − θ_b1·r·L/nz(v)²)`. When `wrap(ψ_L − Ψ)` lies in
+/// one period, `wrap` is a shift of slope 1 over the box, so `g` is continuous and, where the
+/// clip is inactive, `g′(ψ) = 1 − dt·θ_b0·(L/nz(v))·∂Y/∂δ`. With `∂Y/∂δ = (v/L)·S(δ)`,
+/// `S = sec²δ` (2018, `Y = v·tan δ/L`) or `S = cos β·sec²δ/(1 + tan²δ/4) ≤ (1+t)/(1+t/4)`,
+/// `t = tan²δ` (1.12.1, `Y = 2v·sin β/L`, `β = atan(tan δ/2)`), and `|v/nz(v)| ≤ 1`:
+/// `g′ ≥ 1 − dt·|θ_b0|·S(δ) ≥ 0` once `dt·mag(θ_b0)·S(mag δ) < 1` (S increases with `|δ|`);
+/// where the clip is active `g′ = 1`. So `g` is nondecreasing on the heading interval, and
+/// `g(Ψ) ⊆ [inf g(ψ_lo), sup g(ψ_hi)]` over every other variable of the box: the interval
+/// evaluations at the two heading bounds (no `ψ − ψ` dependency, which made the plain step
+/// grow the heading width by `dt·θ_b0·L/v·∂Y/∂δ` per frame instead of shrinking it).
+///
+/// The point code evaluates `g` in floating point; its result differs from the real `g` at
+/// the same inputs by at most `e` below, a first-order sum of relative errors `ε` (one per
+/// operation, counted with factors ≥ 2 to spare): the wrapped difference has an absolute error
+/// ≤ 16ε·(|ψ_L| + |ψ| + 8), scaled into δ by `|θ_b0|·L/|nz|`; each product/quotient term of δ
+/// a relative 16ε; `tan`/`atan`/`sin` (libm, ≤ 2 ulps) and the products of `Y` a relative
+/// 32ε, δ's error scaled into `Y` by `(|v|/L)·S`; the final sum a relative 16ε. The whole sum
+/// is multiplied by 4. (Errors of the local coordinates are not counted here: the interval
+/// `(s, r)` enclose the point code's own values.)
+pub(crate) fn heading_step(
+    b: &SoundBox,
+    theta: &ThetaBox,
+    lane: &Lane,
+    sr: (Interval, Interval),
+    steering: Interval,
+    dt: f64,
+    profile: Profile,
+) -> Option<Interval> {
+    let c = profile.control();
+    let psi_l = geometry::heading_at(lane, sr.0 + b.speed * c.pursuit_tau);
+    geometry::wrap_shift(psi_l - b.heading)?;
+    let m = steering.mag().min(c.max_steering);
+    let tm = m.tan() * (1.0 + 1e-9);
+    let t = tm * tm * (1.0 + 1e-9);
+    let slope = match profile {
+        Profile::V2018 => 1.0 + t,
+        Profile::V1_12 => (1.0 + t) / (1.0 + t / 4.0),
+    } * (1.0 + 1e-9);
+    let theta0 = theta.b[0].mag();
+    if (dt * theta0 * slope).partial_cmp(&0.999) != Some(std::cmp::Ordering::Less) {
+        return None;
+    }
+    let lo = heading_from(b, b.heading.lo(), theta, lane, sr, dt, profile);
+    let hi = heading_from(b, b.heading.hi(), theta, lane, sr, dt, profile);
+    // The floating-point error bound `e` of the documentation.
+    let eps = f64::EPSILON;
+    let vz = b.speed.mig().max(NOT_ZERO_EPS);
+    let (vm, psi_m) = (b.speed.mag(), b.heading.mag());
+    let t1 = theta0 * std::f64::consts::PI * LENGTH / vz;
+    let t2 = theta.b[1].mag() * sr.1.mag() * LENGTH / (vz * vz);
+    let e_delta =
+        16.0 * eps * (t1 + t2) + theta0 * LENGTH / vz * 16.0 * eps * (psi_l.mag() + psi_m + 8.0);
+    let e_yaw = 2.0 * vm / LENGTH * (slope * e_delta + 32.0 * eps * (1.0 + tm));
+    let e = 4.0 * (16.0 * eps * (psi_m + dt * 2.0 * vm / LENGTH * (1.0 + tm)) + dt * e_yaw);
+    if !e.is_finite() {
+        return None;
+    }
+    Interval::new(lo.lo() - e, hi.hi() + e).ok()
 }
 
 #[cfg(test)]
