@@ -138,6 +138,14 @@ struct LaneGrid {
     all: Vec<Candidate>,
 }
 
+/// `max(a, b, 0)` for the pruning test, with plain comparisons (a NaN gives 0, as
+/// `a.max(b).max(0.0)` does, so the test then keeps the lane either way).
+#[inline]
+fn box_gap(a: f64, b: f64) -> f64 {
+    let m = if a > b { a } else { b };
+    if m > 0.0 { m } else { 0.0 }
+}
+
 /// One lane of a candidate list: its pruning box, scan position and index, side by side.
 #[derive(Clone, Copy, Debug)]
 struct Candidate {
@@ -421,8 +429,7 @@ impl RoadNetwork {
         let grid = self.grid.get_or_init(|| LaneGrid::build(&self.scan_boxes, &self.scan));
         for c in grid.candidates(p, cap) {
             let b = &c.bbox;
-            let dx = (b[0] - p.x).max(p.x - b[2]).max(0.0);
-            let dy = (b[1] - p.y).max(p.y - b[3]).max(0.0);
+            let (dx, dy) = (box_gap(b[0] - p.x, p.x - b[2]), box_gap(b[1] - p.y, p.y - b[3]));
             // Skip when the lower bound |p − box| / factor exceeds the hint's distance.
             if dx * dx + dy * dy > cap2 * b[4] {
                 continue;
