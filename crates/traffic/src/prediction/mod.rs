@@ -9,6 +9,7 @@
 mod collision;
 mod compat;
 mod geometry;
+mod local;
 mod lpv;
 mod scene;
 mod sound;

@@ -8,6 +8,7 @@ use mdp::{DeterministicMdp, Outcome};
 use super::collision::{CollisionTest, possible_collision, worst_case_collision};
 use super::compat::{ObserverInputs, partial_step};
 use super::geometry;
+use super::local::{self, Local};
 use super::lpv::{LpvInputs, LpvPair};
 use super::sound::{self, SoundBox, ThetaBox};
 use super::{FrameDecision, PredictionError, Predictor, StateBounds};
@@ -38,6 +39,8 @@ struct Tracked {
     /// The next heading by monotonicity in the heading (see [`sound::heading_step`]), when
     /// established for every candidate target lane.
     heading: Option<Interval>,
+    /// Local coordinates on the nominal's current lane, when it is circular (see `local`).
+    local: Option<Local>,
     /// The LPVs of the compatibility LPV predictor, once created.
     lpv: Option<Box<LpvPair>>,
 }
@@ -67,6 +70,12 @@ struct LocalCache {
 impl LocalCache {
     fn new(me: SoundBox) -> Self {
         Self { me, entries: [(LaneIndex::default(), Interval::ZERO, Interval::ZERO); 6], len: 0 }
+    }
+
+    /// Records `(s, r)` on `lane` (already intersected with the box-derived values).
+    fn seed(&mut self, lane: LaneIndex, s: Interval, r: Interval) {
+        self.entries[0] = (lane, s, r);
+        self.len = 1;
     }
 
     fn get(&mut self, net: &crate::network::RoadNetwork, lane: LaneIndex) -> (Interval, Interval) {
@@ -221,6 +230,7 @@ impl IntervalScene {
                     steering: Interval::ZERO,
                     acceleration: Interval::ZERO,
                     heading: None,
+                    local: None,
                     lpv: None,
                 }
             })
@@ -289,6 +299,38 @@ impl IntervalScene {
         )
     }
 
+    /// The carried local coordinates of tracked vehicle `k` on its nominal's current lane
+    /// (transferred from the previous lane of the same circle, else derived from the box when
+    /// the lane is circular), intersected with the box-derived ones; `me`'s position is cut
+    /// to their polar box.
+    fn local_of(&self, k: usize, me: &mut SoundBox) -> Option<Local> {
+        let t = &self.tracked[k];
+        let net = self.nominal.network();
+        let lane_ix = self.nominal.vehicles()[t.index].lane;
+        let lane = net.lane(lane_ix);
+        if !local::is_circular(lane) {
+            return None;
+        }
+        let (gs, gr) = geometry::local_coordinates(lane, me.position());
+        let carried = t.local.and_then(|l| {
+            if l.lane == lane_ix {
+                Some(l)
+            } else {
+                local::transfer(net.lane(l.lane), lane, l.s, l.r)
+            }
+        });
+        let (s, r) = match carried {
+            Some(l) => (l.s.intersect(gs).unwrap_or(l.s), l.r.intersect(gr).unwrap_or(l.r)),
+            None if gs.is_bounded() && gr.is_bounded() => (gs, gr),
+            None => return None,
+        };
+        if let Some(p) = local::position_box(lane, s, r) {
+            me.x = me.x.intersect(p.x).unwrap_or(me.x);
+            me.y = me.y.intersect(p.y).unwrap_or(me.y);
+        }
+        Some(Local { lane: lane_ix, s, r })
+    }
+
     fn sound_frame(&mut self, dt: f64) {
         let profile = self.nominal.profile();
         let net = self.nominal.network().clone();
@@ -296,8 +338,9 @@ impl IntervalScene {
             let t = &self.tracked[k];
             let i = t.index;
             let v = &self.nominal.vehicles()[i];
-            let me = sound_box(&t.bounds);
+            let mut me = sound_box(&t.bounds);
             let theta = t.theta_box;
+            let local = self.local_of(k, &mut me);
             // Road-previous targets stay candidates while some of the box has not reached the
             // switching point of `follow_road`.
             let mut prev = t.prev_target;
@@ -309,6 +352,9 @@ impl IntervalScene {
             let switch_at = |lane: LaneIndex| net.lane(lane).length() - VEHICLE_LENGTH / 2.0;
             // The box's local coordinates on each lane it is evaluated on, computed once.
             let mut cache = LocalCache::new(me);
+            if let Some(l) = local {
+                cache.seed(l.lane, l.s, l.r);
+            }
             let mut s_on = |lane: LaneIndex| cache.get(&net, lane).0;
             prev = prev.filter(|&l| l != v.target_lane && s_on(l).lo() <= switch_at(l));
             let mut targets = [Some(v.target_lane), prev, None];
@@ -430,10 +476,26 @@ impl IntervalScene {
             tr.steering = steering;
             tr.acceleration = acceleration;
             tr.heading = heading;
+            tr.local = local;
+            tr.bounds = bounds_of(&me);
         }
         for t in &mut self.tracked {
-            let mut b =
-                sound::kinematics(&sound_box(&t.bounds), t.steering, t.acceleration, dt, profile);
+            let old = sound_box(&t.bounds);
+            let mut b = sound::kinematics(&old, t.steering, t.acceleration, dt, profile);
+            // The carried local coordinates, one step on; the position box is cut to their
+            // polar box (both enclose the position).
+            t.local = t.local.and_then(|l| {
+                let lane = net.lane(l.lane);
+                let (s, r) =
+                    local::step(lane, l.s, l.r, old.heading, old.speed, t.steering, dt, profile)?;
+                Some(Local { lane: l.lane, s, r })
+            });
+            if let Some(l) = t.local
+                && let Some(p) = local::position_box(net.lane(l.lane), l.s, l.r)
+            {
+                b.x = b.x.intersect(p.x).unwrap_or(b.x);
+                b.y = b.y.intersect(p.y).unwrap_or(b.y);
+            }
             // Both enclose the next heading: so does their intersection.
             if let Some(h) = t.heading.and_then(|h| h.intersect(b.heading)) {
                 b.heading = h;

@@ -1,0 +1,160 @@
+//! Lane-local coordinates carried alongside the state box (against the wrapping effect).
+//!
+//! On an arc of the ring, an axis-aligned position box of a vehicle whose uncertainty lies
+//! along the lane has a lateral extent `r` as wide as the box itself: the box's corners are
+//! off the lane, so the steering law (which feeds back `r`) sees a huge lateral error, the
+//! heading spreads, the box grows, and within 1–2 s it covers the ring. Carrying an enclosure
+//! of the point code's local coordinates `(s, r)` on the current circular lane, propagated
+//! with the exact polar form of the Euler step, keeps `r` as narrow as the true lateral
+//! spread; the position box is intersected with the polar box of `(s, r)` every frame, and the
+//! steering, lane-distance and front-gap evaluations on that lane use `(s, r)` intersected
+//! with the ones derived from the box.
+//!
+//! Only circular lanes are carried (straight and sine lanes fall back to the box-derived
+//! coordinates: on the roundabout's entries and exits the box is nearly aligned with the lane).
+
+use std::f64::consts::PI;
+
+use glam::DVec2;
+use interval::Interval;
+
+use super::geometry::{self, PosBox};
+use super::sound::ftz;
+use crate::lane::{Lane, Shape};
+use crate::network::LaneIndex;
+use crate::profile::Profile;
+
+/// An enclosure of the point code's `lane.local_coordinates(position)` of a vehicle.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Local {
+    pub(crate) lane: LaneIndex,
+    pub(crate) s: Interval,
+    pub(crate) r: Interval,
+}
+
+/// A circular lane's centre, radius, start phase and direction.
+fn circle(lane: &Lane) -> Option<(DVec2, f64, f64, f64)> {
+    match *lane.shape() {
+        Shape::Circular { center, radius, start_phase, direction, .. } => {
+            Some((center, radius, start_phase, direction))
+        }
+        _ => None,
+    }
+}
+
+/// Whether `lane` is a circular lane (the only shape carried).
+pub(crate) fn is_circular(lane: &Lane) -> bool {
+    circle(lane).is_some()
+}
+
+/// The rounding margin of the point code's local coordinates at this scale (see
+/// [`step`]): `1e-11·(1 + |c| + R + ρ + v·dt)`.
+fn margin(center: DVec2, radius: f64, rho: Interval, vdt: Interval) -> f64 {
+    1e-11 * (1.0 + center.x.abs() + center.y.abs() + radius + rho.mag() + vdt.mag())
+}
+
+/// `ρ = R − k·r` and the polar angle `φ = start + s/(k·R)` (up to 2π) of every point with local
+/// coordinates in `(s, r)`, widened by `margin` (the point code's rounding).
+fn polar(
+    (radius, start, direction): (f64, f64, f64),
+    s: Interval,
+    r: Interval,
+    margin: f64,
+) -> Option<(Interval, Interval)> {
+    let rho = (radius - r * direction).inflate(margin).ok()?;
+    let w = (s / (direction * radius)).ok()?;
+    let phi = (w + start).inflate(margin / radius.max(1.0) + geometry::ANGLE_MARGIN).ok()?;
+    Some((rho, phi))
+}
+
+/// The position box of every point whose local coordinates on circular `lane` lie in `(s, r)`.
+///
+/// The point code computes `r = k·(R − ρ)` and `s = k·R·wrap(φ − start)` from the float
+/// position, with relative rounding errors below 1e-15 of the magnitudes involved; so the
+/// real `ρ` and `φ` of the position lie in `R − k·r` and `start + s/(k·R)` (mod 2π) widened by
+/// [`margin`], and the position in `c + ρ·(cos φ, sin φ)`.
+pub(crate) fn position_box(lane: &Lane, s: Interval, r: Interval) -> Option<PosBox> {
+    let (center, radius, start, direction) = circle(lane)?;
+    let m = margin(center, radius, Interval::ZERO, Interval::ZERO);
+    let (rho, phi) = polar((radius, start, direction), s, r, m)?;
+    if rho.lo() <= 0.0 {
+        return None;
+    }
+    Some(PosBox { x: rho * phi.cos() + center.x, y: rho * phi.sin() + center.y })
+}
+
+/// Carries `(s, r)` through one Euler step `p′ = p + v·dt·(cos α, sin α)` of the position,
+/// `α = ψ` (2018) or `ψ + β`, `β = atan(tan δ / 2)` (1.12.1), over the state box (heading
+/// `heading`, speed `speed`, steering `steering`). `None` if the polar form does not apply
+/// (the box near the centre, or the new `s` may cross the angle cut of `local_coordinates`).
+///
+/// **Why it holds.** Write `d = p − c = ρ·(cos φ, sin φ)` and `L = v·dt`. Then
+/// `d′ = d + L·(cos α, sin α)`, and in the frame rotated by `φ`:
+/// `d′ = (ρ + L·cos(α − φ), L·sin(α − φ))`, so `ρ′ = √((ρ + L cos(α−φ))² + (L sin(α−φ))²)`
+/// and, while `ρ + L cos(α − φ) > 0`, `φ′ = φ + atan(L sin(α−φ) / (ρ + L cos(α−φ)))` with no
+/// 2π jump. Then `r′ = k·(R − ρ′)` and `s′ = s + k·R·(φ′ − φ)` while `s′/(k·R)` stays inside
+/// `(−π, π)` (no wrap in the point code's `wrap(φ′ − start)`). Every quantity is evaluated in
+/// interval arithmetic from enclosures of `ρ`, `φ` (from `(s, r)`), `α` and `L`, so it encloses
+/// the real values; the point code's own rounding (of `v·cos α·dt`, of the position sum, and
+/// of `local_coordinates`: a few ulps of magnitudes ≤ `|c| + R + ρ + L`, and `atan2`'s ≤ 2
+/// ulps) is covered by widening `ρ`, `φ` and the result by [`margin`], four orders of
+/// magnitude above it.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn step(
+    lane: &Lane,
+    s: Interval,
+    r: Interval,
+    heading: Interval,
+    speed: Interval,
+    steering: Interval,
+    dt: f64,
+    profile: Profile,
+) -> Option<(Interval, Interval)> {
+    let (center, radius, start, direction) = circle(lane)?;
+    let vdt = speed * dt;
+    let m = margin(center, radius, Interval::ZERO, vdt);
+    let (rho, phi) = polar((radius, start, direction), s, r, m)?;
+    let m = margin(center, radius, rho, vdt);
+    let alpha = match profile {
+        Profile::V2018 => heading,
+        Profile::V1_12 => heading + ftz((ftz(steering.tan().ok()?) * 0.5).atan()),
+    };
+    let rel = alpha - phi;
+    let along = rho + vdt * ftz(rel.cos());
+    if along.lo() <= 0.0 {
+        return None;
+    }
+    let across = vdt * ftz(rel.sin());
+    let rho_next = (along.sqr() + ftz(across).sqr()).sqrt().ok()?;
+    let turn = (across / along).ok()?.atan();
+    let r_next = ((radius - rho_next) * direction).inflate(m).ok()?;
+    let s_next = (s + turn * (direction * radius)).inflate(m).ok()?;
+    // The point code's s = k·R·wrap(φ − start) must not wrap.
+    let w = (s_next / (direction * radius)).ok()?;
+    if w.lo() <= -PI + 1e-6 || w.hi() >= PI - 1e-6 {
+        return None;
+    }
+    Some((s_next, r_next))
+}
+
+/// Re-expresses local coordinates on circular lane `from` on circular lane `to` of the same
+/// circle (same centre, radius and direction): `r` is unchanged and
+/// `s′ = k·R·wrap(start_from + s/(k·R) − start_to)`, enclosed by [`geometry::wrap_shift`];
+/// `None` for other lanes or when the range may wrap. (Both values are the point code's
+/// formulas of the same position; the margin covers their rounding, as in [`position_box`].)
+pub(crate) fn transfer(from: &Lane, to: &Lane, s: Interval, r: Interval) -> Option<Local> {
+    let (c0, r0, start0, k0) = circle(from)?;
+    let (c1, r1, start1, k1) = circle(to)?;
+    #[allow(clippy::float_cmp)]
+    if c0 != c1 || r0 != r1 || k0 != k1 {
+        return None;
+    }
+    let m = margin(c0, r0, Interval::ZERO, Interval::ZERO);
+    let (_, phi) = polar((r0, start0, k0), s, r, m)?;
+    let w = geometry::wrap_shift(phi - start1)?;
+    if w.lo() <= -PI + 1e-6 || w.hi() >= PI - 1e-6 {
+        return None;
+    }
+    let s1 = (w * (k1 * r1)).inflate(m).ok()?;
+    Some(Local { lane: LaneIndex::default(), s: s1, r: r.inflate(m).ok()? })
+}
