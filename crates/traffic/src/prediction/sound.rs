@@ -212,8 +212,9 @@ fn heading_from(
 }
 
 /// Encloses the next heading of every point of the box steering towards `lane` (with local
-/// coordinates `sr`), by monotonicity in the heading: `None` when the monotonicity condition
-/// below cannot be established (then only the plain interval step applies).
+/// coordinates `sr`), by monotonicity in the heading, or by the centred form when monotonicity
+/// cannot be established; `None` when `wrap(ψ_L − ψ)` may jump over the box (then only the
+/// plain interval step applies).
 ///
 /// `steering` is the enclosure of the clipped steering over the whole box.
 ///
@@ -225,7 +226,8 @@ fn heading_from(
 /// `S = sec²δ` (2018, `Y = v·tan δ/L`) or `S = cos β·sec²δ/(1 + tan²δ/4) ≤ (1+t)/(1+t/4)`,
 /// `t = tan²δ` (1.12.1, `Y = 2v·sin β/L`, `β = atan(tan δ/2)`), and `|v/nz(v)| ≤ 1`:
 /// `g′ ≥ 1 − dt·|θ_b0|·S(δ) ≥ 0` once `dt·mag(θ_b0)·S(mag δ) < 1` (S increases with `|δ|`);
-/// where the clip is active `g′ = 1`. So `g` is nondecreasing on the heading interval, and
+/// where the clip is active `g′ = 1`. (When the condition fails, the centred form below
+/// bounds `|g′|` instead.) So `g` is nondecreasing on the heading interval, and
 /// `g(Ψ) ⊆ [inf g(ψ_lo), sup g(ψ_hi)]` over every other variable of the box: the interval
 /// evaluations at the two heading bounds (no `ψ − ψ` dependency, which made the plain step
 /// grow the heading width by `dt·θ_b0·L/v·∂Y/∂δ` per frame instead of shrinking it).
@@ -258,11 +260,29 @@ pub(crate) fn heading_step(
         Profile::V1_12 => (1.0 + t) / (1.0 + t / 4.0),
     } * (1.0 + 1e-9);
     let theta0 = theta.b[0].mag();
-    if (dt * theta0 * slope).partial_cmp(&0.999) != Some(std::cmp::Ordering::Less) {
+    let gain = dt * theta0 * slope;
+    if !gain.is_finite() {
         return None;
     }
-    let lo = heading_from(b, b.heading.lo(), theta, lane, sr, dt, profile);
-    let hi = heading_from(b, b.heading.hi(), theta, lane, sr, dt, profile);
+    let (lo, hi, spread) = if gain < 0.999 {
+        let lo = heading_from(b, b.heading.lo(), theta, lane, sr, dt, profile);
+        let hi = heading_from(b, b.heading.hi(), theta, lane, sr, dt, profile);
+        (lo, hi, 0.0)
+    } else {
+        // Centred form: g(Ψ) ⊆ g(ψ_c) + K·[−ρ, ρ], K ≥ |g′| on the box (mean-value theorem;
+        // g is continuous and piecewise differentiable). g′ ∈ [1 − gain, 1] when v > 0 and
+        // θ_b0 ≥ 0 (then v/nz(v) ∈ (0, 1]), else g′ ∈ [1 − gain, 1 + gain].
+        let k = if b.speed.lo() > 0.0 && theta.b[0].lo() >= 0.0 {
+            (gain - 1.0).max(1.0)
+        } else {
+            1.0 + gain
+        };
+        let (l, h) = b.heading.bounds();
+        let mid = 0.5 * (l + h);
+        let rad = (h - mid).max(mid - l) * (1.0 + 1e-12);
+        let g = heading_from(b, mid, theta, lane, sr, dt, profile);
+        (g, g, k * rad * (1.0 + 1e-12))
+    };
     // The floating-point error bound `e` of the documentation.
     let eps = f64::EPSILON;
     let vz = b.speed.mig().max(NOT_ZERO_EPS);
@@ -276,7 +296,7 @@ pub(crate) fn heading_step(
     if !e.is_finite() {
         return None;
     }
-    Interval::new(lo.lo() - e, hi.hi() + e).ok()
+    Interval::new(lo.lo() - spread - e, hi.hi() + spread + e).ok()
 }
 
 #[cfg(test)]
