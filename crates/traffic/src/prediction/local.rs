@@ -158,3 +158,94 @@ pub(crate) fn transfer(from: &Lane, to: &Lane, s: Interval, r: Interval) -> Opti
     let s1 = (w * (k1 * r1)).inflate(m).ok()?;
     Some(Local { lane: LaneIndex::default(), s: s1, r: r.inflate(m).ok()? })
 }
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+    use crate::lane::LineType;
+
+    fn ring(direction: f64) -> Lane {
+        Lane::new(
+            Shape::Circular {
+                center: DVec2::new(3.0, -2.0),
+                radius: 20.0,
+                start_phase: 66f64.to_radians(),
+                end_phase: 24f64.to_radians(),
+                direction,
+            },
+            4.0,
+            None,
+            false,
+            [LineType::Continuous, LineType::Striped],
+        )
+    }
+
+    fn iv(c: f64, h: f64) -> Interval {
+        Interval::new(c - h, c + h).expect("valid")
+    }
+
+    proptest! {
+        /// Every point of the boxes (position from local coordinates in (s, r), heading,
+        /// speed, steering) stepped by the point code's Euler formula has its point local
+        /// coordinates in `step`'s enclosure, and its position in `position_box`.
+        #[test]
+        fn the_polar_step_encloses_the_point_step(
+            s0 in 0.0..30.0f64, r0 in -3.0..3.0f64, chi in -0.5..0.5f64, v0 in 0.0..20.0f64,
+            d0 in -1.0..1.0f64, hs in 0.0..2.0f64, hr in 0.0..1.0f64, hpsi in 0.0..0.3f64,
+            hv in 0.0..2.0f64, hd in 0.0..0.04f64, u in proptest::array::uniform5(0.0..1.0f64),
+            dir_pos in any::<bool>(), v1_12 in any::<bool>(),
+        ) {
+            let lane = ring(if dir_pos { 1.0 } else { -1.0 });
+            let profile = if v1_12 { Profile::V1_12 } else { Profile::V2018 };
+            let psi0 = lane.heading_at(s0) + chi;
+            let (s, r) = (iv(s0, hs), iv(r0, hr));
+            let (heading, speed, steering) = (iv(psi0, hpsi), iv(v0, hv), iv(d0, hd));
+            let at = |k: usize, b: Interval| b.lo() + u[k] * b.width();
+            let p = lane.position(at(0, s), at(1, r));
+            let (ps, pr) = lane.local_coordinates(p);
+            let pb = position_box(&lane, s, r).expect("box");
+            prop_assert!(pb.x.contains(p.x) && pb.y.contains(p.y), "{pb:?} {p}");
+            let dt = 1.0 / 15.0;
+            let Some((s1, r1)) =
+                step(&lane, iv(ps, 0.0).hull(s), iv(pr, 0.0).hull(r), heading, speed, steering, dt, profile)
+            else {
+                return Ok(());
+            };
+            let (psi, v, d) = (at(2, heading), at(3, speed), at(4, steering));
+            let a = match profile {
+                Profile::V2018 => psi,
+                Profile::V1_12 => psi + (0.5 * d.tan()).atan(),
+            };
+            let mut q = p;
+            q.x += v * a.cos() * dt;
+            q.y += v * a.sin() * dt;
+            let (qs, qr) = lane.local_coordinates(q);
+            prop_assert!(s1.contains(qs) && r1.contains(qr), "{s1} {r1} {qs} {qr}");
+        }
+    }
+
+    #[test]
+    fn the_polar_step_stays_narrow_along_the_lane() {
+        let lane = ring(-1.0);
+        let (s, r) = (iv(10.0, 0.5), iv(0.0, 0.1));
+        let psi = iv(lane.heading_at(10.0), 0.01);
+        let (s1, r1) = step(&lane, s, r, psi, iv(8.0, 0.0), Interval::ZERO, 0.1, Profile::V2018)
+            .expect("step");
+        // r grows by at most v·dt·(w(ψ) + w(φ)) = 0.8·(0.02 + 1/20) (plus curvature rounding);
+        // the box-derived r of the same rotated region would be ~1 m wide.
+        assert!(r1.width() < 0.2 + 0.8 * (0.02 + 0.05) + 1e-3, "{r1}");
+        assert!((s1.mid() - 10.8).abs() < 0.01 && s1.width() < 1.1, "{s1}");
+    }
+
+    #[test]
+    fn other_shapes_and_circles_are_not_carried() {
+        let straight = Lane::straight(DVec2::ZERO, DVec2::new(10.0, 0.0));
+        assert!(!is_circular(&straight));
+        assert!(transfer(&ring(-1.0), &straight, iv(1.0, 0.1), iv(0.0, 0.1)).is_none());
+        assert!(transfer(&ring(-1.0), &ring(1.0), iv(1.0, 0.1), iv(0.0, 0.1)).is_none());
+        let t = transfer(&ring(-1.0), &ring(-1.0), iv(1.0, 0.1), iv(0.0, 0.1)).expect("same");
+        assert!(t.s.contains(1.0) && t.s.width() < 0.2 + 1e-6);
+    }
+}

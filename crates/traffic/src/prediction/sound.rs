@@ -334,4 +334,96 @@ mod tests {
         // v = 41 limits a to ≤ −1; v = 39 keeps a = 2.
         assert!(out.speed.contains(41.0 - 0.1) && out.speed.contains(39.0 + 0.2));
     }
+
+    fn ring() -> Lane {
+        Lane::new(
+            crate::lane::Shape::Circular {
+                center: glam::DVec2::ZERO,
+                radius: 20.0,
+                start_phase: 66f64.to_radians(),
+                end_phase: 24f64.to_radians(),
+                direction: -1.0,
+            },
+            4.0,
+            None,
+            false,
+            [crate::lane::LineType::Continuous, crate::lane::LineType::Striped],
+        )
+    }
+
+    proptest::proptest! {
+        /// Every point of the box and of Θ_b, stepped by the point code (the vehicle's own
+        /// `linear_steering_at` and the profile's heading update), lands in `heading_step`,
+        /// for boxes small enough to be monotone and large enough to saturate (centred form).
+        #[test]
+        fn the_heading_step_encloses_the_point_step(
+            s0 in 0.0..30.0f64, r0 in -2.0..2.0f64, chi in -0.6..0.6f64, v0 in 0.0..15.0f64,
+            hs in 0.0..1.0f64, hr in 0.0..1.0f64, hpsi in 0.0..0.8f64, hv in 0.0..3.0f64,
+            u in proptest::array::uniform6(0.0..1.0f64), v1_12 in proptest::bool::ANY,
+        ) {
+            let profile = if v1_12 { Profile::V1_12 } else { Profile::V2018 };
+            let lane = ring();
+            let iv = |c: f64, h: f64| Interval::new(c - h, c + h).expect("valid");
+            let theta = ThetaBox { a: [Interval::ZERO; 3], b: [iv(5.0, 2.5), iv(10.0, 5.0)] };
+            let (s, r) = (iv(s0, hs), iv(r0, hr));
+            let b = SoundBox {
+                x: Interval::ZERO,
+                y: Interval::ZERO,
+                heading: iv(lane.heading_at(s0) + chi, hpsi),
+                speed: iv(v0, hv),
+            };
+            let d = steering(&b, &theta, &lane, (s, r), profile);
+            let Some(h) = heading_step(&b, &theta, &lane, (s, r), d, 1.0 / 15.0, profile) else {
+                return Ok(());
+            };
+            let at = |k: usize, x: Interval| x.lo() + u[k] * x.width();
+            let net = crate::network::RoadNetwork::straight_road(1, 100.0, None);
+            let mut v = crate::vehicle::Vehicle::new(
+                &net,
+                profile,
+                glam::DVec2::ZERO,
+                0.0,
+                0.0,
+                crate::vehicle::Behavior::Linear(crate::profile::LinearParams::nominal(profile)),
+            );
+            v.heading = at(0, b.heading);
+            v.speed = at(1, b.speed);
+            let tb = [at(2, theta.b[0]), at(3, theta.b[1])];
+            let delta = v.linear_steering_at(tb, &lane, at(4, s), at(5, r), profile);
+            let dt = 1.0 / 15.0;
+            let next = match profile {
+                Profile::V2018 => v.heading + v.speed * delta.tan() / LENGTH * dt,
+                Profile::V1_12 => {
+                    let beta = (0.5 * delta.tan()).atan();
+                    v.heading + v.speed * beta.sin() / (LENGTH / 2.0) * dt
+                }
+            };
+            proptest::prop_assert!(h.contains(next), "{h} {next}");
+            proptest::prop_assert!(d.contains(delta), "{d} {delta}");
+        }
+    }
+
+    #[test]
+    fn the_heading_step_is_tighter_than_the_plain_step() {
+        let lane = ring();
+        let iv = |c: f64, h: f64| Interval::new(c - h, c + h).expect("valid");
+        let theta = ThetaBox { a: [Interval::ZERO; 3], b: [iv(5.0, 2.5), iv(10.0, 5.0)] };
+        for profile in [Profile::V2018, Profile::V1_12] {
+            // Small lateral spread: monotone; 0.4 m: partly saturated, centred form (fully
+            // saturated boxes have a ψ-independent yaw, where the plain step is already exact).
+            for hr in [0.05, 0.4] {
+                let sr = (iv(10.0, 0.3), iv(0.2, hr));
+                let b = SoundBox {
+                    x: Interval::ZERO,
+                    y: Interval::ZERO,
+                    heading: iv(lane.heading_at(10.0) + 0.1, 0.2),
+                    speed: iv(8.0, 0.5),
+                };
+                let d = steering(&b, &theta, &lane, sr, profile);
+                let h = heading_step(&b, &theta, &lane, sr, d, 1.0 / 15.0, profile).expect("h");
+                let plain = kinematics(&b, d, Interval::ZERO, 1.0 / 15.0, profile).heading;
+                assert!(h.width() < plain.width(), "{profile:?} {hr} {h} {plain}");
+            }
+        }
+    }
 }
