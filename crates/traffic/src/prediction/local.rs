@@ -19,7 +19,7 @@ use glam::DVec2;
 use interval::Interval;
 
 use super::geometry::{self, PosBox};
-use super::sound::ftz;
+use super::sound::{ftz, tan_small};
 use crate::lane::{Lane, Shape};
 use crate::network::LaneIndex;
 use crate::profile::Profile;
@@ -117,7 +117,7 @@ pub(crate) fn step(
     let m = margin(center, radius, rho, vdt);
     let alpha = match profile {
         Profile::V2018 => heading,
-        Profile::V1_12 => heading + ftz((ftz(steering.tan().ok()?) * 0.5).atan()),
+        Profile::V1_12 => heading + ftz((ftz(tan_small(steering)) * 0.5).atan()),
     };
     let rel = alpha - phi;
     let along = rho + vdt * ftz(rel.cos());

@@ -50,6 +50,29 @@ use crate::vehicle::Vehicle;
 ///   turns exact zeros into subnormals, which made the step 1.5× slower);
 /// * the 1.12.1 speed saturation at ±40 m/s is hulled in when the box straddles it.
 ///
+/// **Against the growth of the boxes.** The plain interval Euler step of the heading,
+/// `ψ + dt·Y(δ(ψ_L − ψ))`, sees `ψ` twice with opposite signs, so the heading width grew by
+/// `dt·θ_b0·sec²δ` of itself per frame instead of shrinking (the lane keeping is stable);
+/// and the lateral offset `r` derived from an axis-aligned position box on the ring is as wide
+/// as the box, which fed back through `θ_b1·r·L/v²` into a saturated steering range (the
+/// wrapping effect). Measured on 20 roundabout scenes × 4 vehicles (mean widths at 1, 2, 3 s,
+/// idle ego): 2018 x 12.6 / 36.7 / 61.3 m, ψ 5.8 / 14.1 / 22.7 rad; 1.12.1 x 4.4 / 28.0 /
+/// 52.4 m, ψ 1.6 / 7.9 / 14.3 rad. Two sound remedies:
+///
+/// * the heading step is evaluated at the heading box's two bounds (monotonicity in `ψ`,
+///   proven when `dt·|θ_b0|·S(δ) < 1`), or in centred form with a bound on `|∂ψ′/∂ψ|`
+///   otherwise, and intersected with the plain step (`sound::heading_step`);
+/// * on circular lanes an enclosure of the local coordinates `(s, r)` is carried with the
+///   exact polar form of the Euler step, the position box is cut to their polar box every
+///   frame, and steering, lane distances and gaps on that lane use them (`local`).
+///
+/// Widths after (same scenes): 2018 x 3.2 / 24.6 / 48.8 m, ψ 1.5 / 9.5 / 17.9 rad; 1.12.1
+/// x 0.7 / 13.6 / 37.5 m, ψ 0.08 / 2.2 / 8.2 rad. The remaining growth is the lateral loop
+/// itself: `(r, ψ − ψ_L)` is a non-cooperative pair (r′ grows with the relative heading, the
+/// relative heading's update falls with r) with complex eigenvalues, whose box image grows by
+/// ≈ 1.1× per frame whatever the bounds of each component; curbing it needs a rotated
+/// (Jordan-form) or zonotope representation of that pair.
+///
 /// **What the soundness is relative to.** The discrete choices of a vehicle — its current lane
 /// (closest lane), its target lane (`follow_road`, MOBIL), its front vehicle, its route, the
 /// crash flags of the other vehicles — are taken from the nominal vehicle, as in the reference.

@@ -301,9 +301,8 @@ impl IntervalScene {
 
     /// The carried local coordinates of tracked vehicle `k` on its nominal's current lane
     /// (transferred from the previous lane of the same circle, else derived from the box when
-    /// the lane is circular), intersected with the box-derived ones; `me`'s position is cut
-    /// to their polar box.
-    fn local_of(&self, k: usize, me: &mut SoundBox) -> Option<Local> {
+    /// the lane is circular), intersected with the box-derived ones.
+    fn local_of(&self, k: usize, me: &SoundBox) -> Option<Local> {
         let t = &self.tracked[k];
         let net = self.nominal.network();
         let lane_ix = self.nominal.vehicles()[t.index].lane;
@@ -324,10 +323,8 @@ impl IntervalScene {
             None if gs.is_bounded() && gr.is_bounded() => (gs, gr),
             None => return None,
         };
-        if let Some(p) = local::position_box(lane, s, r) {
-            me.x = me.x.intersect(p.x).unwrap_or(me.x);
-            me.y = me.y.intersect(p.y).unwrap_or(me.y);
-        }
+        // (The position box was cut to the polar box of these coordinates at the end of the
+        // previous frame; a transfer re-expresses the same positions.)
         Some(Local { lane: lane_ix, s, r })
     }
 
@@ -338,9 +335,9 @@ impl IntervalScene {
             let t = &self.tracked[k];
             let i = t.index;
             let v = &self.nominal.vehicles()[i];
-            let mut me = sound_box(&t.bounds);
+            let me = sound_box(&t.bounds);
             let theta = t.theta_box;
-            let local = self.local_of(k, &mut me);
+            let local = self.local_of(k, &me);
             // Road-previous targets stay candidates while some of the box has not reached the
             // switching point of `follow_road`.
             let mut prev = t.prev_target;
@@ -477,7 +474,6 @@ impl IntervalScene {
             tr.acceleration = acceleration;
             tr.heading = heading;
             tr.local = local;
-            tr.bounds = bounds_of(&me);
         }
         for t in &mut self.tracked {
             let old = sound_box(&t.bounds);

@@ -66,7 +66,7 @@ const MONOTONE: Interval = match Interval::new(-1.5, 1.5) {
 
 /// `tan` of a steering interval (|δ| ≤ π/3 after the clip): on `(−1.5, 1.5)` rad it is
 /// increasing, so the widened endpoint values bound it without the interval `tan`'s pole scan.
-fn tan_small(x: Interval) -> Interval {
+pub(crate) fn tan_small(x: Interval) -> Interval {
     x.map_increasing("tan", MONOTONE, interval::LIBM_ULPS, f64::tan)
         .or_else(|_| x.tan())
         .unwrap_or(Interval::ENTIRE)
