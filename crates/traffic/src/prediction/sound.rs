@@ -86,19 +86,43 @@ pub(crate) fn steering(
     b: &SoundBox,
     theta: &ThetaBox,
     lane: &Lane,
-    (s, r): (Interval, Interval),
+    sr: (Interval, Interval),
     profile: Profile,
 ) -> Interval {
+    steering_at(b.heading, steering_parts(b, lane, sr, profile), theta, b.speed, profile)
+}
+
+/// The heading-independent parts of [`steering`]: the lane heading ahead `ψ_L` and the
+/// lateral feature `−r·L/v²`; `None` for the documented slow-box fallback.
+type SteeringParts = Option<(Interval, Result<Interval, interval::IntervalError>)>;
+
+fn steering_parts(
+    b: &SoundBox,
+    lane: &Lane,
+    (s, r): (Interval, Interval),
+    profile: Profile,
+) -> SteeringParts {
     let c = profile.control();
-    let clip = symmetric(c.max_steering);
     if b.speed.lo() <= NOT_ZERO_EPS {
-        // Documented fallback: 1/not_zero(v) is unbounded near 0; the clip bounds δ anyway.
-        return clip;
+        return None;
     }
     let psi_l = geometry::heading_at(lane, s + b.speed * c.pursuit_tau);
     let v = b.speed;
-    let f0 = ftz(geometry::wrap(psi_l - b.heading)) * LENGTH / v;
-    let f1 = -ftz(r) * LENGTH / (v * v);
+    Some((psi_l, -ftz(r) * LENGTH / (v * v)))
+}
+
+/// [`steering`] at `heading` from its heading-independent parts (the same operations).
+fn steering_at(
+    heading: Interval,
+    parts: SteeringParts,
+    theta: &ThetaBox,
+    v: Interval,
+    profile: Profile,
+) -> Interval {
+    let clip = symmetric(profile.control().max_steering);
+    // Documented fallback: 1/not_zero(v) is unbounded near 0; the clip bounds δ anyway.
+    let Some((psi_l, f1)) = parts else { return clip };
+    let f0 = ftz(geometry::wrap(psi_l - heading)) * LENGTH / v;
     match (f0, f1) {
         (Ok(f0), Ok(f1)) => (theta.b[0] * ftz(f0) + theta.b[1] * ftz(f1)).clamp(clip),
         _ => clip,
@@ -195,15 +219,13 @@ fn yaw_2018(v: Interval, steering: Interval) -> Interval {
 fn heading_from(
     b: &SoundBox,
     psi: f64,
+    parts: SteeringParts,
     theta: &ThetaBox,
-    lane: &Lane,
-    sr: (Interval, Interval),
     dt: f64,
     profile: Profile,
 ) -> Interval {
     let psi = Interval::point(psi).unwrap_or(Interval::ENTIRE);
-    let at = SoundBox { heading: psi, ..*b };
-    let d = ftz(steering(&at, theta, lane, sr, profile));
+    let d = ftz(steering_at(psi, parts, theta, b.speed, profile));
     let yaw = match profile {
         Profile::V1_12 => yaw_1_12(b.speed, ftz((ftz(tan_small(d)) * 0.5).atan())),
         Profile::V2018 => yaw_2018(b.speed, d),
@@ -250,7 +272,9 @@ pub(crate) fn heading_step(
     profile: Profile,
 ) -> Option<Interval> {
     let c = profile.control();
-    let psi_l = geometry::heading_at(lane, sr.0 + b.speed * c.pursuit_tau);
+    let parts = steering_parts(b, lane, sr, profile);
+    let psi_l =
+        parts.map_or_else(|| geometry::heading_at(lane, sr.0 + b.speed * c.pursuit_tau), |p| p.0);
     geometry::wrap_shift(psi_l - b.heading)?;
     let m = steering.mag().min(c.max_steering);
     let tm = m.tan() * (1.0 + 1e-9);
@@ -265,8 +289,8 @@ pub(crate) fn heading_step(
         return None;
     }
     let (lo, hi, spread) = if gain < 0.999 {
-        let lo = heading_from(b, b.heading.lo(), theta, lane, sr, dt, profile);
-        let hi = heading_from(b, b.heading.hi(), theta, lane, sr, dt, profile);
+        let lo = heading_from(b, b.heading.lo(), parts, theta, dt, profile);
+        let hi = heading_from(b, b.heading.hi(), parts, theta, dt, profile);
         (lo, hi, 0.0)
     } else {
         // Centred form: g(Ψ) ⊆ g(ψ_c) + K·[−ρ, ρ], K ≥ |g′| on the box (mean-value theorem;
@@ -280,7 +304,7 @@ pub(crate) fn heading_step(
         let (l, h) = b.heading.bounds();
         let mid = 0.5 * (l + h);
         let rad = (h - mid).max(mid - l) * (1.0 + 1e-12);
-        let g = heading_from(b, mid, theta, lane, sr, dt, profile);
+        let g = heading_from(b, mid, parts, theta, dt, profile);
         (g, g, k * rad * (1.0 + 1e-12))
     };
     // The floating-point error bound `e` of the documentation.
