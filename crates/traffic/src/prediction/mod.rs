@@ -158,16 +158,17 @@ use crate::vehicle::Vehicle;
 ///
 /// | step | point | sound interval | ratio | compat observer | ratio |
 /// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.75 µs | 2.25 µs | 3.0× | 2.16 µs | 2.9× |
-/// | decision (15 frames), 2018 | 8.7 µs | 36.7 µs | 4.2× | 31.5 µs | 3.6× |
-/// | frame, 1.12.1 | 0.83 µs | 3.00 µs | 3.6× | 2.51 µs | 3.0× |
-/// | decision (15 frames), 1.12.1 | 11.7 µs | 44.6 µs | 3.8× | 38.2 µs | 3.3× |
+/// | frame, 2018 | 0.54 µs | 4.60 µs | 8.6× | 2.09 µs | 3.9× |
+/// | decision (15 frames), 2018 | 7.1 µs | 67.4 µs | 9.5× | 29.5 µs | 4.1× |
+/// | frame, 1.12.1 | 0.68 µs | 5.83 µs | 8.6× | 2.36 µs | 3.5× |
+/// | decision (15 frames), 1.12.1 | 9.0 µs | 84.9 µs | 9.5× | 36.4 µs | 4.1× |
 ///
-/// The interval step includes the nominal point step. The 3× target is met for the 2018 frame
-/// only (3.0–3.6× per frame; 3.8–4.2× per decision, where the boxes have grown and more
-/// candidate lanes are checked). The interval work (≈ 0.4–0.6 µs per vehicle and frame:
-/// interval `sin`/`cos`/`atan` of the kinematics, the lane geometry and the ambiguity checks)
-/// is spread over many small costs with no single hot spot left.
+/// The interval step includes the nominal point step. The tightening (heading endpoint or
+/// centred evaluations per candidate target, the carried polar coordinates and their polar
+/// box) doubled the sound step: before it, in the same session, 2.13 / 34.3 / 2.80 / 43.5 µs
+/// (2.8× / 4.3× / 3.7× / 4.1× of that tree's point step). The interval work is spread over
+/// many small costs: `steering` (three evaluations per target lane), interval `tan`,
+/// `sin`/`cos` of the kinematics and of the polar step, and the lane geometry.
 ///
 /// # Example
 ///
