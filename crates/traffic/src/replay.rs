@@ -83,11 +83,16 @@ pub struct StateErrors {
 }
 
 impl StateErrors {
-    /// The largest of the four.
+    /// The largest of the four (NaN if any is NaN).
     #[must_use]
     pub fn max(&self) -> f64 {
-        self.x.max(self.y).max(self.heading).max(self.speed)
+        worse(worse(self.x, self.y), worse(self.heading, self.speed))
     }
+}
+
+/// The larger of two errors, NaN winning: unlike `f64::max`, a NaN error is never dropped.
+fn worse(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
 }
 
 /// Result of replaying one recording.
@@ -103,6 +108,11 @@ pub struct ReplayReport {
     pub kind: RecordingKind,
     /// Frames compared (including frame 0).
     pub frames: usize,
+    /// Frames in the recording: a replay that compares fewer (because the recording's actions
+    /// stop early, say) does not pass.
+    pub recorded_frames: usize,
+    /// Frames whose number of vehicles differs from the recording's.
+    pub vehicle_count_mismatches: usize,
     /// Vehicles per frame.
     pub vehicles: usize,
     /// Maximum absolute errors over every vehicle of every frame.
@@ -113,6 +123,8 @@ pub struct ReplayReport {
     pub crash_mismatches: usize,
     /// Rewards compared.
     pub rewards: usize,
+    /// Rewards in the recording.
+    pub recorded_rewards: usize,
     /// Maximum absolute reward error (0 when there are no rewards).
     pub max_reward_error: f64,
     /// First frame whose state error exceeds 1e-6, if any (for diagnosis).
@@ -120,13 +132,17 @@ pub struct ReplayReport {
 }
 
 impl ReplayReport {
-    /// Whether every error is within `tolerance` and every flag and lane matches.
+    /// Whether every recorded frame and reward was compared, every error is within
+    /// `tolerance` (a NaN error never is), and every flag, lane and vehicle count matches.
     #[must_use]
     pub fn passes(&self, tolerance: f64) -> bool {
-        self.max_error.max() <= tolerance
+        self.frames == self.recorded_frames
+            && self.rewards == self.recorded_rewards
+            && self.max_error.max() <= tolerance
             && self.max_reward_error <= tolerance
             && self.lane_mismatches == 0
             && self.crash_mismatches == 0
+            && self.vehicle_count_mismatches == 0
     }
 }
 
@@ -651,27 +667,39 @@ impl Recording {
                 actions.push(action);
                 rewards.push(ctx.num(s, &path, "reward")?);
             }
-            frames_per_decision = match root.get("frames_per_policy_step") {
-                Some(x) => ctx.f64(x, "frames_per_policy_step")? as u32,
+            let frames = match root.get("frames_per_policy_step") {
+                Some(x) => ctx.f64(x, "frames_per_policy_step")?,
                 None => {
                     let config = ctx.get(&root, "", "config")?;
                     let sim = ctx.num(config, "config", "simulation_frequency")?;
                     let pol = ctx.num(config, "config", "policy_frequency")?;
-                    (sim / pol).floor() as u32
+                    (sim / pol).floor()
                 }
             };
-            if frames_per_decision == 0 {
-                return Err(
-                    ctx.bad("frames_per_policy_step", "expected at least one frame per decision")
-                );
-            }
+            frames_per_decision = whole(frames, 1, 1000).ok_or_else(|| {
+                ctx.bad(
+                    "frames_per_policy_step",
+                    format!(
+                        "expected a whole number of frames per decision in 1..=1000, found {frames}"
+                    ),
+                )
+            })?;
             duration = match root.get("DURATION") {
-                Some(x) => ctx.f64(x, "DURATION")? as u32,
+                Some(x) => {
+                    let d = ctx.f64(x, "DURATION")?;
+                    whole(d, 0, 1_000_000).ok_or_else(|| {
+                        ctx.bad(
+                            "DURATION",
+                            format!("expected a whole number of decisions, found {d}"),
+                        )
+                    })?
+                }
                 None => root
                     .get("config")
                     .and_then(|c| c.get("duration"))
                     .and_then(Value::as_f64)
-                    .map_or(u32::MAX, |d| d as u32),
+                    .and_then(|d| whole(d, 0, 1_000_000))
+                    .unwrap_or(u32::MAX),
             };
         }
         let grid = initial.grid.unwrap_or_default();
@@ -704,11 +732,14 @@ impl Recording {
             profile: self.profile,
             kind: self.kind,
             frames: 0,
+            recorded_frames: self.frames.len(),
+            vehicle_count_mismatches: 0,
             vehicles: scene.vehicles().len(),
             max_error: StateErrors::default(),
             lane_mismatches: 0,
             crash_mismatches: 0,
             rewards: 0,
+            recorded_rewards: self.rewards.len(),
             max_reward_error: 0.0,
             first_divergent_frame: None,
         };
@@ -740,7 +771,7 @@ impl Recording {
                     let _ = outcome;
                     report.rewards += 1;
                     report.max_reward_error =
-                        report.max_reward_error.max((reward - self.rewards[k]).abs());
+                        worse(report.max_reward_error, (reward - self.rewards[k]).abs());
                 }
             }
         }
@@ -748,22 +779,30 @@ impl Recording {
     }
 }
 
+/// `x` as a `u32` if it is a whole number in `lo..=hi`.
+fn whole(x: f64, lo: u32, hi: u32) -> Option<u32> {
+    (x.fract() == 0.0 && x >= f64::from(lo) && x <= f64::from(hi)).then_some(x as u32)
+}
+
 fn compare(report: &mut ReplayReport, scene: &Scene, expected: Option<&Vec<RecordedState>>) {
     let Some(expected) = expected else { return };
     let frame = report.frames;
     report.frames += 1;
     let mut worst = 0.0f64;
+    if scene.vehicles().len() != expected.len() {
+        report.vehicle_count_mismatches += 1;
+    }
     for (v, e) in scene.vehicles().iter().zip(expected) {
         let err = &mut report.max_error;
         let dx = (v.position.x - e.position.x).abs();
         let dy = (v.position.y - e.position.y).abs();
         let dh = (v.heading - e.heading).abs();
         let ds = (v.speed - e.speed).abs();
-        err.x = err.x.max(dx);
-        err.y = err.y.max(dy);
-        err.heading = err.heading.max(dh);
-        err.speed = err.speed.max(ds);
-        worst = worst.max(dx).max(dy).max(dh).max(ds);
+        err.x = worse(err.x, dx);
+        err.y = worse(err.y, dy);
+        err.heading = worse(err.heading, dh);
+        err.speed = worse(err.speed, ds);
+        worst = worse(worse(worst, dx), worse(worse(dy, dh), ds));
         if v.lane != e.lane {
             report.lane_mismatches += 1;
         }

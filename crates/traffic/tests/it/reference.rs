@@ -53,9 +53,37 @@ fn every_reference_recording_replays_within_tolerance() {
             r.first_divergent_frame
         );
         assert!(r.frames > 1, "{}: no frames compared", r.file);
+        assert_eq!(
+            r.frames, r.recorded_frames,
+            "{}: not every recorded frame was compared",
+            r.file
+        );
+        assert_eq!(
+            r.rewards, r.recorded_rewards,
+            "{}: not every recorded reward was compared",
+            r.file
+        );
         if !r.passes(TOLERANCE) {
             failures.push(r.file.clone());
         }
     }
     assert!(failures.is_empty(), "recordings beyond {TOLERANCE}: {failures:?}");
+}
+
+#[test]
+fn a_replay_that_stops_early_does_not_pass() {
+    // Cut the action sequence of a roundabout recording to one decision: the frames after it
+    // are never simulated, and the report must say so instead of passing.
+    let path = data_dir().join("highway-env-2018/c_roundabout_idm_seed2.json");
+    let text = std::fs::read_to_string(&path).expect("readable");
+    let mut json: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    let steps = json["steps"].as_array_mut().expect("steps");
+    steps.truncate(1);
+    let r = replay_text("cut", &json.to_string(), None).expect("parses");
+    assert!(r.frames < r.recorded_frames, "{} of {}", r.frames, r.recorded_frames);
+    assert!(!r.passes(TOLERANCE));
+    // A non-integral frame count is a bad field, not a silent truncation.
+    json["frames_per_policy_step"] = serde_json::json!(1.5);
+    let err = replay_text("cut", &json.to_string(), None).expect_err("refused");
+    assert!(err.to_string().contains("frames_per_policy_step"), "{err}");
 }
