@@ -80,15 +80,42 @@ enum Task {
     Ci,
 }
 
-fn main() -> Result<ExitCode> {
-    match Cli::parse().task {
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(code) => code,
+        Err(e) => {
+            // One line per distinct cause: the harness's messages already quote their source.
+            let mut message = e.to_string();
+            for cause in e.chain().skip(1) {
+                let cause = cause.to_string();
+                if !message.contains(&cause) {
+                    message.push_str(": ");
+                    message.push_str(&cause);
+                }
+            }
+            #[allow(clippy::print_stderr)]
+            {
+                eprintln!("error: {message}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.task {
         Task::Experiment { config, episodes, seed, threads, profile, out, shard, quiet } => {
             let cwd = std::env::current_dir()?;
-            // A config argument that names an existing file is a path (relative to where the
-            // command was typed); anything else is a built-in name.
+            // A config argument that is not a built-in name is a path, relative to where the
+            // command was typed (the run itself happens from the workspace root).
             let config = config.map(|c| {
-                let path = cwd.join(&c);
-                if path.is_file() { path.display().to_string() } else { c }
+                if harness::BUILTIN_CONFIGS.iter().any(|(name, _)| *name == c)
+                    && !cwd.join(&c).is_file()
+                {
+                    c
+                } else {
+                    cwd.join(&c).display().to_string()
+                }
             });
             let args = harness::ExperimentArgs {
                 config,
@@ -271,7 +298,13 @@ fn write_pictures(config: &harness::ExperimentConfig, out: &std::path::Path) -> 
 }
 
 fn parse_harness_profile(s: &str) -> Result<harness::Profile, String> {
-    s.parse().map_err(|e: harness::ConfigError| e.to_string())
+    // The replay command's spellings are accepted too.
+    let name = match s {
+        "2018" | "V2018" => "v2018",
+        "1.12" | "1.12.1" | "V1_12" => "v1.12",
+        other => other,
+    };
+    name.parse().map_err(|e: harness::ConfigError| e.to_string())
 }
 
 fn parse_shard(s: &str) -> Result<harness::Shard, String> {

@@ -445,13 +445,20 @@ impl ExperimentConfig {
         }
     }
 
-    /// A config file if `arg` names an existing file, else a built-in config of that name.
+    /// A config file if `arg` names an existing file or looks like a path (it contains a path
+    /// separator or ends in `.toml`), else a built-in config of that name.
     ///
     /// # Errors
-    /// As [`Self::load`] or [`Self::builtin`].
+    /// As [`Self::load`] (a missing file is an I/O error naming the path) or [`Self::builtin`].
     pub fn load_or_builtin(arg: &str) -> Result<Self, HarnessError> {
         let path = Path::new(arg);
-        if path.is_file() { Self::load(path) } else { Self::builtin(arg) }
+        let is_builtin = BUILTIN_CONFIGS.iter().any(|(name, _)| *name == arg);
+        let looks_like_path = arg.contains(std::path::MAIN_SEPARATOR) || arg.ends_with(".toml");
+        if path.is_file() || (!is_builtin && looks_like_path) {
+            Self::load(path)
+        } else {
+            Self::builtin(arg)
+        }
     }
 
     /// Applies command-line overrides and validates the result.

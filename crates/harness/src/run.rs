@@ -437,6 +437,15 @@ pub fn run_experiment<R: EpisodeRunner>(
 pub fn merge(inputs: &[PathBuf], out_dir: &Path) -> Result<RunReport, HarnessError> {
     let mut sources: Vec<(PathBuf, PathBuf)> = Vec::new(); // (folder, records file)
     for input in inputs {
+        if !input.exists() {
+            return Err(HarnessError::Io {
+                path: input.clone(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    "no such shard folder or records file",
+                ),
+            });
+        }
         if input.is_dir() {
             sources.push((input.clone(), input.join(RECORDS_FILE)));
         } else {
