@@ -94,5 +94,10 @@ fn surrogate_is_tight_without_uncertainty_up_to_rounding() {
     let exact = system.return_under(1.0, 0.0, &seq, 0.9);
     // Positions 1, 2, 3, 4 earn 0, 0.5, 1, 0.5: 0.9 · 0.5 + 0.81 + 0.729 · 0.5 = 1.6245.
     assert!((exact - 1.6245).abs() < 1e-12, "{exact}");
-    assert!(v_hat <= exact && exact - v_hat < 1e-9, "v̂ = {v_hat}, exact = {exact}");
+    // A few ulps per step (outward rounding of the hull, the reward bound and the sum): measured
+    // 4.2e-15, i.e. 19 ulps of 1.6245.
+    assert!(
+        v_hat <= exact && exact - v_hat <= 64.0 * f64::EPSILON * exact,
+        "v̂ = {v_hat}, exact = {exact}"
+    );
 }

@@ -113,12 +113,9 @@ fn cross_entropy_finds_a_near_optimal_feedback_policy() {
             "seed {seed}: {} > {best_open_loop}",
             found.surrogate
         );
-        // ...and the family contains "push while below the target", which is optimal here.
-        assert!(
-            found.surrogate >= best_open_loop - 1e-9,
-            "seed {seed}: CEM reached {} of {best_open_loop}",
-            found.surrogate
-        );
+        // ...and the family contains "push while below the target", which is optimal here: CEM
+        // finds it, and its value is the same computation as the best sequence's, bit for bit.
+        assert_eq!(found.surrogate, best_open_loop, "seed {seed}");
         // Property 1 for the policy found, against the exact robust return of what it does.
         let family = TowardsTarget { target: 3.0 };
         let policy = irc::Parametrised { family: &family, params: &found.policy };
