@@ -96,9 +96,18 @@ fn same_action_set<A: PartialEq>(reference: &[A], other: &[A]) -> bool {
                 && other.iter().all(|a| reference.contains(a))))
 }
 
-/// `γ^d`, with the depth clamped to `i32` (beyond that it underflows to 0 anyway).
-fn pow(gamma: f64, depth: usize) -> f64 {
-    gamma.powi(i32::try_from(depth).unwrap_or(i32::MAX))
+/// `γ^d` by repeated multiplication. `f64::powi` is documented as not deterministic across
+/// platforms and compiler versions; a product of IEEE multiplications is, so the tree (and its
+/// tie-breaking) is the same everywhere. Depths are small, so the loop costs nothing.
+pub fn discount(gamma: f64, depth: usize) -> f64 {
+    let mut d = 1.0;
+    for _ in 0..depth {
+        d *= gamma;
+        if d == 0.0 {
+            break;
+        }
+    }
+    d
 }
 
 /// DROP (OPD when given one model), owning its tree so that buffers are reused across decisions.
@@ -347,8 +356,8 @@ impl<P: DeterministicMdp> Planner<P> {
         let gamma = self.config.gamma;
         // Child depth is depth + 1: its reward is discounted by γ^depth (the first transition is
         // undiscounted) and its optimism bonus is γ^(depth + 1) / (1 − γ).
-        let discount = pow(gamma, depth);
-        let bonus = pow(gamma, depth + 1) / (1.0 - gamma);
+        let discount = self::discount(gamma, depth);
+        let bonus = self::discount(gamma, depth + 1) / (1.0 - gamma);
         let drop_closed_states = self.config.terminal_leaves == TerminalLeaves::Skip;
         let child_depth = self.arena.nodes[leaf].depth + 1;
         for (k, &action) in self.actions.iter().enumerate() {

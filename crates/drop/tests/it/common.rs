@@ -156,7 +156,7 @@ fn advance(
     sums: &mut [f64],
     terms: &mut [bool],
 ) {
-    let discount = case.gamma.powi(t as i32);
+    let discount = drop::discount(case.gamma, t);
     for (i, mdp) in case.mdps.iter().enumerate() {
         if !terms[i] {
             let outcome = mdp.step(&mut states[i], a);
@@ -209,7 +209,7 @@ pub(crate) struct Reference {
 pub(crate) fn reference_plan(case: &Case) -> Reference {
     let values = |path: &[usize]| {
         let (_, sums, terms) = follow(case, path);
-        let bonus = case.gamma.powi(path.len() as i32) / (1.0 - case.gamma);
+        let bonus = drop::discount(case.gamma, path.len()) / (1.0 - case.gamma);
         let u = min(&sums);
         let b = min(&sums
             .iter()

@@ -17,7 +17,7 @@ fn check_regret_bound(case: &Case) -> Result<(), TestCaseError> {
     let decision = planner.plan(&case.models()).expect("plans");
     let v = exact_value(case, &[]);
     let v_a = exact_value(case, &[decision.action]);
-    let bound = case.gamma.powi(decision.depth as i32) / (1.0 - case.gamma);
+    let bound = drop::discount(case.gamma, decision.depth) / (1.0 - case.gamma);
     prop_assert!(
         v - v_a <= bound + TOL,
         "regret {} > bound {bound} (depth {})",
