@@ -76,6 +76,19 @@ impl Route {
         self.steps().first().copied()
     }
 
+    /// How many steps have been popped from the front (see [`Route::at_offset`]).
+    pub(crate) fn offset(&self) -> u8 {
+        self.start
+    }
+
+    /// The route with its first `offset` steps popped (routes only lose steps at the front,
+    /// so a base route and an offset name every later state).
+    pub(crate) fn at_offset(&self, offset: u8) -> Self {
+        let mut r = *self;
+        r.start = offset.clamp(r.start, r.end);
+        r
+    }
+
     pub(crate) fn pop_front(&mut self) {
         if self.start < self.end {
             self.start += 1;

@@ -8,6 +8,7 @@
 
 mod collision;
 mod compat;
+mod decide;
 mod geometry;
 mod local;
 mod lpv;
@@ -15,9 +16,9 @@ mod scene;
 mod sound;
 
 pub use collision::{CollisionTest, possible_collision, worst_case_collision};
+pub use decide::{LaneSet, SET_CAPACITY};
 pub use scene::{IntervalRoundabout, IntervalScene};
 
-use crate::network::LaneIndex;
 use crate::vehicle::Vehicle;
 
 /// Which interval predictor an [`IntervalScene`] runs.
@@ -274,31 +275,28 @@ impl StateBounds {
     }
 }
 
-/// The discrete decisions a frame's prediction of one interval vehicle assumed: the nominal
-/// vehicle's, first in each list, plus the candidates of the built-in widenings (lanes some
-/// trajectories may be closest to, target lanes some may follow around a `follow_road` switch).
+/// The discrete states one frame's prediction of an interval vehicle covered: every lane some
+/// trajectory may be on, every target lane some may follow (after `follow_road` and lane
+/// changes), and whether some may have crashed. The sound predictor's bounds hold whichever of
+/// them a trajectory is in; the compatibility modes record the nominal vehicle's only.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FrameDecision {
-    /// Candidate current (closest) lanes, on which distances and the front are measured.
-    pub lanes: [Option<LaneIndex>; 3],
-    /// Front vehicle (index into the scene) on each candidate current lane.
-    pub fronts: [Option<usize>; 3],
-    /// Candidate target lanes: the nominal one, then a road-previous and a road-next lane.
-    pub targets: [Option<LaneIndex>; 3],
-    /// 1.12.1: front vehicle on each candidate target lane (used when it differs from the
-    /// current lane).
-    pub target_fronts: [Option<usize>; 3],
+    /// Possible current (closest) lanes, before the frame's decisions.
+    pub lanes: LaneSet,
+    /// Possible target lanes, after them.
+    pub targets: LaneSet,
+    /// Whether some trajectory may be crashed.
+    pub maybe_crashed: bool,
 }
 
 impl FrameDecision {
-    /// The nominal vehicle's decisions only (lane, target lane; fronts not recorded).
+    /// The nominal vehicle's decisions only.
     #[must_use]
     pub fn nominal(v: &Vehicle) -> Self {
         Self {
-            lanes: [Some(v.lane), None, None],
-            fronts: [None; 3],
-            targets: [Some(v.target_lane), None, None],
-            target_fronts: [None; 3],
+            lanes: LaneSet::one(v.lane),
+            targets: LaneSet::one(v.target_lane),
+            maybe_crashed: v.crashed,
         }
     }
 }

@@ -7,20 +7,21 @@ use mdp::{DeterministicMdp, Outcome};
 
 use super::collision::{CollisionTest, possible_collision, worst_case_collision};
 use super::compat::{ObserverInputs, partial_step};
+use super::decide::{self, Agent, LaneSet, Modes, View};
 use super::geometry;
 use super::local::{self, Local};
 use super::lpv::{LpvInputs, LpvPair};
 use super::sound::{self, SoundBox, ThetaBox};
 use super::{FrameDecision, PredictionError, Predictor, StateBounds};
 use crate::lane::VEHICLE_LENGTH;
-use crate::network::LaneIndex;
+use crate::network::{LaneIndex, Route};
 use crate::profile::{DriverParams, LinearParams, ParamBox, Profile};
-use crate::roundabout::{DT, FRAMES_PER_DECISION, RewardModel, Roundabout};
+use crate::roundabout::{DT, FRAMES_PER_DECISION, Roundabout};
 use crate::scene::Scene;
-use crate::vehicle::{Behavior, MetaAction, Vehicle};
+use crate::vehicle::{Behavior, LENGTH, MetaAction, Vehicle, WIDTH};
 
-/// One interval vehicle: its index in the nominal scene, its bounds and what the last frame
-/// decided.
+/// One interval vehicle: its index in the nominal scene, its bounds, the sets of discrete
+/// states its trajectories may be in, and what the last frame decided.
 #[derive(Clone, Debug)]
 struct Tracked {
     index: usize,
@@ -29,10 +30,18 @@ struct Tracked {
     pre_bounds: StateBounds,
     theta: ParamBox,
     theta_box: ThetaBox,
-    /// A road-previous target lane some trajectories may still follow.
-    prev_target: Option<LaneIndex>,
-    /// The nominal's previous current lane, while some of the box may still be closest to it.
-    prev_lane: Option<LaneIndex>,
+    /// Lanes some trajectory may be on (its closest lane).
+    lanes: LaneSet,
+    /// Target lanes some trajectory may follow, with their route offsets.
+    modes: Modes,
+    /// The route the offsets of `modes` apply to.
+    route: Route,
+    /// Encloses the lane-change timer of every trajectory, s.
+    timer: [f64; 2],
+    /// Whether some trajectory may have crashed (into any vehicle).
+    maybe_crashed: bool,
+    /// 1.12.1: whether some trajectory may have an impact pending (applied at the next step).
+    pending_impact: bool,
     decision: FrameDecision,
     steering: Interval,
     acceleration: Interval,
@@ -43,33 +52,50 @@ struct Tracked {
     local: Option<Local>,
     /// The LPVs of the compatibility LPV predictor, once created.
     lpv: Option<Box<LpvPair>>,
+    /// 2018: the lowest speed a crash within this frame may give before the step.
+    speed_floor: Option<Interval>,
+    /// 2018: the lowest speed a crash within this frame may give after the step.
+    crash_floor: Option<Interval>,
 }
 
-/// Encloses the closest-lane metric of the profile over the box: the L1 lane distance, plus
-/// the heading difference in 1.12.1.
-fn lane_distance(
-    lane: &crate::lane::Lane,
-    (s, r): (Interval, Interval),
-    b: &SoundBox,
-    profile: Profile,
-) -> Interval {
-    let d = r.abs() + (s - lane.length()).max(Interval::ZERO) + (-s).max(Interval::ZERO);
-    match profile {
-        Profile::V2018 => d,
-        Profile::V1_12 => d + geometry::wrap(b.heading - geometry::heading_at(lane, s)).abs(),
+/// Half the rectangles' diagonal, widened: the largest displacement of a 1.12.1 impact (half
+/// the separating-axis overlap, which is at most the diagonal).
+const IMPACT: f64 = 0.5 * 5.385_164_807_134_505 * (1.0 + 1e-9) + 1e-9;
+
+/// What [`IntervalScene::decide`] returns.
+struct Decided {
+    modes: Modes,
+    timer: [f64; 2],
+}
+
+fn point(x: f64) -> Interval {
+    Interval::point(x).unwrap_or(Interval::ENTIRE)
+}
+
+fn symmetric(m: f64) -> Interval {
+    Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
+}
+
+/// A per-frame buffer that a clone does not copy (it is refilled every frame).
+#[derive(Debug, Default)]
+struct Scratch(Vec<Agent>);
+
+impl Clone for Scratch {
+    fn clone(&self) -> Self {
+        Self(Vec::new())
     }
 }
 
 /// The local coordinates of one box on the few lanes a frame evaluates it on.
 struct LocalCache {
     me: SoundBox,
-    entries: [(LaneIndex, Interval, Interval); 6],
+    entries: [(LaneIndex, Interval, Interval); 12],
     len: usize,
 }
 
 impl LocalCache {
     fn new(me: SoundBox) -> Self {
-        Self { me, entries: [(LaneIndex::default(), Interval::ZERO, Interval::ZERO); 6], len: 0 }
+        Self { me, entries: [(LaneIndex::default(), Interval::ZERO, Interval::ZERO); 12], len: 0 }
     }
 
     /// Records `(s, r)` on `lane` (already intersected with the box-derived values).
@@ -100,6 +126,8 @@ pub struct IntervalScene {
     predictor: Predictor,
     collision: CollisionTest,
     possibly_crashed: bool,
+    /// Every vehicle as the sound predictor's decisions see it, refilled each frame.
+    agents: Scratch,
 }
 
 fn check_box(b: &ParamBox) -> Result<(), PredictionError> {
@@ -214,6 +242,9 @@ impl IntervalScene {
         predictor: Predictor,
         collision: CollisionTest,
     ) -> Result<Self, PredictionError> {
+        let mut indices = indices.to_vec();
+        indices.sort_unstable();
+        indices.dedup();
         let tracked = indices
             .iter()
             .map(|&index| {
@@ -224,18 +255,31 @@ impl IntervalScene {
                     pre_bounds: StateBounds::point(v),
                     theta,
                     theta_box: theta_box(&theta),
-                    prev_target: None,
-                    prev_lane: None,
+                    lanes: LaneSet::one(v.lane),
+                    modes: Modes::one(v.target_lane, v.route.offset()),
+                    route: v.route,
+                    timer: [v.timer; 2],
+                    maybe_crashed: v.crashed,
+                    pending_impact: v.impact.is_some(),
                     decision: FrameDecision::nominal(v),
                     steering: Interval::ZERO,
                     acceleration: Interval::ZERO,
                     heading: None,
                     local: None,
                     lpv: None,
+                    speed_floor: None,
+                    crash_floor: None,
                 }
             })
             .collect();
-        Ok(Self { nominal, tracked, predictor, collision, possibly_crashed: false })
+        Ok(Self {
+            nominal,
+            tracked,
+            predictor,
+            collision,
+            possibly_crashed: false,
+            agents: Scratch::default(),
+        })
     }
 
     /// The nominal scene (nominal θ for the interval vehicles; the ego's `crashed` flag is
@@ -281,22 +325,50 @@ impl IntervalScene {
     /// One simulation frame: `act()` of the nominal scene, the interval update of every
     /// interval vehicle, the nominal `step(dt)`, then the worst-case collision test.
     pub fn step_frame(&mut self, dt: f64) {
-        self.nominal.act();
         for t in &mut self.tracked {
             t.pre_bounds = t.bounds;
         }
         match self.predictor {
-            Predictor::Sound => self.sound_frame(dt),
-            Predictor::Compat | Predictor::CompatLpv => self.compat_frame(dt),
+            Predictor::Sound => {
+                self.fill_agents();
+                self.nominal.act();
+                self.sound_frame(dt);
+            }
+            Predictor::Compat | Predictor::CompatLpv => {
+                self.nominal.act();
+                self.compat_frame(dt);
+            }
         }
         self.collide(dt);
     }
 
-    fn box_of(&self, j: usize) -> SoundBox {
-        self.tracked_bounds(j).map_or_else(
-            || sound_box(&StateBounds::point(&self.nominal.vehicles()[j])),
-            |b| sound_box(&b),
-        )
+    /// Every vehicle before `act()`: interval vehicles with their boxes and sets, the others
+    /// as points (their target lanes after `act()` are added once it ran).
+    fn fill_agents(&mut self) {
+        let mut agents = std::mem::take(&mut self.agents.0);
+        agents.clear();
+        let mut k = 0;
+        for (j, v) in self.nominal.vehicles().iter().enumerate() {
+            let t = self.tracked.get(k).filter(|t| t.index == j);
+            agents.push(match t {
+                Some(t) => {
+                    k += 1;
+                    Agent {
+                        bx: sound_box(&t.bounds),
+                        lanes: t.lanes,
+                        targets: t.modes.lanes(),
+                        target_speed: v.target_speed,
+                    }
+                }
+                None => Agent {
+                    bx: sound_box(&StateBounds::point(v)),
+                    lanes: LaneSet::one(v.lane),
+                    targets: LaneSet::one(v.target_lane),
+                    target_speed: v.target_speed,
+                },
+            });
+        }
+        self.agents.0 = agents;
     }
 
     /// The carried local coordinates of tracked vehicle `k` on its nominal's current lane
@@ -331,6 +403,13 @@ impl IntervalScene {
     fn sound_frame(&mut self, dt: f64) {
         let profile = self.nominal.profile();
         let net = self.nominal.network().clone();
+        let mut agents = std::mem::take(&mut self.agents.0);
+        // Point vehicles may be seen before or after their own decision this frame.
+        for (j, v) in self.nominal.vehicles().iter().enumerate() {
+            if !self.tracked.iter().any(|t| t.index == j) {
+                agents[j].targets.insert(v.target_lane);
+            }
+        }
         for k in 0..self.tracked.len() {
             let t = &self.tracked[k];
             let i = t.index;
@@ -338,81 +417,71 @@ impl IntervalScene {
             let me = sound_box(&t.bounds);
             let theta = t.theta_box;
             let local = self.local_of(k, &me);
-            // Road-previous targets stay candidates while some of the box has not reached the
-            // switching point of `follow_road`.
-            let mut prev = t.prev_target;
-            if let Some(last) = t.decision.targets[0]
-                && last.road != v.target_lane.road
-            {
-                prev = Some(last);
-            }
-            let switch_at = |lane: LaneIndex| net.lane(lane).length() - VEHICLE_LENGTH / 2.0;
-            // The box's local coordinates on each lane it is evaluated on, computed once.
             let mut cache = LocalCache::new(me);
             if let Some(l) = local {
                 cache.seed(l.lane, l.s, l.r);
             }
-            let mut s_on = |lane: LaneIndex| cache.get(&net, lane).0;
-            prev = prev.filter(|&l| l != v.target_lane && s_on(l).lo() <= switch_at(l));
-            let mut targets = [Some(v.target_lane), prev, None];
-            if s_on(v.target_lane).hi() > switch_at(v.target_lane) {
-                let mut route = v.route;
-                let next =
-                    net.next_lane(v.target_lane, &mut route, v.position, profile, &mut |_| 0);
-                if next != v.target_lane && Some(next) != prev {
-                    targets[2] = Some(next);
-                }
-            }
-            // Candidate current (closest) lanes: from a small pool (the nominal lane, the
-            // nominal's previous lane and the candidate targets), those whose distance to the
-            // box may be the smallest.
-            let mut prev_lane = t.prev_lane;
-            if t.decision.lanes[0] != Some(v.lane) {
-                prev_lane = t.decision.lanes[0];
-            }
-            let mut pool = [Some(v.lane), prev_lane, targets[0], targets[1], targets[2]];
-            for a in 1..pool.len() {
-                if pool[..a].contains(&pool[a]) {
-                    pool[a] = None;
-                }
-            }
-            let mut lanes = [Some(v.lane), None, None];
-            if pool[1..].iter().any(Option::is_some) {
-                let mut dist = [Interval::ENTIRE; 5];
-                let mut best = f64::INFINITY;
-                for (d, l) in dist.iter_mut().zip(&pool) {
-                    if let Some(l) = *l {
-                        *d = lane_distance(net.lane(l), cache.get(&net, l), &me, profile);
-                        best = best.min(d.hi());
-                    }
-                }
-                let mut n_lanes = 1;
-                for (d, l) in dist.iter().zip(&pool).skip(1) {
-                    if l.is_some() && d.lo() <= best && n_lanes < lanes.len() {
-                        lanes[n_lanes] = *l;
-                        n_lanes += 1;
-                    }
-                }
-            }
-            prev_lane = prev_lane.filter(|p| lanes.contains(&Some(*p)));
-            let mut fronts = [None; 3];
-            let mut target_fronts = [None; 3];
-            let mut heading = None;
-            let (steering, acceleration) = if v.crashed {
-                (Interval::ZERO, -me.speed)
+            let lanes = t.lanes;
+            let d = self.decide(k, &me, &mut cache, &agents, &net);
+            agents[i].targets = d.modes.lanes();
+            let view = View { net: &net, profile, agents: &agents };
+            let full_acc = symmetric(v.params.acc_max);
+            // The longitudinal law on each possible lane behind each possible front; 1.12.1
+            // also takes the minimum with the law behind each front on a different target.
+            let mut acc: Option<Interval> = None;
+            let mut hull = |a: Interval| acc = Some(acc.map_or(a, |x: Interval| x.hull(a)));
+            if !lanes.is_complete() || !d.modes.complete {
+                hull(full_acc);
             } else {
-                let mut steering: Option<Interval> = None;
-                for c in targets.iter().flatten() {
-                    let d =
-                        sound::steering(&me, &theta, net.lane(*c), cache.get(&net, *c), profile);
-                    steering = Some(steering.map_or(d, |s| s.hull(d)));
+                for l in lanes.iter() {
+                    let mut mine = agents[i];
+                    mine.lanes = LaneSet::one(l);
+                    let (fronts, _) = view.neighbours(i, cache.get(&net, l).0, l);
+                    if !fronts.complete {
+                        hull(full_acc);
+                        continue;
+                    }
+                    let ahead = |c: &decide::Cands| {
+                        let mut out: Option<Interval> = None;
+                        for f in c.options() {
+                            let a = view.law(&theta, &v.params, Some(&mine), f.map(|f| &agents[f]));
+                            out = Some(out.map_or(a, |o| o.hull(a)));
+                        }
+                        out.unwrap_or(full_acc)
+                    };
+                    let a_lane = ahead(&fronts);
+                    if profile == Profile::V2018 {
+                        hull(a_lane);
+                        continue;
+                    }
+                    for &(c, _) in d.modes.iter() {
+                        if c == l {
+                            hull(a_lane);
+                            continue;
+                        }
+                        let (target_fronts, _) = view.neighbours(i, cache.get(&net, c).0, c);
+                        if target_fronts.complete {
+                            hull(a_lane.min(ahead(&target_fronts)));
+                        } else {
+                            hull(full_acc);
+                        }
+                    }
                 }
-                // Each candidate target's monotone heading bound; their hull covers every
-                // trajectory following one of them.
-                if let Some(d) = steering {
-                    for c in targets.iter().flatten() {
-                        let sr = cache.get(&net, *c);
-                        let n = sound::heading_step(&me, &theta, net.lane(*c), sr, d, dt, profile);
+            }
+            let mut acceleration = sound::clip_acceleration(acc.unwrap_or(full_acc), &v.params);
+            // The steering towards each possible target, and each one's monotone heading bound.
+            let clip = symmetric(profile.control().max_steering);
+            let mut steering: Option<Interval> = None;
+            let mut heading: Option<Interval> = None;
+            if d.modes.complete {
+                for &(c, _) in d.modes.iter() {
+                    let s = sound::steering(&me, &theta, net.lane(c), cache.get(&net, c), profile);
+                    steering = Some(steering.map_or(s, |x| x.hull(s)));
+                }
+                if let Some(st) = steering {
+                    for &(c, _) in d.modes.iter() {
+                        let sr = cache.get(&net, c);
+                        let n = sound::heading_step(&me, &theta, net.lane(c), sr, st, dt, profile);
                         let Some(n) = n else {
                             heading = None;
                             break;
@@ -420,64 +489,45 @@ impl IntervalScene {
                         heading = Some(heading.map_or(n, |h: Interval| h.hull(n)));
                     }
                 }
-                let law = |s_me: Interval, lane: LaneIndex, f: Option<usize>| {
-                    let fb = f.map(|j| self.box_of(j));
-                    let front = fb
-                        .as_ref()
-                        .map(|b| (b, geometry::local_coordinates(net.lane(lane), b.position()).0));
-                    sound::acceleration(
-                        &me,
-                        s_me,
-                        v.target_speed,
-                        front,
-                        &theta,
-                        &v.params,
-                        profile,
-                    )
-                };
-                if profile == Profile::V1_12 {
-                    for (m, c) in targets.iter().enumerate() {
-                        if let Some(c) = *c
-                            && lanes.iter().any(|l| l.is_some_and(|l| l != c))
-                        {
-                            target_fronts[m] = self.nominal.neighbours(i, Some(c)).0;
-                        }
-                    }
-                }
-                let mut acc: Option<Interval> = None;
-                for (n, l) in lanes.iter().enumerate() {
-                    let Some(l) = *l else { continue };
-                    let front = self.nominal.neighbours(i, Some(l)).0;
-                    fronts[n] = front;
-                    let s_me = cache.get(&net, l).0;
-                    let a_lane = law(s_me, l, front);
-                    for (m, c) in targets.iter().enumerate() {
-                        let Some(c) = *c else { continue };
-                        let a = if profile == Profile::V2018 || c == l {
-                            a_lane
-                        } else {
-                            a_lane.min(law(s_me, l, target_fronts[m]))
-                        };
-                        acc = Some(acc.map_or(a, |x| x.hull(a)));
-                    }
-                }
-                (
-                    steering.unwrap_or(Interval::ZERO),
-                    sound::clip_acceleration(acc.unwrap_or(Interval::ENTIRE), &v.params),
-                )
-            };
+            }
+            let mut steering = steering.unwrap_or(clip);
+            if t.maybe_crashed {
+                // A crashed vehicle steers 0 and brakes by its speed (`integrate_begin`); its
+                // heading stays.
+                steering = steering.hull(Interval::ZERO);
+                acceleration = acceleration.hull(-me.speed);
+                heading = heading.map(|h| h.hull(me.heading));
+            }
             let tr = &mut self.tracked[k];
-            tr.prev_target = prev;
-            tr.prev_lane = prev_lane;
-            tr.decision = FrameDecision { lanes, fronts, targets, target_fronts };
+            tr.decision =
+                FrameDecision { lanes, targets: d.modes.lanes(), maybe_crashed: tr.maybe_crashed };
+            tr.modes = d.modes;
+            tr.timer = d.timer;
             tr.steering = steering;
             tr.acceleration = acceleration;
             tr.heading = heading;
             tr.local = local;
         }
+        self.nominal.step(dt);
+        if profile == Profile::V2018 {
+            self.crashes_2018(&agents, dt);
+        }
         for t in &mut self.tracked {
-            let old = sound_box(&t.bounds);
+            let mut old = sound_box(&t.bounds);
+            if let Some(floor) = t.speed_floor.take() {
+                // A 2018 crash within the frame may lower the speed the step integrates with.
+                old.speed = old.speed.hull(floor);
+            }
             let mut b = sound::kinematics(&old, t.steering, t.acceleration, dt, profile);
+            if t.pending_impact {
+                // 1.12.1 applies a pending impact (at most half the rectangles' diagonal) in
+                // this step, and the vehicle is crashed from then on.
+                b.x = b.x.inflate(IMPACT).unwrap_or(Interval::ENTIRE);
+                b.y = b.y.inflate(IMPACT).unwrap_or(Interval::ENTIRE);
+                t.local = None;
+                t.pending_impact = false;
+                t.maybe_crashed = true;
+            }
             // The carried local coordinates, one step on; the position box is cut to their
             // polar box (both enclose the position).
             t.local = t.local.and_then(|l| {
@@ -496,9 +546,196 @@ impl IntervalScene {
             if let Some(h) = t.heading.and_then(|h| h.intersect(b.heading)) {
                 b.heading = h;
             }
+            if let Some(floor) = t.crash_floor.take() {
+                // A 2018 crash after the step sets the speed to the minimum of the two.
+                b.speed = b.speed.hull(floor);
+            }
             t.bounds = bounds_of(&b);
+            t.timer = [t.timer[0] + dt, t.timer[1] + dt];
+            t.lanes = decide::closest_lanes(&net, &b, profile, &t.lanes);
         }
-        self.nominal.step(dt);
+        if profile == Profile::V1_12 {
+            self.crashes_1_12(&agents, dt);
+        }
+        self.agents.0 = agents;
+    }
+
+    /// The discrete decisions of tracked vehicle `k` this frame (`follow_road`, then the lane
+    /// change policy), as sets.
+    fn decide(
+        &self,
+        k: usize,
+        me: &SoundBox,
+        cache: &mut LocalCache,
+        agents: &[Agent],
+        net: &crate::network::RoadNetwork,
+    ) -> Decided {
+        let t = &self.tracked[k];
+        let i = t.index;
+        let v = &self.nominal.vehicles()[i];
+        let profile = self.nominal.profile();
+        let view = View { net, profile, agents };
+        // follow_road: trajectories past the switching point of their target take the next
+        // lane (every branch the box and a draw allow), the others keep it.
+        let mut modes = t.modes.empty_like();
+        for &(c, offset) in t.modes.iter() {
+            let s = cache.get(net, c).0;
+            let switch = net.lane(c).length() - VEHICLE_LENGTH / 2.0;
+            if s.hi() > switch {
+                decide::next_lanes(net, c, t.route.at_offset(offset), me, profile, &mut modes);
+            }
+            // (Interval bounds are never NaN.)
+            if s.lo() <= switch {
+                modes.insert(c, offset);
+            }
+        }
+        let mut timer = t.timer;
+        if v.enable_lane_change {
+            if t.lanes.is_complete() && modes.complete {
+                let after_road = modes;
+                let delay = v.params.lane_change_delay;
+                let (mut may_reset, mut sure_reset) = (false, !t.maybe_crashed);
+                for l in t.lanes.iter() {
+                    for &(c, offset) in after_road.iter() {
+                        if l != c {
+                            sure_reset = false;
+                            if l.road == c.road && view.may_abort(i, l, c, &v.params) {
+                                modes.insert(l, offset);
+                            }
+                            continue;
+                        }
+                        sure_reset &= timer[0] > delay;
+                        if timer[1] <= delay {
+                            continue;
+                        }
+                        may_reset = true;
+                        let route = t.route.at_offset(offset);
+                        let preferred = route
+                            .first()
+                            .and_then(|s| s.lane)
+                            .filter(|&id| profile == Profile::V1_12 || id != 0)
+                            .is_some();
+                        let (sides, n) = net.side_lanes(l);
+                        for &side in &sides[..n] {
+                            if !decide::may_reach(net.lane(side), me) {
+                                continue;
+                            }
+                            if profile == Profile::V1_12 && me.speed.mag() < 1.0 {
+                                continue;
+                            }
+                            if view.mobil_may(i, l, side, &t.theta_box, &v.params, preferred) {
+                                modes.insert(side, offset);
+                            }
+                        }
+                    }
+                }
+                if may_reset {
+                    timer = if sure_reset { [0.0, 0.0] } else { [0.0, timer[1]] };
+                }
+            } else {
+                modes.complete = false;
+                timer[0] = 0.0;
+            }
+        }
+        if t.maybe_crashed {
+            // A crashed vehicle skips its decisions.
+            modes.union(&t.modes);
+            timer = [timer[0].min(t.timer[0]), timer[1].max(t.timer[1])];
+        }
+        Decided { modes, timer }
+    }
+
+    /// 2018 collisions (each vehicle checks every other right after its own step): for every
+    /// pair that may touch within the frame, both may be crashed from now on, may integrate
+    /// this step with crashed dynamics, and may leave it with the other's speed.
+    fn crashes_2018(&mut self, agents: &[Agent], dt: f64) {
+        let n = agents.len();
+        let a_max = self.tracked.iter().map(|t| self.nominal.vehicles()[t.index].params.acc_max);
+        let a_max = a_max.fold(0.0f64, f64::max);
+        // Where each vehicle may be during the frame, and the lowest speed it may have.
+        let mut reach = Vec::with_capacity(n);
+        for (j, a) in agents.iter().enumerate() {
+            let post = self.nominal.vehicles()[j];
+            let (lo, hi) = a.bx.speed.bounds();
+            let ds = (lo.abs().max(hi.abs()) + a_max * dt) * dt + 1e-9;
+            let x = a.bx.x.inflate(ds).unwrap_or(Interval::ENTIRE).hull(point(post.position.x));
+            let y = a.bx.y.inflate(ds).unwrap_or(Interval::ENTIRE).hull(point(post.position.y));
+            let low = lo.min(post.speed);
+            let floor = low - (low.abs() + a_max) * dt - 1e-9;
+            reach.push((x, y, floor));
+        }
+        let tracked: Vec<usize> = self.tracked.iter().map(|t| t.index).collect();
+        let mut floor: Vec<f64> = reach.iter().map(|r| r.2).collect();
+        let mut hit = vec![false; n];
+        let close = |a: usize, b: usize| {
+            let gap = |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
+            let (dx, dy) = (gap(reach[a].0, reach[b].0), gap(reach[a].1, reach[b].1));
+            dx * dx + dy * dy <= LENGTH * LENGTH * (1.0 + 1e-9) + 1e-9
+        };
+        // Speeds propagate along chains of crashes: the floor of a connected group is its
+        // minimum.
+        for _ in 0..n {
+            let mut changed = false;
+            for &a in &tracked {
+                for b in 0..n {
+                    if a != b && close(a, b) {
+                        hit[a] = true;
+                        let m = floor[a].min(floor[b]);
+                        changed |= m < floor[a] || m < floor[b];
+                        floor[a] = m;
+                        floor[b] = m;
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        for t in &mut self.tracked {
+            if hit[t.index] {
+                t.maybe_crashed = true;
+                let f = point(floor[t.index]);
+                t.speed_floor = Some(f);
+                t.crash_floor = Some(f);
+                t.steering = t.steering.hull(Interval::ZERO);
+                let v = sound_box(&t.bounds).speed.hull(f);
+                t.acceleration = t.acceleration.hull(-v);
+                t.heading = t.heading.map(|h| h.hull(sound_box(&t.bounds).heading));
+            }
+        }
+    }
+
+    /// 1.12.1 collisions (pairs after every step): a pair whose rectangles may intersect or be
+    /// about to may be crashed from now on, with an impact pending for the next step.
+    fn crashes_1_12(&mut self, agents: &[Agent], dt: f64) {
+        let diagonal = (LENGTH * LENGTH + WIDTH * WIDTH).sqrt();
+        let n = agents.len();
+        let post = |j: usize| -> SoundBox {
+            self.tracked.iter().find(|t| t.index == j).map_or_else(
+                || sound_box(&StateBounds::point(&self.nominal.vehicles()[j])),
+                |t| sound_box(&t.bounds),
+            )
+        };
+        let mut hit = vec![false; n];
+        for a in 0..n {
+            for b in a + 1..n {
+                let (pa, pb) = (post(a), post(b));
+                let gap =
+                    |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
+                let (dx, dy) = (gap(pa.x, pb.x), gap(pa.y, pb.y));
+                let reach = diagonal + pa.speed.mag().max(pb.speed.mag()) * dt + 1e-9;
+                if (dx * dx + dy * dy).sqrt() <= reach {
+                    hit[a] = true;
+                    hit[b] = true;
+                }
+            }
+        }
+        for t in &mut self.tracked {
+            if hit[t.index] {
+                t.maybe_crashed = true;
+                t.pending_impact = true;
+            }
+        }
     }
 
     fn compat_frame(&mut self, dt: f64) {
@@ -686,7 +923,13 @@ impl IntervalRoundabout {
     /// The reward lower bound of the state reached by `action`, clamped to \[0, 1\].
     #[must_use]
     pub fn reward_lower_bound(&self, state: &IntervalScene, action: MetaAction) -> f64 {
-        RewardModel::of(self.env.config().profile).reward(state.nominal(), action).clamp(0.0, 1.0)
+        let r = self.env.reward_model().reward(state.nominal(), action).clamp(0.0, 1.0);
+        // 1.12.1 multiplies by `on_road`: after a crash (whose impact moves the ego by an
+        // amount the interval state does not know) the ego may be off the road, reward 0.
+        if self.env.config().profile == Profile::V1_12 && state.possibly_crashed() {
+            return 0.0;
+        }
+        r
     }
 }
 

@@ -4,11 +4,9 @@
 //! observer.
 //!
 //! Samples: the same scene with each interval vehicle's θ drawn from Θ (vertices and interior
-//! points, independently per vehicle and component), the same ego actions. A sampled vehicle
-//! is checked at a frame while its discrete decisions (current lane, target lane among the
-//! predictor's candidates, front vehicles) match those the prediction assumed, the vehicles
-//! it follows are still checked, and nothing has crashed (the documented scope of soundness);
-//! the tests report how many states that covers.
+//! points, independently per vehicle and component), the same ego actions. Every vehicle-frame
+//! is checked, whatever discrete decisions (lanes, targets, lane changes, fronts, crashes
+//! between other vehicles) the sample makes, until the ego crashes (a terminal state).
 
 use std::sync::Arc;
 
@@ -16,7 +14,7 @@ use proptest::prelude::*;
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use traffic::{
-    Behavior, CollisionTest, DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene, LaneIndex,
+    Behavior, CollisionTest, DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene,
     LinearParams, MetaAction, ParamBox, Predictor, Profile, RewardModel, RoadNetwork, Roundabout,
     RoundaboutConfig, Scene, SpeedGrid, StateBounds, Vehicle,
 };
@@ -79,31 +77,6 @@ fn straight(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
     scene
 }
 
-/// Whether the sample's vehicle `i` (current lane `lane` before acting, state after acting)
-/// made decisions the prediction covered; also returns the fronts it used.
-fn in_scope(
-    sample: &Scene,
-    i: usize,
-    lane: LaneIndex,
-    d: &traffic::FrameDecision,
-) -> (bool, [Option<usize>; 2]) {
-    let v = sample.vehicles()[i];
-    let front = sample.neighbours(i, Some(lane)).0;
-    let Some(l) = d.lanes.iter().position(|x| *x == Some(lane)) else {
-        return (false, [front, None]);
-    };
-    let Some(m) = d.targets.iter().position(|t| *t == Some(v.target_lane)) else {
-        return (false, [front, None]);
-    };
-    let mut ok = front == d.fronts[l];
-    let mut target_front = None;
-    if sample.profile() == Profile::V1_12 && v.target_lane != lane {
-        target_front = sample.neighbours(i, Some(v.target_lane)).0;
-        ok &= target_front == d.target_fronts[m];
-    }
-    (ok, [front, target_front])
-}
-
 fn random_actions(rng: &mut ChaCha8Rng, n: usize) -> Vec<MetaAction> {
     (0..n).map(|_| MetaAction::ALL[rng.random_range(0..5)]).collect()
 }
@@ -111,13 +84,16 @@ fn random_actions(rng: &mut ChaCha8Rng, n: usize) -> Vec<MetaAction> {
 /// Counts of one run.
 #[derive(Default, Clone, Copy, Debug)]
 struct Tally {
-    /// Vehicle-frames predicted.
+    /// Vehicle-frames predicted and checked.
     total: usize,
-    /// Vehicle-frames whose sample was within the documented scope.
-    checked: usize,
-    /// Checked vehicle-frames outside the sound bounds.
+    /// Vehicle-frames whose prediction covered more than one discrete state (several lanes or
+    /// targets, or a possible crash).
+    ambiguous: usize,
+    /// Vehicle-frames whose sample had crashed into another vehicle.
+    crashed: usize,
+    /// Vehicle-frames outside the sound bounds.
     sound_misses: usize,
-    /// Checked vehicle-frames outside the compat bounds (any component).
+    /// Vehicle-frames outside the compat bounds (any component).
     compat_misses: usize,
     /// Per component (x, y, ψ, v) compat misses.
     compat_component: [usize; 4],
@@ -126,13 +102,21 @@ struct Tally {
 impl Tally {
     fn add(&mut self, o: &Tally) {
         self.total += o.total;
-        self.checked += o.checked;
+        self.ambiguous += o.ambiguous;
+        self.crashed += o.crashed;
         self.sound_misses += o.sound_misses;
         self.compat_misses += o.compat_misses;
         for k in 0..4 {
             self.compat_component[k] += o.compat_component[k];
         }
     }
+}
+
+/// One interval vehicle's bounds and decisions at a frame.
+type Predicted = (StateBounds, traffic::FrameDecision);
+
+fn ego_crashed(s: &Scene) -> bool {
+    s.ego().is_some_and(|e| e.crashed)
 }
 
 /// Runs the sound predictor (and optionally the compat observer) and one sampled scene over
@@ -155,18 +139,16 @@ fn run(
     for &i in &tracked {
         sample.vehicles_mut()[i].behavior = Behavior::Linear(draw_theta(rng, &theta));
     }
-    let n = sample.vehicles().len();
-    let mut diverged = vec![false; n];
     let mut tally = Tally::default();
     for &a in actions {
-        let mut frames: Vec<Vec<(StateBounds, traffic::FrameDecision)>> = Vec::new();
+        let mut frames: Vec<(Vec<Predicted>, Option<Vehicle>)> = Vec::new();
         sound.step_decision_with(a, FRAMES_PER_DECISION, DT, u32::MAX, |s| {
-            frames.push(
-                tracked
-                    .iter()
-                    .map(|&i| (s.bounds(i).expect("b"), s.decision(i).expect("d")))
-                    .collect(),
-            );
+            let b = tracked
+                .iter()
+                .map(|&i| (s.bounds(i).expect("b"), s.decision(i).expect("d")))
+                .collect();
+            let ego = (!ego_crashed(s.nominal())).then(|| s.nominal().ego().copied()).flatten();
+            frames.push((b, ego));
         });
         let mut compat_frames: Vec<Vec<StateBounds>> = Vec::new();
         if let Some(o) = obs.as_mut() {
@@ -175,36 +157,42 @@ fn run(
             });
         }
         sample.ego_act(a);
-        for (f, frame) in frames.iter().enumerate() {
-            let lanes: Vec<LaneIndex> = sample.vehicles().iter().map(|v| v.lane).collect();
+        for (f, (frame, nominal_ego)) in frames.iter().enumerate() {
             sample.act();
-            for (k, &i) in tracked.iter().enumerate() {
-                let (_, dec) = frame[k];
-                let (ok, used) = in_scope(&sample, i, lanes[i], &dec);
-                let ok = ok && used.iter().flatten().all(|&j| !diverged[j]);
-                if !ok {
-                    diverged[i] = true;
-                }
-            }
             sample.step(DT);
-            if sample.vehicles().iter().chain(sound.nominal().vehicles()).any(|v| v.crashed) {
+            // The ego is exact (its decisions read no other vehicle) until it crashes.
+            let Some(nominal_ego) = nominal_ego else { return (tally, None) };
+            if ego_crashed(&sample) {
                 return (tally, None);
+            }
+            let e = sample.ego().expect("ego");
+            if (e.position, e.heading, e.speed)
+                != (nominal_ego.position, nominal_ego.heading, nominal_ego.speed)
+            {
+                return (
+                    tally,
+                    Some(format!("{profile:?} frame {f}: the sampled ego left the nominal ego")),
+                );
             }
             for (k, &i) in tracked.iter().enumerate() {
                 tally.total += 1;
-                if diverged[i] {
-                    continue;
-                }
-                tally.checked += 1;
                 let v = sample.vehicles()[i];
-                let (b, _) = frame[k];
+                let (b, d) = frame[k];
+                tally.ambiguous += usize::from(
+                    d.lanes.len() > 1
+                        || d.targets.len() > 1
+                        || !d.lanes.is_complete()
+                        || !d.targets.is_complete()
+                        || d.maybe_crashed,
+                );
+                tally.crashed += usize::from(v.crashed);
                 if !b.contains(&v) {
                     tally.sound_misses += 1;
                     return (
                         tally,
                         Some(format!(
-                            "{profile:?} frame {f} vehicle {i}: x {} y {} psi {} v {} outside {b:?}",
-                            v.position.x, v.position.y, v.heading, v.speed
+                            "{profile:?} frame {f} vehicle {i}: x {} y {} psi {} v {} lane {:?} target {:?} outside {b:?} {d:?}",
+                            v.position.x, v.position.y, v.heading, v.speed, v.lane, v.target_lane
                         )),
                     );
                 }
@@ -233,9 +221,8 @@ proptest! {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let scene = roundabout(profile, seed);
         let actions = random_actions(&mut rng, 5);
-        let (t, failure) = run(&scene, &actions, &mut rng, false);
+        let (_, failure) = run(&scene, &actions, &mut rng, false);
         prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
-        prop_assert!(t.total == 0 || t.checked > 0);
     }
 
     /// Every sampled straight-road trajectory stays in the sound bounds for 75 frames.
@@ -270,13 +257,13 @@ fn compat_observer_miss_rate() {
                     all.add(&t);
                 }
             }
-            let pct = |x: usize| 100.0 * x as f64 / all.checked.max(1) as f64;
+            let pct = |x: usize| 100.0 * x as f64 / all.total.max(1) as f64;
             eprintln!(
-                "miss rate {:4} {kind:10}: checked {} of {} vehicle-frames ({:.1} %); sound misses {}; compat misses {:.2} % (x {:.2} %, y {:.2} %, psi {:.2} %, v {:.2} %)",
+                "miss rate {:4} {kind:10}: {} vehicle-frames ({:.1} % with several discrete states, {:.2} % of samples crashed into another vehicle); sound misses {}; compat misses {:.2} % (x {:.2} %, y {:.2} %, psi {:.2} %, v {:.2} %)",
                 profile.name(),
-                all.checked,
                 all.total,
-                100.0 * all.checked as f64 / all.total.max(1) as f64,
+                pct(all.ambiguous),
+                pct(all.crashed),
                 all.sound_misses,
                 pct(all.compat_misses),
                 pct(all.compat_component[0]),
@@ -285,13 +272,13 @@ fn compat_observer_miss_rate() {
                 pct(all.compat_component[3]),
             );
             assert_eq!(all.sound_misses, 0);
-            assert!(all.checked * 2 > all.total, "{profile:?} {kind}: coverage below half");
+            assert!(all.total > 50_000, "{profile:?} {kind}: only {} vehicle-frames", all.total);
         }
     }
 }
 
-/// Discounted sums over the prefix of decisions where the sample stays in the documented scope:
-/// (interval lower bounds, point rewards, decisions compared).
+/// Discounted sums over a 5-decision episode (each side until it is terminal): (interval lower
+/// bounds, point rewards, decisions compared).
 fn lower_bound_sums(profile: Profile, seed: u64, gamma: f64) -> (f64, f64, usize) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
@@ -309,48 +296,25 @@ fn lower_bound_sums(profile: Profile, seed: u64, gamma: f64) -> (f64, f64, usize
     let reward = RewardModel::of(profile);
     let (mut lo_sum, mut point_sum, mut discount) = (0.0, 0.0, 1.0);
     let (mut interval_done, mut point_done) = (false, false);
-    let mut diverged = vec![false; sample.vehicles().len()];
     let mut compared = 0;
     for &a in &actions {
-        // The sample's decision, frame by frame, checking the prediction's assumptions.
-        let mut frames: Vec<Vec<traffic::FrameDecision>> = Vec::new();
         let mut out = Outcome2::default();
         if !interval_done {
-            let o =
-                state.step_decision_with(a, FRAMES_PER_DECISION, DT, env.config().duration, |s| {
-                    frames.push(tracked.iter().map(|&i| s.decision(i).expect("d")).collect());
-                });
+            let o = state.step_decision(a, FRAMES_PER_DECISION, DT, env.config().duration);
             out.interval = Some((mdp.reward_lower_bound(&state, a), o));
         }
-        let mut scope = true;
         if !point_done {
             sample.ego_act(a);
-            for f in 0..FRAMES_PER_DECISION as usize {
-                let lanes: Vec<LaneIndex> = sample.vehicles().iter().map(|v| v.lane).collect();
+            for _ in 0..FRAMES_PER_DECISION {
                 sample.act();
-                if let Some(frame) = frames.get(f) {
-                    for (k, &i) in tracked.iter().enumerate() {
-                        let d = frame[k];
-                        let (ok, used) = in_scope(&sample, i, lanes[i], &d);
-                        let ok = ok && used.iter().flatten().all(|&j| !diverged[j]);
-                        diverged[i] |= !ok;
-                    }
-                }
                 sample.step(DT);
-                let others_crashed = sample.vehicles().iter().any(|v| !v.is_ego() && v.crashed);
-                scope &= !diverged.iter().any(|&d| d) && !others_crashed;
-                let ego_crashed = sample.ego().is_some_and(|e| e.crashed);
-                if profile == Profile::V2018 && ego_crashed {
+                if profile == Profile::V2018 && ego_crashed(&sample) {
                     break;
                 }
             }
             let r = reward.reward(&sample, a).clamp(0.0, 1.0);
-            out.point = Some((r, sample.ego().is_some_and(|e| e.crashed)));
-        }
-        // Once the interval side is terminal its sum is final and the point side only adds
-        // non-negative rewards, so scope no longer matters.
-        if !scope && out.interval.is_some() {
-            break;
+            // (The 2018 duration, 11 decisions, is beyond these 5.)
+            out.point = Some((r, ego_crashed(&sample)));
         }
         compared += 1;
         if let Some((r, terminal)) = out.interval {
@@ -386,10 +350,9 @@ proptest! {
     }
 }
 
-/// The lower-bound property compares most decisions (the scope is not vacuous) and the bound
-/// is strict where the worst case bites.
+/// The lower-bound property over 400 episodes, and how often the bound is strict.
 #[test]
-fn lower_bound_property_covers_most_decisions() {
+fn lower_bound_property_holds_on_whole_episodes() {
     let (mut compared, mut strict) = (0, 0);
     for seed in 0..200u64 {
         for profile in Profile::ALL {
@@ -399,11 +362,8 @@ fn lower_bound_property_covers_most_decisions() {
             strict += usize::from(lo < point - 1e-9);
         }
     }
-    eprintln!(
-        "lower bound: {compared} of {} decisions compared, strict in {strict} of 400 runs",
-        400 * 5
-    );
-    assert!(compared * 2 > 400 * 5, "only {compared} decisions compared");
+    eprintln!("lower bound: {compared} decisions compared, strict in {strict} of 400 runs");
+    assert_eq!(compared, 400 * 5);
 }
 
 #[test]

@@ -1,0 +1,702 @@
+//! The discrete decisions of the interval vehicles, as sets: which lane a vehicle may be on
+//! (the closest-lane search over the box), which lanes it may be heading to (`follow_road`,
+//! MOBIL lane changes and their abort rule, every branch a route or a random draw may take),
+//! and which vehicles may be in front of or behind it on a lane (`neighbour_vehicles` over
+//! the boxes).
+//!
+//! Every function returns a **superset** of what the point code can decide for some point of
+//! the boxes (and some θ ∈ Θ): a decision that depends on a comparison is kept when the
+//! comparison may go either way over the boxes. Sets are small fixed-capacity lists; one that
+//! would overflow becomes *incomplete* ("any lane", "any vehicle"), and the callers fall back
+//! to bounds that hold whatever the decision (the steering and acceleration clips).
+
+use interval::Interval;
+
+use super::geometry::{self, PosBox};
+use super::sound::{self, SoundBox, ThetaBox};
+use crate::lane::{Lane, VEHICLE_LENGTH};
+use crate::network::{LaneIndex, RoadNetwork, Route};
+use crate::profile::{DriverParams, Profile};
+use crate::vehicle::LENGTH;
+
+/// Capacity of a decision set; beyond it the set becomes incomplete.
+pub const SET_CAPACITY: usize = 8;
+
+/// A set of lanes some trajectory of an interval vehicle may have; or, when not
+/// [complete](LaneSet::is_complete), an unknown set (any lane).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LaneSet {
+    lanes: [LaneIndex; SET_CAPACITY],
+    len: u8,
+    complete: bool,
+}
+
+impl LaneSet {
+    /// The empty (complete) set.
+    pub(crate) const EMPTY: Self =
+        Self { lanes: [LaneIndex { road: 0, id: 0 }; SET_CAPACITY], len: 0, complete: true };
+
+    /// The set of one lane.
+    #[must_use]
+    pub(crate) fn one(lane: LaneIndex) -> Self {
+        let mut s = Self::EMPTY;
+        s.insert(lane);
+        s
+    }
+
+    /// Adds a lane (the set becomes incomplete if full).
+    pub(crate) fn insert(&mut self, lane: LaneIndex) {
+        if self.listed(lane) {
+            return;
+        }
+        if usize::from(self.len) == SET_CAPACITY {
+            self.complete = false;
+            return;
+        }
+        self.lanes[usize::from(self.len)] = lane;
+        self.len += 1;
+    }
+
+    /// Makes the set unknown.
+    pub(crate) fn forget(&mut self) {
+        self.complete = false;
+    }
+
+    fn listed(&self, lane: LaneIndex) -> bool {
+        self.lanes[..usize::from(self.len)].contains(&lane)
+    }
+
+    /// The listed lanes (all of them when complete).
+    pub fn iter(&self) -> impl Iterator<Item = LaneIndex> + '_ {
+        self.lanes[..usize::from(self.len)].iter().copied()
+    }
+
+    /// Number of listed lanes.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        usize::from(self.len)
+    }
+
+    /// Whether no lane is listed (and the set is complete).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0 && self.complete
+    }
+
+    /// Whether the listed lanes are all the possible ones (false: any lane is possible).
+    #[must_use]
+    pub fn is_complete(&self) -> bool {
+        self.complete
+    }
+
+    /// Whether `lane` may be in the set.
+    #[must_use]
+    pub fn may_contain(&self, lane: LaneIndex) -> bool {
+        !self.complete || self.listed(lane)
+    }
+
+    /// Whether the set is certainly `{lane}`.
+    #[must_use]
+    pub fn is_only(&self, lane: LaneIndex) -> bool {
+        self.complete && self.len == 1 && self.lanes[0] == lane
+    }
+}
+
+/// The target lanes an interval vehicle may follow, each with the offset of its route (routes
+/// only ever lose their first step, so one base route and an offset give each branch's route).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Modes {
+    items: [(LaneIndex, u8); SET_CAPACITY],
+    len: u8,
+    pub(crate) complete: bool,
+}
+
+impl Modes {
+    pub(crate) fn one(lane: LaneIndex, offset: u8) -> Self {
+        let mut m =
+            Self { items: [(LaneIndex::default(), 0); SET_CAPACITY], len: 0, complete: true };
+        m.insert(lane, offset);
+        m
+    }
+
+    pub(crate) fn empty_like(&self) -> Self {
+        Self { items: self.items, len: 0, complete: self.complete }
+    }
+
+    pub(crate) fn insert(&mut self, lane: LaneIndex, offset: u8) {
+        if self.items[..usize::from(self.len)].contains(&(lane, offset)) {
+            return;
+        }
+        if usize::from(self.len) == SET_CAPACITY {
+            self.complete = false;
+            return;
+        }
+        self.items[usize::from(self.len)] = (lane, offset);
+        self.len += 1;
+    }
+
+    pub(crate) fn union(&mut self, other: &Self) {
+        self.complete &= other.complete;
+        for &(l, o) in other.iter() {
+            self.insert(l, o);
+        }
+    }
+
+    pub(crate) fn iter(&self) -> std::slice::Iter<'_, (LaneIndex, u8)> {
+        self.items[..usize::from(self.len)].iter()
+    }
+
+    /// The target lanes as a set.
+    pub(crate) fn lanes(&self) -> LaneSet {
+        let mut s = LaneSet::EMPTY;
+        for &(l, _) in self.iter() {
+            s.insert(l);
+        }
+        if !self.complete {
+            s.forget();
+        }
+        s
+    }
+}
+
+/// What the decisions of one vehicle can see of another: its box, its possible current and
+/// target lanes, its target speed.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Agent {
+    pub(crate) bx: SoundBox,
+    pub(crate) lanes: LaneSet,
+    pub(crate) targets: LaneSet,
+    pub(crate) target_speed: f64,
+}
+
+/// Vehicles that may be the front (or rear) neighbour on a lane: indices into the scene, and
+/// whether there may be none. Incomplete when too many are possible.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Cands {
+    items: [u16; SET_CAPACITY],
+    len: u8,
+    pub(crate) none: bool,
+    pub(crate) complete: bool,
+}
+
+impl Cands {
+    const EMPTY: Self = Self { items: [0; SET_CAPACITY], len: 0, none: true, complete: true };
+
+    fn push(&mut self, j: usize) {
+        if usize::from(self.len) == SET_CAPACITY {
+            self.complete = false;
+            return;
+        }
+        self.items[usize::from(self.len)] = j as u16;
+        self.len += 1;
+    }
+
+    /// The possible neighbours, `None` standing for "no neighbour".
+    pub(crate) fn options(&self) -> impl Iterator<Item = Option<usize>> + Clone + '_ {
+        self.items[..usize::from(self.len)]
+            .iter()
+            .map(|&j| Some(usize::from(j)))
+            .chain(self.none.then_some(None))
+    }
+}
+
+/// The scene as the decisions of one frame see it.
+pub(crate) struct View<'a> {
+    pub(crate) net: &'a RoadNetwork,
+    pub(crate) profile: Profile,
+    pub(crate) agents: &'a [Agent],
+}
+
+/// Encloses the closest-lane metric of the profile over the box: the L1 lane distance, plus
+/// the heading difference in 1.12.1.
+pub(crate) fn lane_metric(
+    lane: &Lane,
+    (s, r): (Interval, Interval),
+    b: &SoundBox,
+    profile: Profile,
+) -> Interval {
+    let d = l1(lane, s, r);
+    match profile {
+        Profile::V2018 => d,
+        Profile::V1_12 => d + geometry::wrap(b.heading - geometry::heading_at(lane, s)).abs(),
+    }
+}
+
+/// The L1 lane distance `|r| + max(s − length, 0) + max(−s, 0)`.
+fn l1(lane: &Lane, s: Interval, r: Interval) -> Interval {
+    r.abs() + (s - lane.length()).max(Interval::ZERO) + (-s).max(Interval::ZERO)
+}
+
+/// Squared distance between a position box and an axis-aligned box `[x0, y0, x1, y1]`.
+fn box_gap2(p: &PosBox, b: [f64; 4]) -> f64 {
+    let dx = (b[0] - p.x.hi()).max(p.x.lo() - b[2]).max(0.0);
+    let dy = (b[1] - p.y.hi()).max(p.y.lo() - b[3]).max(0.0);
+    dx * dx + dy * dy
+}
+
+/// Every lane that may be the closest lane (`RoadNetwork::closest_lane`: the first minimum of
+/// the profile's metric over every lane) of some point of the box: the lanes whose metric's
+/// lower bound does not exceed the smallest upper bound. `hint` only speeds the search up.
+pub(crate) fn closest_lanes(
+    net: &RoadNetwork,
+    b: &SoundBox,
+    profile: Profile,
+    hint: &LaneSet,
+) -> LaneSet {
+    let p = b.position();
+    let mut best = f64::INFINITY;
+    for l in hint.iter() {
+        let lane = net.lane(l);
+        best = best.min(lane_metric(lane, geometry::local_coordinates(lane, p), b, profile).hi());
+    }
+    let mut found = [(LaneIndex::default(), 0.0f64); 2 * SET_CAPACITY];
+    let mut n = 0;
+    let mut overflow = false;
+    for &l in net.lanes_in_order() {
+        let lane = net.lane(l);
+        let pb = lane.prune_box();
+        // The metric is at least the distance to the centre line's bounding box over the
+        // shape's factor (`Lane::prune_box`), with a relative margin against rounding.
+        if box_gap2(&p, [pb[0], pb[1], pb[2], pb[3]]) > best * best * pb[4] * (1.0 + 1e-9) + 1e-9 {
+            continue;
+        }
+        let m = lane_metric(lane, geometry::local_coordinates(lane, p), b, profile);
+        best = best.min(m.hi());
+        if m.lo() <= best {
+            if n == found.len() {
+                overflow = true;
+            } else {
+                found[n] = (l, m.lo());
+                n += 1;
+            }
+        }
+    }
+    let mut out = LaneSet::EMPTY;
+    for &(l, lo) in &found[..n] {
+        if lo <= best {
+            out.insert(l);
+        }
+    }
+    if overflow || out.is_empty() {
+        out.forget();
+    }
+    out
+}
+
+/// Every outcome `(lane, route offset)` of `RoadNetwork::next_lane` from `current` with
+/// `route` for some point of the box (and any random draw): added to `out`.
+pub(crate) fn next_lanes(
+    net: &RoadNetwork,
+    current: LaneIndex,
+    mut route: Route,
+    b: &SoundBox,
+    profile: Profile,
+    out: &mut Modes,
+) {
+    let (_, to) = net.road_nodes(current.road);
+    let mut next: Option<(u16, Option<u16>)> = None;
+    if !route.is_empty() {
+        if route.first().map(|s| s.road) == Some(current.road) {
+            route.pop_front();
+        }
+        if let Some(step) = route.first()
+            && net.road_nodes(step.road).0 == to
+        {
+            next = Some((step.road, step.lane));
+        }
+    }
+    let offset = route.offset();
+    let successors = net.outgoing(to);
+    let current_count = net.lane_count(current.road);
+    // The ids of `road` whose L1 distance to the position box may be the smallest.
+    let closest_ids = |road: u16, p: PosBox, ids: &mut [bool; 64]| {
+        let count = net.lane_count(road).min(64);
+        let mut d = [Interval::ENTIRE; 64];
+        let mut best = f64::INFINITY;
+        for (id, d) in d.iter_mut().enumerate().take(count) {
+            let lane = net.lane(LaneIndex { road, id: id as u16 });
+            let (s, r) = geometry::local_coordinates(lane, p);
+            *d = l1(lane, s, r);
+            best = best.min(d.hi());
+        }
+        for id in 0..count {
+            ids[id] = d[id].lo() <= best;
+        }
+        count
+    };
+    match profile {
+        Profile::V2018 => {
+            let mut roads = [0u16; 64];
+            let n_roads = match next {
+                Some((road, _)) => {
+                    roads[0] = road;
+                    1
+                }
+                None if successors.is_empty() => {
+                    out.insert(current, offset);
+                    return;
+                }
+                None => {
+                    // A random draw: every successor.
+                    let n = successors.len().min(64);
+                    roads[..n].copy_from_slice(&successors[..n]);
+                    if successors.len() > 64 {
+                        out.complete = false;
+                    }
+                    n
+                }
+            };
+            for &road in &roads[..n_roads] {
+                if net.lane_count(road) == current_count {
+                    out.insert(LaneIndex { road, id: current.id }, offset);
+                } else {
+                    let mut ids = [false; 64];
+                    let count = closest_ids(road, b.position(), &mut ids);
+                    for (id, _) in ids.iter().enumerate().take(count).filter(|x| *x.1) {
+                        out.insert(LaneIndex { road, id: id as u16 }, offset);
+                    }
+                }
+            }
+        }
+        Profile::V1_12 => {
+            let lane = net.lane(current);
+            let (s, _) = geometry::local_coordinates(lane, b.position());
+            let Some(projected) = position(lane, s) else {
+                out.complete = false;
+                return;
+            };
+            // (road, id, distance) of `pick` for one road: every id it may pick.
+            let mut picks = [(0u16, 0u16, Interval::ENTIRE); 64];
+            let mut n_picks = 0;
+            let mut pick = |road: u16, given: Option<u16>| {
+                let mut push = |id: u16| {
+                    if n_picks < picks.len() {
+                        let l = net.lane(LaneIndex { road, id });
+                        let (s, r) = geometry::local_coordinates(l, projected);
+                        picks[n_picks] = (road, id, l1(l, s, r));
+                        n_picks += 1;
+                    }
+                };
+                if net.lane_count(road) == current_count {
+                    push(given.unwrap_or(current.id));
+                } else {
+                    let mut ids = [false; 64];
+                    let count = closest_ids(road, projected, &mut ids);
+                    for (id, _) in ids.iter().enumerate().take(count).filter(|x| *x.1) {
+                        push(id as u16);
+                    }
+                }
+            };
+            match next {
+                Some((road, given)) => pick(road, given),
+                None if successors.is_empty() => {
+                    out.insert(current, offset);
+                    return;
+                }
+                None => {
+                    for &road in successors {
+                        pick(road, None);
+                    }
+                }
+            }
+            if n_picks == picks.len() {
+                out.complete = false;
+            }
+            let picks = &picks[..n_picks];
+            // With a route step every pick is possible; without one, the (road, id) whose
+            // distance may be the smallest.
+            let best = picks.iter().map(|p| p.2.hi()).fold(f64::INFINITY, f64::min);
+            for &(road, id, d) in picks {
+                if next.is_some() || d.lo() <= best {
+                    out.insert(LaneIndex { road, id }, offset);
+                }
+            }
+        }
+    }
+}
+
+/// Encloses `lane.position(s, 0)` over `s` (widened by 1e-9 m for the point code's rounding).
+fn position(lane: &Lane, s: Interval) -> Option<PosBox> {
+    let p = match *lane.shape() {
+        crate::lane::Shape::Straight { start, end } => {
+            let d = end - start;
+            let len = (d.x * d.x + d.y * d.y).sqrt();
+            let dir = d / len;
+            PosBox { x: s * dir.x + start.x, y: s * dir.y + start.y }
+        }
+        crate::lane::Shape::Sine { start, end, amplitude, pulsation, phase } => {
+            let d = end - start;
+            let len = (d.x * d.x + d.y * d.y).sqrt();
+            let (dir, lat) = (d / len, glam::DVec2::new(-d.y / len, d.x / len));
+            let r = (s * pulsation + phase).sin() * amplitude;
+            PosBox { x: s * dir.x + r * lat.x + start.x, y: s * dir.y + r * lat.y + start.y }
+        }
+        crate::lane::Shape::Circular { .. } => super::local::position_box(lane, s, Interval::ZERO)?,
+    };
+    Some(PosBox { x: p.x.inflate(1e-9).ok()?, y: p.y.inflate(1e-9).ok()? })
+}
+
+impl View<'_> {
+    /// `neighbour_vehicles(me, lane)` over the boxes: the vehicles that may be the front (the
+    /// smallest `s ≥ s_me` among the vehicles on the lane) and the rear (the largest
+    /// `s < s_me`). `s_me` encloses the decider's own coordinate on the lane.
+    pub(crate) fn neighbours(
+        &self,
+        me: usize,
+        s_me: Interval,
+        lane_ix: LaneIndex,
+    ) -> (Cands, Cands) {
+        let lane = self.net.lane(lane_ix);
+        let margin = match self.profile {
+            Profile::V1_12 => 1.0,
+            Profile::V2018 => 0.0,
+        };
+        let lane_end = self.net.road_nodes(lane_ix.road).1;
+        let bbox = lane.on_lane_box(margin);
+        let half = lane.width() / 2.0 + margin;
+        // Possible candidates: (index, s interval, certainly on the lane).
+        let mut possible = [(0usize, Interval::ZERO, false); 4 * SET_CAPACITY];
+        let mut n = 0;
+        let (mut front, mut rear) = (Cands::EMPTY, Cands::EMPTY);
+        for (j, a) in self.agents.iter().enumerate() {
+            if j == me {
+                continue;
+            }
+            let mut filter_certain = true;
+            if self.profile == Profile::V2018 {
+                let passes = |l: LaneIndex| {
+                    l == lane_ix
+                        || (l.id == lane_ix.id && self.net.road_nodes(l.road).0 == lane_end)
+                };
+                if a.lanes.is_complete() {
+                    let count = a.lanes.iter().filter(|&l| passes(l)).count();
+                    if count == 0 {
+                        continue;
+                    }
+                    filter_certain = count == a.lanes.len();
+                } else {
+                    filter_certain = false;
+                }
+            }
+            let p = a.bx.position();
+            if box_gap2(&p, bbox) > 0.0 {
+                continue;
+            }
+            let inside = bbox[0] <= p.x.lo()
+                && p.x.hi() <= bbox[2]
+                && bbox[1] <= p.y.lo()
+                && p.y.hi() <= bbox[3];
+            let (s, r) = geometry::local_coordinates(lane, p);
+            let len = lane.length();
+            let may = r.mig() <= half && s.hi() >= -VEHICLE_LENGTH && s.lo() < len + VEHICLE_LENGTH;
+            if !may {
+                continue;
+            }
+            let sure = filter_certain
+                && inside
+                && r.mag() <= half
+                && s.lo() >= -VEHICLE_LENGTH
+                && s.hi() < len + VEHICLE_LENGTH;
+            if n == possible.len() {
+                front.complete = false;
+                rear.complete = false;
+                continue;
+            }
+            possible[n] = (j, s, sure);
+            n += 1;
+        }
+        let possible = &possible[..n];
+        // The nearest vehicle certainly on the lane and certainly ahead (behind) bounds where
+        // the front (rear) can be.
+        let mut nearest_ahead = f64::INFINITY;
+        let mut nearest_behind = f64::NEG_INFINITY;
+        for &(_, s, sure) in possible {
+            if sure && s.lo() >= s_me.hi() {
+                nearest_ahead = nearest_ahead.min(s.hi());
+            }
+            if sure && s.hi() < s_me.lo() {
+                nearest_behind = nearest_behind.max(s.lo());
+            }
+        }
+        front.none = nearest_ahead == f64::INFINITY;
+        rear.none = nearest_behind == f64::NEG_INFINITY;
+        for &(j, s, _) in possible {
+            if s.hi() >= s_me.lo() && s.lo() <= nearest_ahead {
+                front.push(j);
+            }
+            if s.lo() < s_me.hi() && s.hi() >= nearest_behind {
+                rear.push(j);
+            }
+        }
+        (front, rear)
+    }
+
+    /// The caller's (θ, constants) linear longitudinal law applied to `ego` behind `front`,
+    /// with the distance measured on `ego`'s current lanes (`None` ego: 0, as the point code).
+    pub(crate) fn law(
+        &self,
+        theta: &ThetaBox,
+        params: &DriverParams,
+        ego: Option<&Agent>,
+        front: Option<&Agent>,
+    ) -> Interval {
+        let Some(ego) = ego else { return Interval::ZERO };
+        let Some(front) = front else {
+            return sound::acceleration(
+                &ego.bx,
+                Interval::ZERO,
+                ego.target_speed,
+                None,
+                theta,
+                params,
+                self.profile,
+            );
+        };
+        if !ego.lanes.is_complete() {
+            return Interval::ENTIRE;
+        }
+        let mut out: Option<Interval> = None;
+        for l in ego.lanes.iter() {
+            let lane = self.net.lane(l);
+            let s_ego = geometry::local_coordinates(lane, ego.bx.position()).0;
+            let s_front = geometry::local_coordinates(lane, front.bx.position()).0;
+            let a = sound::acceleration(
+                &ego.bx,
+                s_ego,
+                ego.target_speed,
+                Some((&front.bx, s_front)),
+                theta,
+                params,
+                self.profile,
+            );
+            out = Some(out.map_or(a, |o| o.hull(a)));
+        }
+        out.unwrap_or(Interval::ENTIRE)
+    }
+
+    /// Hull of [`View::law`] over the candidate egos and fronts.
+    fn law_over(
+        &self,
+        theta: &ThetaBox,
+        params: &DriverParams,
+        egos: impl Iterator<Item = Option<Agent>> + Clone,
+        fronts: impl Iterator<Item = Option<Agent>> + Clone,
+    ) -> Interval {
+        let mut out: Option<Interval> = None;
+        for e in egos {
+            for f in fronts.clone() {
+                let a = self.law(theta, params, e.as_ref(), f.as_ref());
+                out = Some(out.map_or(a, |o| o.hull(a)));
+            }
+        }
+        out.unwrap_or(Interval::ENTIRE)
+    }
+
+    fn agent(&self, j: Option<usize>) -> Option<Agent> {
+        j.map(|j| self.agents[j])
+    }
+
+    /// IDM's desired gap d* (the caller's constants) of `ego` behind `front`.
+    fn desired_gap(&self, p: &DriverParams, ego: &SoundBox, front: &SoundBox) -> Interval {
+        let ab = -p.comfort_acc_max * p.comfort_acc_min;
+        let (d0, dv) = match self.profile {
+            Profile::V1_12 => {
+                let (ce, se) = (ego.heading.cos(), ego.heading.sin());
+                let rx = ego.speed * ce - front.speed * front.heading.cos();
+                let ry = ego.speed * se - front.speed * front.heading.sin();
+                (p.distance_wanted, rx * ce + ry * se)
+            }
+            Profile::V2018 => {
+                (p.distance_wanted + LENGTH / 2.0 + LENGTH / 2.0, ego.speed - front.speed)
+            }
+        };
+        let half = 2.0 * ab.sqrt();
+        let gap = (ego.speed * dv / half).unwrap_or(Interval::ENTIRE);
+        ego.speed * p.time_wanted + d0 + gap
+    }
+
+    /// Whether the lane-change abort rule may send vehicle `me` (on lane `lane`, heading to
+    /// `target` on the same road) back to its lane: some other vehicle may be heading to
+    /// `target` from another lane, within the desired gap ahead.
+    pub(crate) fn may_abort(
+        &self,
+        me: usize,
+        lane: LaneIndex,
+        target: LaneIndex,
+        params: &DriverParams,
+    ) -> bool {
+        let mine = &self.agents[me];
+        let l = self.net.lane(lane);
+        let s_me = geometry::local_coordinates(l, mine.bx.position()).0;
+        for (j, u) in self.agents.iter().enumerate() {
+            if j == me || u.lanes.is_only(target) || !u.targets.may_contain(target) {
+                continue;
+            }
+            let d = geometry::local_coordinates(l, u.bx.position()).0 - s_me;
+            let d_star = self.desired_gap(params, &mine.bx, &u.bx);
+            if d.hi() > 0.0 && d.lo() < d_star.hi() {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Whether MOBIL may send vehicle `me` (on `lane`, which is its target, θ and constants
+    /// given) to `side`. `preferred` is the route's lane preference, as the point code filters
+    /// it.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn mobil_may(
+        &self,
+        me: usize,
+        lane: LaneIndex,
+        side: LaneIndex,
+        theta: &ThetaBox,
+        params: &DriverParams,
+        preferred: bool,
+    ) -> bool {
+        let b = params.lane_change_max_braking_imposed;
+        let mut mine = self.agents[me];
+        mine.lanes = LaneSet::one(lane);
+        let s_side = geometry::local_coordinates(self.net.lane(side), mine.bx.position()).0;
+        let (nf, nr) = self.neighbours(me, s_side, side);
+        if !(nf.complete && nr.complete) {
+            return true;
+        }
+        let some_me = Some(mine);
+        let nfs = nf.options().map(|j| self.agent(j));
+        let nrs = nr.options().map(|j| self.agent(j));
+        let new_rear_pred = self.law_over(theta, params, nrs.clone(), std::iter::once(some_me));
+        if new_rear_pred.hi() < -b {
+            return false;
+        }
+        let self_pred = self.law_over(theta, params, std::iter::once(some_me), nfs.clone());
+        if preferred {
+            // (The sign test on lane ids only ever refuses; skipping it keeps a superset.)
+            return self_pred.hi() >= -b;
+        }
+        let new_rear_a = self.law_over(theta, params, nrs, nfs);
+        let s_lane = geometry::local_coordinates(self.net.lane(lane), mine.bx.position()).0;
+        let (of, or) = self.neighbours(me, s_lane, lane);
+        if !(of.complete && or.complete) {
+            return true;
+        }
+        let ofs = of.options().map(|j| self.agent(j));
+        let ors = or.options().map(|j| self.agent(j));
+        let self_a = self.law_over(theta, params, std::iter::once(some_me), ofs.clone());
+        let old_rear_a = self.law_over(theta, params, ors.clone(), std::iter::once(some_me));
+        let old_rear_pred = self.law_over(theta, params, ors, ofs);
+        let jerk = self_pred - self_a
+            + (new_rear_pred - new_rear_a + old_rear_pred - old_rear_a) * params.politeness;
+        jerk.hi() >= params.lane_change_min_acc_gain
+    }
+}
+
+/// Whether a side lane may be reachable from some point of the box (`is_reachable_from`:
+/// not forbidden, |r| ≤ 2w, 0 ≤ s < length + 5).
+pub(crate) fn may_reach(lane: &Lane, b: &SoundBox) -> bool {
+    if lane.forbidden() {
+        return false;
+    }
+    let (s, r) = geometry::local_coordinates(lane, b.position());
+    r.mig() <= 2.0 * lane.width() && s.hi() >= 0.0 && s.lo() < lane.length() + VEHICLE_LENGTH
+}
