@@ -163,6 +163,8 @@ impl Modes {
 /// target lanes, its target speed.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Agent {
+    /// Its index in the scene (the key of its memoised local coordinates).
+    pub(crate) id: u16,
     pub(crate) bx: SoundBox,
     pub(crate) lanes: LaneSet,
     pub(crate) targets: LaneSet,
@@ -177,6 +179,22 @@ pub(crate) struct Cands {
     len: u8,
     pub(crate) none: bool,
     pub(crate) complete: bool,
+}
+
+impl Agent {
+    /// A filler for buffers.
+    pub(crate) const PLACEHOLDER: Self = Self {
+        id: 0,
+        bx: SoundBox {
+            x: Interval::ZERO,
+            y: Interval::ZERO,
+            heading: Interval::ZERO,
+            speed: Interval::ZERO,
+        },
+        lanes: LaneSet::EMPTY,
+        targets: LaneSet::EMPTY,
+        target_speed: 0.0,
+    };
 }
 
 impl Cands {
@@ -205,6 +223,62 @@ pub(crate) struct View<'a> {
     pub(crate) net: &'a RoadNetwork,
     pub(crate) profile: Profile,
     pub(crate) agents: &'a [Agent],
+    pub(crate) memo: &'a std::cell::RefCell<Memo>,
+}
+
+const MEMO_SLOTS: usize = 64;
+const MEMO_EMPTY: u64 = u64::MAX;
+
+/// The local coordinates of the agents' boxes on lanes, memoised for one decision phase (the
+/// boxes do not move while vehicles decide): a small open-addressing table.
+pub(crate) struct Memo {
+    keys: [u64; MEMO_SLOTS],
+    values: [(Interval, Interval); MEMO_SLOTS],
+}
+
+impl Memo {
+    pub(crate) fn new() -> Self {
+        Self {
+            keys: [MEMO_EMPTY; MEMO_SLOTS],
+            values: [(Interval::ZERO, Interval::ZERO); MEMO_SLOTS],
+        }
+    }
+
+    fn key(agent: u16, lane: LaneIndex) -> u64 {
+        (u64::from(agent) << 32) | (u64::from(lane.road) << 16) | u64::from(lane.id)
+    }
+
+    fn slot(key: u64) -> usize {
+        (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 58) as usize
+    }
+
+    /// Records `(s, r)` of `agent` on `lane` (a tighter enclosure than the box's, say).
+    pub(crate) fn seed(&mut self, agent: u16, lane: LaneIndex, sr: (Interval, Interval)) {
+        let key = Self::key(agent, lane);
+        let mut at = Self::slot(key);
+        for _ in 0..MEMO_SLOTS {
+            if self.keys[at] == MEMO_EMPTY || self.keys[at] == key {
+                self.keys[at] = key;
+                self.values[at] = sr;
+                return;
+            }
+            at = (at + 1) % MEMO_SLOTS;
+        }
+    }
+
+    fn get(&self, key: u64) -> Option<(Interval, Interval)> {
+        let mut at = Self::slot(key);
+        for _ in 0..8 {
+            if self.keys[at] == key {
+                return Some(self.values[at]);
+            }
+            if self.keys[at] == MEMO_EMPTY {
+                return None;
+            }
+            at = (at + 1) % MEMO_SLOTS;
+        }
+        None
+    }
 }
 
 /// Encloses the closest-lane metric of the profile over the box: the L1 lane distance, plus
@@ -437,6 +511,17 @@ fn position(lane: &Lane, s: Interval) -> Option<PosBox> {
 }
 
 impl View<'_> {
+    /// Encloses `lane.local_coordinates` over agent `a`'s box (memoised).
+    pub(crate) fn local(&self, a: &Agent, lane: LaneIndex) -> (Interval, Interval) {
+        let key = Memo::key(a.id, lane);
+        if let Some(v) = self.memo.borrow().get(key) {
+            return v;
+        }
+        let v = geometry::local_coordinates(self.net.lane(lane), a.bx.position());
+        self.memo.borrow_mut().seed(a.id, lane, v);
+        v
+    }
+
     /// `neighbour_vehicles(me, lane)` over the boxes: the vehicles that may be the front (the
     /// smallest `s ≥ s_me` among the vehicles on the lane) and the rear (the largest
     /// `s < s_me`). `s_me` encloses the decider's own coordinate on the lane.
@@ -486,7 +571,7 @@ impl View<'_> {
                 && p.x.hi() <= bbox[2]
                 && bbox[1] <= p.y.lo()
                 && p.y.hi() <= bbox[3];
-            let (s, r) = geometry::local_coordinates(lane, p);
+            let (s, r) = self.local(a, lane_ix);
             let len = lane.length();
             let may = r.mig() <= half && s.hi() >= -VEHICLE_LENGTH && s.lo() < len + VEHICLE_LENGTH;
             if !may {
@@ -557,9 +642,8 @@ impl View<'_> {
         }
         let mut out: Option<Interval> = None;
         for l in ego.lanes.iter() {
-            let lane = self.net.lane(l);
-            let s_ego = geometry::local_coordinates(lane, ego.bx.position()).0;
-            let s_front = geometry::local_coordinates(lane, front.bx.position()).0;
+            let s_ego = self.local(ego, l).0;
+            let s_front = self.local(front, l).0;
             let a = sound::acceleration(
                 &ego.bx,
                 s_ego,
@@ -626,13 +710,12 @@ impl View<'_> {
         params: &DriverParams,
     ) -> bool {
         let mine = &self.agents[me];
-        let l = self.net.lane(lane);
-        let s_me = geometry::local_coordinates(l, mine.bx.position()).0;
+        let s_me = self.local(mine, lane).0;
         for (j, u) in self.agents.iter().enumerate() {
             if j == me || u.lanes.is_only(target) || !u.targets.may_contain(target) {
                 continue;
             }
-            let d = geometry::local_coordinates(l, u.bx.position()).0 - s_me;
+            let d = self.local(u, lane).0 - s_me;
             let d_star = self.desired_gap(params, &mine.bx, &u.bx);
             if d.hi() > 0.0 && d.lo() < d_star.hi() {
                 return true;
@@ -657,7 +740,7 @@ impl View<'_> {
         let b = params.lane_change_max_braking_imposed;
         let mut mine = self.agents[me];
         mine.lanes = LaneSet::one(lane);
-        let s_side = geometry::local_coordinates(self.net.lane(side), mine.bx.position()).0;
+        let s_side = self.local(&mine, side).0;
         let (nf, nr) = self.neighbours(me, s_side, side);
         if !(nf.complete && nr.complete) {
             return true;
@@ -675,7 +758,7 @@ impl View<'_> {
             return self_pred.hi() >= -b;
         }
         let new_rear_a = self.law_over(theta, params, nrs, nfs);
-        let s_lane = geometry::local_coordinates(self.net.lane(lane), mine.bx.position()).0;
+        let s_lane = self.local(&mine, lane).0;
         let (of, or) = self.neighbours(me, s_lane, lane);
         if !(of.complete && or.complete) {
             return true;

@@ -76,44 +76,16 @@ fn symmetric(m: f64) -> Interval {
     Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
 }
 
-/// A per-frame buffer that a clone does not copy (it is refilled every frame).
-#[derive(Debug, Default)]
-struct Scratch(Vec<Agent>);
-
-impl Clone for Scratch {
-    fn clone(&self) -> Self {
-        Self(Vec::new())
-    }
-}
-
-/// The local coordinates of one box on the few lanes a frame evaluates it on.
-struct LocalCache {
-    me: SoundBox,
-    entries: [(LaneIndex, Interval, Interval); 12],
-    len: usize,
-}
-
-impl LocalCache {
-    fn new(me: SoundBox) -> Self {
-        Self { me, entries: [(LaneIndex::default(), Interval::ZERO, Interval::ZERO); 12], len: 0 }
-    }
-
-    /// Records `(s, r)` on `lane` (already intersected with the box-derived values).
-    fn seed(&mut self, lane: LaneIndex, s: Interval, r: Interval) {
-        self.entries[0] = (lane, s, r);
-        self.len = 1;
-    }
-
-    fn get(&mut self, net: &crate::network::RoadNetwork, lane: LaneIndex) -> (Interval, Interval) {
-        if let Some(e) = self.entries[..self.len].iter().find(|e| e.0 == lane) {
-            return (e.1, e.2);
-        }
-        let (s, r) = geometry::local_coordinates(net.lane(lane), self.me.position());
-        if self.len < self.entries.len() {
-            self.entries[self.len] = (lane, s, r);
-            self.len += 1;
-        }
-        (s, r)
+/// Runs `f` on a buffer of `n` copies of `init`: on the stack for up to 16 elements (every
+/// scene of the paper), on the heap beyond.
+fn with_buf<T: Copy, R>(n: usize, init: T, f: impl FnOnce(&mut [T]) -> R) -> R {
+    const STACK: usize = 16;
+    if n <= STACK {
+        let mut a = [init; STACK];
+        f(&mut a[..n])
+    } else {
+        let mut v = vec![init; n];
+        f(&mut v)
     }
 }
 
@@ -126,8 +98,6 @@ pub struct IntervalScene {
     predictor: Predictor,
     collision: CollisionTest,
     possibly_crashed: bool,
-    /// Every vehicle as the sound predictor's decisions see it, refilled each frame.
-    agents: Scratch,
 }
 
 fn check_box(b: &ParamBox) -> Result<(), PredictionError> {
@@ -272,14 +242,7 @@ impl IntervalScene {
                 }
             })
             .collect();
-        Ok(Self {
-            nominal,
-            tracked,
-            predictor,
-            collision,
-            possibly_crashed: false,
-            agents: Scratch::default(),
-        })
+        Ok(Self { nominal, tracked, predictor, collision, possibly_crashed: false })
     }
 
     /// The nominal scene (nominal θ for the interval vehicles; the ego's `crashed` flag is
@@ -330,9 +293,11 @@ impl IntervalScene {
         }
         match self.predictor {
             Predictor::Sound => {
-                self.fill_agents();
-                self.nominal.act();
-                self.sound_frame(dt);
+                with_buf(self.nominal.vehicles().len(), Agent::PLACEHOLDER, |agents| {
+                    self.fill_agents(agents);
+                    self.nominal.act();
+                    self.sound_frame(dt, agents);
+                });
             }
             Predictor::Compat | Predictor::CompatLpv => {
                 self.nominal.act();
@@ -344,16 +309,15 @@ impl IntervalScene {
 
     /// Every vehicle before `act()`: interval vehicles with their boxes and sets, the others
     /// as points (their target lanes after `act()` are added once it ran).
-    fn fill_agents(&mut self) {
-        let mut agents = std::mem::take(&mut self.agents.0);
-        agents.clear();
+    fn fill_agents(&self, agents: &mut [Agent]) {
         let mut k = 0;
-        for (j, v) in self.nominal.vehicles().iter().enumerate() {
+        for ((j, v), slot) in self.nominal.vehicles().iter().enumerate().zip(agents.iter_mut()) {
             let t = self.tracked.get(k).filter(|t| t.index == j);
-            agents.push(match t {
+            *slot = match t {
                 Some(t) => {
                     k += 1;
                     Agent {
+                        id: j as u16,
                         bx: sound_box(&t.bounds),
                         lanes: t.lanes,
                         targets: t.modes.lanes(),
@@ -361,14 +325,14 @@ impl IntervalScene {
                     }
                 }
                 None => Agent {
+                    id: j as u16,
                     bx: sound_box(&StateBounds::point(v)),
                     lanes: LaneSet::one(v.lane),
                     targets: LaneSet::one(v.target_lane),
                     target_speed: v.target_speed,
                 },
-            });
+            };
         }
-        self.agents.0 = agents;
     }
 
     /// The carried local coordinates of tracked vehicle `k` on its nominal's current lane
@@ -400,15 +364,24 @@ impl IntervalScene {
         Some(Local { lane: lane_ix, s, r })
     }
 
-    fn sound_frame(&mut self, dt: f64) {
+    fn sound_frame(&mut self, dt: f64, agents: &mut [Agent]) {
         let profile = self.nominal.profile();
         let net = self.nominal.network().clone();
-        let mut agents = std::mem::take(&mut self.agents.0);
         // Point vehicles may be seen before or after their own decision this frame.
         for (j, v) in self.nominal.vehicles().iter().enumerate() {
             if !self.tracked.iter().any(|t| t.index == j) {
                 agents[j].targets.insert(v.target_lane);
             }
+        }
+        // The carried local coordinates (tighter than the box's) seed the memo.
+        let memo = std::cell::RefCell::new(decide::Memo::new());
+        for k in 0..self.tracked.len() {
+            let me = sound_box(&self.tracked[k].bounds);
+            let local = self.local_of(k, &me);
+            if let Some(l) = local {
+                memo.borrow_mut().seed(self.tracked[k].index as u16, l.lane, (l.s, l.r));
+            }
+            self.tracked[k].local = local;
         }
         for k in 0..self.tracked.len() {
             let t = &self.tracked[k];
@@ -416,15 +389,11 @@ impl IntervalScene {
             let v = &self.nominal.vehicles()[i];
             let me = sound_box(&t.bounds);
             let theta = t.theta_box;
-            let local = self.local_of(k, &me);
-            let mut cache = LocalCache::new(me);
-            if let Some(l) = local {
-                cache.seed(l.lane, l.s, l.r);
-            }
             let lanes = t.lanes;
-            let d = self.decide(k, &me, &mut cache, &agents, &net);
+            let d = self.decide(k, &me, agents, &net, &memo);
             agents[i].targets = d.modes.lanes();
-            let view = View { net: &net, profile, agents: &agents };
+            let view = View { net: &net, profile, agents, memo: &memo };
+            let at = |lane: LaneIndex| view.local(&agents[i], lane);
             let full_acc = symmetric(v.params.acc_max);
             // The longitudinal law on each possible lane behind each possible front; 1.12.1
             // also takes the minimum with the law behind each front on a different target.
@@ -436,7 +405,7 @@ impl IntervalScene {
                 for l in lanes.iter() {
                     let mut mine = agents[i];
                     mine.lanes = LaneSet::one(l);
-                    let (fronts, _) = view.neighbours(i, cache.get(&net, l).0, l);
+                    let (fronts, _) = view.neighbours(i, at(l).0, l);
                     if !fronts.complete {
                         hull(full_acc);
                         continue;
@@ -459,7 +428,7 @@ impl IntervalScene {
                             hull(a_lane);
                             continue;
                         }
-                        let (target_fronts, _) = view.neighbours(i, cache.get(&net, c).0, c);
+                        let (target_fronts, _) = view.neighbours(i, at(c).0, c);
                         if target_fronts.complete {
                             hull(a_lane.min(ahead(&target_fronts)));
                         } else {
@@ -475,12 +444,12 @@ impl IntervalScene {
             let mut heading: Option<Interval> = None;
             if d.modes.complete {
                 for &(c, _) in d.modes.iter() {
-                    let s = sound::steering(&me, &theta, net.lane(c), cache.get(&net, c), profile);
+                    let s = sound::steering(&me, &theta, net.lane(c), at(c), profile);
                     steering = Some(steering.map_or(s, |x| x.hull(s)));
                 }
                 if let Some(st) = steering {
                     for &(c, _) in d.modes.iter() {
-                        let sr = cache.get(&net, c);
+                        let sr = at(c);
                         let n = sound::heading_step(&me, &theta, net.lane(c), sr, st, dt, profile);
                         let Some(n) = n else {
                             heading = None;
@@ -506,11 +475,10 @@ impl IntervalScene {
             tr.steering = steering;
             tr.acceleration = acceleration;
             tr.heading = heading;
-            tr.local = local;
         }
         self.nominal.step(dt);
         if profile == Profile::V2018 {
-            self.crashes_2018(&agents, dt);
+            self.crashes_2018(agents, dt);
         }
         for t in &mut self.tracked {
             let mut old = sound_box(&t.bounds);
@@ -555,9 +523,8 @@ impl IntervalScene {
             t.lanes = decide::closest_lanes(&net, &b, profile, &t.lanes);
         }
         if profile == Profile::V1_12 {
-            self.crashes_1_12(&agents, dt);
+            self.crashes_1_12(agents, dt);
         }
-        self.agents.0 = agents;
     }
 
     /// The discrete decisions of tracked vehicle `k` this frame (`follow_road`, then the lane
@@ -566,20 +533,20 @@ impl IntervalScene {
         &self,
         k: usize,
         me: &SoundBox,
-        cache: &mut LocalCache,
         agents: &[Agent],
         net: &crate::network::RoadNetwork,
+        memo: &std::cell::RefCell<decide::Memo>,
     ) -> Decided {
         let t = &self.tracked[k];
         let i = t.index;
         let v = &self.nominal.vehicles()[i];
         let profile = self.nominal.profile();
-        let view = View { net, profile, agents };
+        let view = View { net, profile, agents, memo };
         // follow_road: trajectories past the switching point of their target take the next
         // lane (every branch the box and a draw allow), the others keep it.
         let mut modes = t.modes.empty_like();
         for &(c, offset) in t.modes.iter() {
-            let s = cache.get(net, c).0;
+            let s = view.local(&agents[i], c).0;
             let switch = net.lane(c).length() - VEHICLE_LENGTH / 2.0;
             if s.hi() > switch {
                 decide::next_lanes(net, c, t.route.at_offset(offset), me, profile, &mut modes);
@@ -652,57 +619,60 @@ impl IntervalScene {
         let n = agents.len();
         let a_max = self.tracked.iter().map(|t| self.nominal.vehicles()[t.index].params.acc_max);
         let a_max = a_max.fold(0.0f64, f64::max);
-        // Where each vehicle may be during the frame, and the lowest speed it may have.
-        let mut reach = Vec::with_capacity(n);
-        for (j, a) in agents.iter().enumerate() {
-            let post = self.nominal.vehicles()[j];
-            let (lo, hi) = a.bx.speed.bounds();
-            let ds = (lo.abs().max(hi.abs()) + a_max * dt) * dt + 1e-9;
-            let x = a.bx.x.inflate(ds).unwrap_or(Interval::ENTIRE).hull(point(post.position.x));
-            let y = a.bx.y.inflate(ds).unwrap_or(Interval::ENTIRE).hull(point(post.position.y));
-            let low = lo.min(post.speed);
-            let floor = low - (low.abs() + a_max) * dt - 1e-9;
-            reach.push((x, y, floor));
-        }
-        let tracked: Vec<usize> = self.tracked.iter().map(|t| t.index).collect();
-        let mut floor: Vec<f64> = reach.iter().map(|r| r.2).collect();
-        let mut hit = vec![false; n];
-        let close = |a: usize, b: usize| {
-            let gap = |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
-            let (dx, dy) = (gap(reach[a].0, reach[b].0), gap(reach[a].1, reach[b].1));
-            dx * dx + dy * dy <= LENGTH * LENGTH * (1.0 + 1e-9) + 1e-9
-        };
-        // Speeds propagate along chains of crashes: the floor of a connected group is its
-        // minimum.
-        for _ in 0..n {
-            let mut changed = false;
-            for &a in &tracked {
-                for b in 0..n {
-                    if a != b && close(a, b) {
-                        hit[a] = true;
-                        let m = floor[a].min(floor[b]);
-                        changed |= m < floor[a] || m < floor[b];
-                        floor[a] = m;
-                        floor[b] = m;
+        // Where each vehicle may be during the frame, the lowest speed it may have, and
+        // whether it may crash.
+        with_buf(n, (Interval::ZERO, Interval::ZERO, 0.0f64, false), |reach| {
+            for ((j, a), r) in agents.iter().enumerate().zip(reach.iter_mut()) {
+                let post = self.nominal.vehicles()[j];
+                let (lo, hi) = a.bx.speed.bounds();
+                let ds = (lo.abs().max(hi.abs()) + a_max * dt) * dt + 1e-9;
+                let grow =
+                    |x: Interval, p: f64| x.inflate(ds).unwrap_or(Interval::ENTIRE).hull(point(p));
+                let low = lo.min(post.speed);
+                let floor = low - (low.abs() + a_max) * dt - 1e-9;
+                *r = (grow(a.bx.x, post.position.x), grow(a.bx.y, post.position.y), floor, false);
+            }
+            let close = |p: &(Interval, Interval, f64, bool),
+                         q: &(Interval, Interval, f64, bool)| {
+                let gap =
+                    |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
+                let (dx, dy) = (gap(p.0, q.0), gap(p.1, q.1));
+                dx * dx + dy * dy <= LENGTH * LENGTH * (1.0 + 1e-9) + 1e-9
+            };
+            // Speeds propagate along chains of crashes: the floor of a connected group is its
+            // minimum.
+            for _ in 0..n {
+                let mut changed = false;
+                for t in &self.tracked {
+                    let a = t.index;
+                    for b in 0..n {
+                        if a != b && close(&reach[a], &reach[b]) {
+                            reach[a].3 = true;
+                            let m = reach[a].2.min(reach[b].2);
+                            changed |= m < reach[a].2 || m < reach[b].2;
+                            reach[a].2 = m;
+                            reach[b].2 = m;
+                        }
                     }
                 }
+                if !changed {
+                    break;
+                }
             }
-            if !changed {
-                break;
+            for t in &mut self.tracked {
+                let (_, _, floor, hit) = reach[t.index];
+                if hit {
+                    t.maybe_crashed = true;
+                    let f = point(floor);
+                    t.speed_floor = Some(f);
+                    t.crash_floor = Some(f);
+                    t.steering = t.steering.hull(Interval::ZERO);
+                    let b = sound_box(&t.bounds);
+                    t.acceleration = t.acceleration.hull(-b.speed.hull(f));
+                    t.heading = t.heading.map(|h| h.hull(b.heading));
+                }
             }
-        }
-        for t in &mut self.tracked {
-            if hit[t.index] {
-                t.maybe_crashed = true;
-                let f = point(floor[t.index]);
-                t.speed_floor = Some(f);
-                t.crash_floor = Some(f);
-                t.steering = t.steering.hull(Interval::ZERO);
-                let v = sound_box(&t.bounds).speed.hull(f);
-                t.acceleration = t.acceleration.hull(-v);
-                t.heading = t.heading.map(|h| h.hull(sound_box(&t.bounds).heading));
-            }
-        }
+        });
     }
 
     /// 1.12.1 collisions (pairs after every step): a pair whose rectangles may intersect or be
@@ -710,32 +680,33 @@ impl IntervalScene {
     fn crashes_1_12(&mut self, agents: &[Agent], dt: f64) {
         let diagonal = (LENGTH * LENGTH + WIDTH * WIDTH).sqrt();
         let n = agents.len();
-        let post = |j: usize| -> SoundBox {
-            self.tracked.iter().find(|t| t.index == j).map_or_else(
-                || sound_box(&StateBounds::point(&self.nominal.vehicles()[j])),
-                |t| sound_box(&t.bounds),
-            )
-        };
-        let mut hit = vec![false; n];
-        for a in 0..n {
-            for b in a + 1..n {
-                let (pa, pb) = (post(a), post(b));
-                let gap =
-                    |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
-                let (dx, dy) = (gap(pa.x, pb.x), gap(pa.y, pb.y));
-                let reach = diagonal + pa.speed.mag().max(pb.speed.mag()) * dt + 1e-9;
-                if (dx * dx + dy * dy).sqrt() <= reach {
-                    hit[a] = true;
-                    hit[b] = true;
+        with_buf(n, false, |hit| {
+            let post = |j: usize| -> SoundBox {
+                self.tracked.iter().find(|t| t.index == j).map_or_else(
+                    || sound_box(&StateBounds::point(&self.nominal.vehicles()[j])),
+                    |t| sound_box(&t.bounds),
+                )
+            };
+            for a in 0..n {
+                for b in a + 1..n {
+                    let (pa, pb) = (post(a), post(b));
+                    let gap =
+                        |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
+                    let (dx, dy) = (gap(pa.x, pb.x), gap(pa.y, pb.y));
+                    let reach = diagonal + pa.speed.mag().max(pb.speed.mag()) * dt + 1e-9;
+                    if (dx * dx + dy * dy).sqrt() <= reach {
+                        hit[a] = true;
+                        hit[b] = true;
+                    }
                 }
             }
-        }
-        for t in &mut self.tracked {
-            if hit[t.index] {
-                t.maybe_crashed = true;
-                t.pending_impact = true;
+            for t in &mut self.tracked {
+                if hit[t.index] {
+                    t.maybe_crashed = true;
+                    t.pending_impact = true;
+                }
             }
-        }
+        });
     }
 
     fn compat_frame(&mut self, dt: f64) {
