@@ -334,6 +334,10 @@ pub(crate) fn closest_lanes(
         if box_gap2(&p, [pb[0], pb[1], pb[2], pb[3]]) > best * best * pb[4] * (1.0 + 1e-9) + 1e-9 {
             continue;
         }
+        // The metric is at least |r| (cheap on circular lanes: no polar angle).
+        if geometry::lateral_gap(lane, p) > best {
+            continue;
+        }
         let m = lane_metric(lane, geometry::local_coordinates(lane, p), b, profile);
         best = best.min(m.hi());
         if m.lo() <= best {

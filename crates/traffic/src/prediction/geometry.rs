@@ -67,6 +67,19 @@ pub(crate) fn local_coordinates(lane: &Lane, b: PosBox) -> (Interval, Interval) 
     }
 }
 
+/// A lower bound of `|r|` over the box for a circular lane (the radial distance to the
+/// centre line; no polar angle needed), `0` for other shapes.
+pub(crate) fn lateral_gap(lane: &Lane, b: PosBox) -> f64 {
+    match *lane.shape() {
+        Shape::Circular { center, radius, .. } => {
+            let (dx, dy) = (b.x - center.x, b.y - center.y);
+            let rho = (dx.sqr() + dy.sqr()).sqrt().unwrap_or(Interval::ENTIRE);
+            (radius - rho).mig()
+        }
+        _ => 0.0,
+    }
+}
+
 /// The range of `wrap_to_pi(atan2(dy, dx) − start)` over the box, widened by [`ANGLE_MARGIN`];
 /// `None` if the box may contain the centre or the range may cross the cut at ±π.
 ///
