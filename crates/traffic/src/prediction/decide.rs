@@ -684,6 +684,17 @@ impl View<'_> {
         j.map(|j| self.agents[j])
     }
 
+    /// The agents of a candidate set (`None`: no neighbour), in a small buffer.
+    fn options(&self, c: &Cands) -> ([Option<Agent>; SET_CAPACITY + 1], usize) {
+        let mut out = [None; SET_CAPACITY + 1];
+        let mut n = 0;
+        for (slot, j) in out.iter_mut().zip(c.options()) {
+            *slot = self.agent(j);
+            n += 1;
+        }
+        (out, n)
+    }
+
     /// IDM's desired gap d* (the caller's constants) of `ego` behind `front`.
     fn desired_gap(&self, p: &DriverParams, ego: &SoundBox, front: &SoundBox) -> Interval {
         let ab = -p.comfort_acc_max * p.comfort_acc_min;
@@ -729,8 +740,9 @@ impl View<'_> {
     }
 
     /// Whether MOBIL may send vehicle `me` (on `lane`, which is its target, θ and constants
-    /// given) to `side`. `preferred` is the route's lane preference, as the point code filters
-    /// it.
+    /// given) to `side`. `preferred` is the route's lane preference (as the point code filters
+    /// it) and the ids the target may have when the test runs (the lane itself, and for the
+    /// second side the first side if that may have been taken).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn mobil_may(
         &self,
@@ -739,7 +751,7 @@ impl View<'_> {
         side: LaneIndex,
         theta: &ThetaBox,
         params: &DriverParams,
-        preferred: bool,
+        preferred: Option<(u16, &[u16])>,
     ) -> bool {
         let b = params.lane_change_max_braking_imposed;
         let mut mine = self.agents[me];
@@ -757,24 +769,97 @@ impl View<'_> {
             return false;
         }
         let self_pred = self.law_over(theta, params, std::iter::once(some_me), nfs.clone());
-        if preferred {
-            // (The sign test on lane ids only ever refuses; skipping it keeps a superset.)
-            return self_pred.hi() >= -b;
+        if let Some((route_id, targets)) = preferred {
+            // Towards the route's lane only: sign(side − target) = sign(route − target).
+            let sign = |x: i64| x.signum();
+            let toward = targets.iter().any(|&t| {
+                let t = i64::from(t);
+                sign(i64::from(side.id) - t) == sign(i64::from(route_id) - t)
+            });
+            return toward && self_pred.hi() >= -b;
         }
-        let new_rear_a = self.law_over(theta, params, nrs, nfs);
         let s_lane = self.local(&mine, lane).0;
         let (of, or) = self.neighbours(me, s_lane, lane);
         if !(of.complete && or.complete) {
             return true;
         }
-        let ofs = of.options().map(|j| self.agent(j));
-        let ors = or.options().map(|j| self.agent(j));
-        let self_a = self.law_over(theta, params, std::iter::once(some_me), ofs.clone());
-        let old_rear_a = self.law_over(theta, params, ors.clone(), std::iter::once(some_me));
-        let old_rear_pred = self.law_over(theta, params, ors, ofs);
-        let jerk = self_pred - self_a
-            + (new_rear_pred - new_rear_a + old_rear_pred - old_rear_a) * params.politeness;
-        jerk.hi() >= params.lane_change_min_acc_gain
+        // Each difference compares one ego behind two fronts: the target-speed term cancels,
+        // and only the front terms (θ_a1·Δdv + θ_a2·Δdp) remain.
+        let delta = |egos: &[Option<Agent>],
+                     firsts: &[Option<Agent>],
+                     seconds: &[Option<Agent>]| {
+            let mut out: Option<Interval> = None;
+            for e in egos {
+                for f1 in firsts {
+                    for f2 in seconds {
+                        let d = self.law_delta(theta, params, e.as_ref(), f1.as_ref(), f2.as_ref());
+                        out = Some(out.map_or(d, |o| o.hull(d)));
+                    }
+                }
+            }
+            out.unwrap_or(Interval::ENTIRE)
+        };
+        let (nf_buf, nr_buf) = (self.options(&nf), self.options(&nr));
+        let (of_buf, or_buf) = (self.options(&of), self.options(&or));
+        let (nfs, nrs) = (&nf_buf.0[..nf_buf.1], &nr_buf.0[..nr_buf.1]);
+        let (ofs, ors) = (&of_buf.0[..of_buf.1], &or_buf.0[..or_buf.1]);
+        let me_only = [some_me];
+        // self_pred − self_a, new_rear_pred − new_rear_a, old_rear_pred − old_rear_a.
+        let d_self = delta(&me_only, nfs, ofs);
+        let d_new = delta(nrs, &me_only, nfs);
+        let d_old = delta(ors, ofs, &me_only);
+        // 1e-9 m/s² covers the float rounding of the laws and of the sums, which the
+        // differences of real values do not see.
+        let jerk = d_self + (d_new + d_old) * params.politeness;
+        jerk.hi() + 1e-9 >= params.lane_change_min_acc_gain
+    }
+
+    /// `law(ego, f1) − law(ego, f2)` of one ego behind two fronts (`None`: no front), over the
+    /// ego's lanes: `θ_a1·(dv₁ − dv₂) + θ_a2·(dp₁ − dp₂)`, the target-speed term cancelling.
+    fn law_delta(
+        &self,
+        theta: &ThetaBox,
+        params: &DriverParams,
+        ego: Option<&Agent>,
+        f1: Option<&Agent>,
+        f2: Option<&Agent>,
+    ) -> Interval {
+        let Some(ego) = ego else { return Interval::ZERO };
+        if f1.is_none() && f2.is_none() {
+            return Interval::ZERO;
+        }
+        if !ego.lanes.is_complete() {
+            return Interval::ENTIRE;
+        }
+        let mut out: Option<Interval> = None;
+        for l in ego.lanes.iter() {
+            let (dv1, dp1) = self.front_terms(params, ego, l, f1);
+            let (dv2, dp2) = self.front_terms(params, ego, l, f2);
+            let d = theta.a[1] * (dv1 - dv2) + theta.a[2] * (dp1 - dp2);
+            out = Some(out.map_or(d, |o| o.hull(d)));
+        }
+        out.unwrap_or(Interval::ENTIRE)
+    }
+
+    /// The front terms `(dv, dp)` of the linear law of `ego` behind `front` on lane `l`
+    /// (`(0, 0)` without a front), as the point code computes them.
+    fn front_terms(
+        &self,
+        params: &DriverParams,
+        ego: &Agent,
+        l: LaneIndex,
+        front: Option<&Agent>,
+    ) -> (Interval, Interval) {
+        let Some(f) = front else { return (Interval::ZERO, Interval::ZERO) };
+        let v = ego.bx.speed;
+        let d_safe = match self.profile {
+            Profile::V1_12 => v.max(Interval::ZERO) * params.time_wanted + params.distance_wanted,
+            Profile::V2018 => v * params.time_wanted + params.distance_wanted + LENGTH,
+        };
+        let d = self.local(f, l).0 - self.local(ego, l).0;
+        let dv = (f.bx.speed - v).min(Interval::ZERO);
+        let dp = (d - d_safe).min(Interval::ZERO);
+        (dv, dp)
     }
 }
 

@@ -74,28 +74,49 @@ use crate::vehicle::Vehicle;
 /// ≈ 1.1× per frame whatever the bounds of each component; curbing it needs a rotated
 /// (Jordan-form) or zonotope representation of that pair.
 ///
-/// **What the soundness is relative to.** The discrete choices of a vehicle — its current lane
-/// (closest lane), its target lane (`follow_road`, MOBIL), its front vehicle, its route, the
-/// crash flags of the other vehicles — are taken from the nominal vehicle, as in the reference.
-/// The bounds therefore contain every trajectory with θ ∈ Θ (each vehicle its own θ) **that
-/// makes the same discrete decisions** as the nominal one, with two widenings built in, which
-/// detect when a decision is ambiguous over the box:
+/// **Discrete decisions, as sets.** A vehicle's trajectory also depends on discrete choices
+/// that comparisons over its state make: its current (closest) lane, its target lane
+/// (`follow_road`, MOBIL lane changes and their abort rule, the lane-change timer), its front
+/// and rear vehicles, and whether it has crashed. Different θ make different choices, so the
+/// sound predictor does not take them from the nominal vehicle: each interval vehicle carries
+/// the **set** of discrete states its trajectories may be in (`decide`), and every command is
+/// hulled over that set:
 ///
-/// * target lane: when the box straddles the `follow_road` switching point of the target
-///   lane, some trajectories have switched to the next lane of the route and some have not,
-///   so the steering and acceleration are hulled over both lanes;
-/// * current lane: the closest-lane metric (L1 lane distance, plus the heading term in 1.12.1)
-///   is interval-evaluated on a small pool (the nominal lane, its previous one, the candidate
-///   targets); every lane whose distance may be the smallest is a candidate, and the
-///   acceleration (front vehicle and gap measured on that lane) is hulled over them.
+/// * current lanes: every lane of the network whose closest-lane metric (L1 lane distance,
+///   plus the heading term in 1.12.1) may be the smallest over the box (lanes pruned by their
+///   bounding box and, on circles, by the radial gap);
+/// * target lanes (each with its route's progress): `follow_road` keeps the lane and/or takes
+///   every branch `next_lane` may take over the box (route steps, every successor of a random
+///   draw, every lane of a road whose lane count differs by the closest-lane rule); MOBIL adds
+///   a side lane whenever its criterion, interval-evaluated over the boxes of the new and old
+///   fronts and rears, may pass while the timer may have run out; the abort rule adds the
+///   current lane when some vehicle may be heading for the same lane within the desired gap;
+///   the timer is an interval (`[0, hi]` once a reset may have happened);
+/// * fronts and rears on a lane: every vehicle that may be on the lane (the 2018 filter on its
+///   possible current lanes, the margin, the box's local coordinates) and may be ahead
+///   (behind), except those certainly beyond a vehicle certainly on the lane and certainly
+///   closer; "no front" when no such vehicle exists;
+/// * crashes between vehicles: a pair whose boxes may touch (2018 within the frame, with the
+///   interleaved checks that can lower a speed and switch to crashed dynamics before the
+///   other vehicle steps; 1.12.1 after the step) makes both possibly crashed from then on:
+///   their commands are hulled with the crashed ones (no steering, braking by the speed), their
+///   decisions with the skipped ones, their speed with the other's lowest, and (1.12.1) their
+///   position at the next step with the impact (at most half the rectangles' diagonal).
 ///
-/// The candidates are recorded per frame in [`FrameDecision`]; the property tests check a
-/// sampled vehicle while its own decisions are among them (87.7–99.6 % of sampled
-/// vehicle-frames, see the table in the next section; the rest are MOBIL lane changes or front-vehicle
-/// changes that differ from the nominal's). The front vehicle's bounds are its own interval
-/// (all vehicles are uncertain at once); collisions between other vehicles are outside the
-/// guarantee. Vehicles that are not interval vehicles (see
-/// [`IntervalScene::with_interval_vehicles`]) are simulated as exact points.
+/// A set that would exceed [`SET_CAPACITY`] becomes *incomplete*, and the commands fall back to
+/// their clips (steering ±max steering, acceleration ±a_max), which hold whatever the choice.
+/// The sets of each frame are recorded in [`FrameDecision`].
+///
+/// So the bounds contain every trajectory with θ ∈ Θ (each vehicle its own θ), whatever
+/// discrete decisions it makes, as long as the ego has not crashed (from then on the state is
+/// terminal); the property tests check every sampled vehicle-frame. The ego is exact: its
+/// decisions read no other vehicle (one caveat: an ego whose route is exhausted at a junction
+/// draws its branch from the scene's random stream, which the other vehicles' draws also
+/// advance; the nominal draw is taken — the roundabout's routes never run out there, and the
+/// tests assert that the sampled ego stays the nominal one). Scope: every non-ego vehicle must be an interval vehicle
+/// ([`IntervalScene::new`]); with [`IntervalScene::with_interval_vehicles`], the remaining
+/// vehicles are simulated as exact nominal points (highway-env's mode), and their reactions to
+/// the interval vehicles are not bounded.
 ///
 /// # The compatibility observer ([`Predictor::Compat`])
 ///
@@ -117,16 +138,17 @@ use crate::vehicle::Vehicle;
 /// Neither is an enclosure: sampled trajectories with θ ∈ Θ leave their bounds. Measured by
 /// the integration test `compat_observer_miss_rate` (150 scenes × 4 samples per row, 5 random
 /// ego decisions = 75 frames, θ drawn per vehicle and component at the lower vertex, the upper
-/// vertex or uniformly inside; a vehicle-frame counts when the sample is within the scope of
-/// the sound guarantee above), the fraction of sampled vehicle states outside the
-/// compatibility observer's bounds ("partial" mode), next to the sound predictor's:
+/// vertex or uniformly inside; every vehicle-frame until the ego crashes), the fraction of
+/// sampled vehicle states outside the compatibility observer's bounds ("partial" mode), next
+/// to the sound predictor's, and how often the sound prediction covered several discrete
+/// states:
 ///
-/// | profile | scene | vehicle-frames checked | sound misses | compat misses (any) | x | y | ψ | v |
-/// |---|---|---:|---:|---:|---:|---:|---:|---:|
-/// | 2018 | roundabout | 145 924 | 0 | 86.3 % | 65.8 % | 37.2 % | 36.5 % | 1.0 % |
-/// | 2018 | straight road | 91 748 | 0 | 87.0 % | 24.7 % | 2.8 % | 80.2 % | 2.1 % |
-/// | 1.12.1 | roundabout | 152 574 | 0 | 88.5 % | 42.3 % | 48.0 % | 38.9 % | 5.5 % |
-/// | 1.12.1 | straight road | 89 281 | 0 | 4.4 % | 0.7 % | 2.6 % | 0.4 % | 1.5 % |
+/// | profile | scene | vehicle-frames | several discrete states | samples crashed | sound misses | compat misses (any) | x | y | ψ | v |
+/// |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
+/// | 2018 | roundabout | 171 228 | 69.1 % | 0.73 % | 0 | 88.0 % | 69.3 % | 35.2 % | 41.8 % | 9.1 % |
+/// | 2018 | straight road | 99 228 | 64.4 % | 0.18 % | 0 | 87.9 % | 24.8 % | 3.2 % | 81.6 % | 2.6 % |
+/// | 1.12.1 | roundabout | 160 560 | 73.9 % | 0.42 % | 0 | 88.5 % | 42.5 % | 47.8 % | 39.3 % | 6.4 % |
+/// | 1.12.1 | straight road | 97 049 | 60.0 % | 0.23 % | 0 | 4.7 % | 0.9 % | 2.7 % | 0.7 % | 1.8 % |
 ///
 /// (The 2018 observer has no noise inflation, and on curved lanes the corner propagation and
 /// the nominal lane geometry miss most of the spread; the recordings' own Monte-Carlo

@@ -54,6 +54,9 @@ struct Tracked {
     lpv: Option<Box<LpvPair>>,
     /// 2018: the lowest speed a crash within this frame may give before the step.
     speed_floor: Option<Interval>,
+    /// Whether this frame's step may use the crashed dynamics (no steering, braking by the
+    /// speed).
+    crash_step: bool,
     /// 2018: the lowest speed a crash within this frame may give after the step.
     crash_floor: Option<Interval>,
 }
@@ -66,6 +69,16 @@ const IMPACT: f64 = 0.5 * 5.385_164_807_134_505 * (1.0 + 1e-9) + 1e-9;
 struct Decided {
     modes: Modes,
     timer: [f64; 2],
+}
+
+/// The speeds after a crashed step (`v + (−v)·dt`, increasing in `v` for `dt < 1`) over a
+/// speed box: the endpoint values, widened by 8 ulps relative (the float rounding of the two
+/// operations) and 1e-300 absolute.
+fn crashed_speed(v: Interval, dt: f64) -> Interval {
+    let g = |x: f64| x + (-x) * dt;
+    let (lo, hi) = (g(v.lo()), g(v.hi()));
+    let pad = |y: f64| 8.0 * f64::EPSILON * y.abs() + 1e-300;
+    Interval::new(lo - pad(lo), hi + pad(hi)).unwrap_or(Interval::ENTIRE)
 }
 
 fn point(x: f64) -> Interval {
@@ -238,6 +251,7 @@ impl IntervalScene {
                     local: None,
                     lpv: None,
                     speed_floor: None,
+                    crash_step: false,
                     crash_floor: None,
                 }
             })
@@ -437,7 +451,7 @@ impl IntervalScene {
                     }
                 }
             }
-            let mut acceleration = sound::clip_acceleration(acc.unwrap_or(full_acc), &v.params);
+            let acceleration = sound::clip_acceleration(acc.unwrap_or(full_acc), &v.params);
             // The steering towards each possible target, and each one's monotone heading bound.
             let clip = symmetric(profile.control().max_steering);
             let mut steering: Option<Interval> = None;
@@ -461,13 +475,13 @@ impl IntervalScene {
             }
             let mut steering = steering.unwrap_or(clip);
             if t.maybe_crashed {
-                // A crashed vehicle steers 0 and brakes by its speed (`integrate_begin`); its
-                // heading stays.
+                // A crashed vehicle steers 0 (its heading stays) and brakes by its speed
+                // (`integrate_begin`; the speed is hulled after the step, see `crashed_speed`).
                 steering = steering.hull(Interval::ZERO);
-                acceleration = acceleration.hull(-me.speed);
                 heading = heading.map(|h| h.hull(me.heading));
             }
             let tr = &mut self.tracked[k];
+            tr.crash_step = tr.maybe_crashed;
             tr.decision =
                 FrameDecision { lanes, targets: d.modes.lanes(), maybe_crashed: tr.maybe_crashed };
             tr.modes = d.modes;
@@ -513,6 +527,9 @@ impl IntervalScene {
             // Both enclose the next heading: so does their intersection.
             if let Some(h) = t.heading.and_then(|h| h.intersect(b.heading)) {
                 b.heading = h;
+            }
+            if std::mem::take(&mut t.crash_step) {
+                b.speed = b.speed.hull(crashed_speed(old.speed, dt));
             }
             if let Some(floor) = t.crash_floor.take() {
                 // A 2018 crash after the step sets the speed to the minimum of the two.
@@ -580,8 +597,11 @@ impl IntervalScene {
                         let preferred = route
                             .first()
                             .and_then(|s| s.lane)
-                            .filter(|&id| profile == Profile::V1_12 || id != 0)
-                            .is_some();
+                            .filter(|&id| profile == Profile::V1_12 || id != 0);
+                        // The target the sign test sees: this lane, or (for the second side) the
+                        // first side if MOBIL may have taken it.
+                        let mut seen = [l.id, l.id];
+                        let mut n_seen = 1;
                         let (sides, n) = net.side_lanes(l);
                         for &side in &sides[..n] {
                             if !decide::may_reach(net.lane(side), me) {
@@ -590,8 +610,11 @@ impl IntervalScene {
                             if profile == Profile::V1_12 && me.speed.mag() < 1.0 {
                                 continue;
                             }
-                            if view.mobil_may(i, l, side, &t.theta_box, &v.params, preferred) {
+                            let pref = preferred.map(|id| (id, &seen[..n_seen]));
+                            if view.mobil_may(i, l, side, &t.theta_box, &v.params, pref) {
                                 modes.insert(side, offset);
+                                seen[1] = side.id;
+                                n_seen = 2;
                             }
                         }
                     }
@@ -628,8 +651,9 @@ impl IntervalScene {
                 let ds = (lo.abs().max(hi.abs()) + a_max * dt) * dt + 1e-9;
                 let grow =
                     |x: Interval, p: f64| x.inflate(ds).unwrap_or(Interval::ENTIRE).hull(point(p));
+                // A step brakes by at most a_max·dt, or by the speed times dt when crashed.
                 let low = lo.min(post.speed);
-                let floor = low - (low.abs() + a_max) * dt - 1e-9;
+                let floor = low - if low > 0.0 { low.max(a_max) } else { a_max } * dt - 1e-9;
                 *r = (grow(a.bx.x, post.position.x), grow(a.bx.y, post.position.y), floor, false);
             }
             let close = |p: &(Interval, Interval, f64, bool),
@@ -666,10 +690,9 @@ impl IntervalScene {
                     let f = point(floor);
                     t.speed_floor = Some(f);
                     t.crash_floor = Some(f);
+                    t.crash_step = true;
                     t.steering = t.steering.hull(Interval::ZERO);
-                    let b = sound_box(&t.bounds);
-                    t.acceleration = t.acceleration.hull(-b.speed.hull(f));
-                    t.heading = t.heading.map(|h| h.hull(b.heading));
+                    t.heading = t.heading.map(|h| h.hull(sound_box(&t.bounds).heading));
                 }
             }
         });
@@ -853,7 +876,9 @@ impl IntervalScene {
 /// The reward is a lower bound of the point reward over the interval state: the ego is
 /// counted as crashed as soon as the worst-case test fires; it is clamped to \[0, 1\] (1.12.1's
 /// reward can dip below 0; clamping is monotone, so it stays a lower bound of the clamped
-/// point reward). Terminal = possibly crashed (or, in 2018, the duration reached).
+/// point reward). In 1.12.1 a possibly crashed state's bound is 0: the reward is multiplied by
+/// `on_road`, and a crash's impact moves the ego by an amount the interval state does not
+/// track. Terminal = possibly crashed (or, in 2018, the duration reached).
 #[derive(Clone, Debug)]
 pub struct IntervalRoundabout {
     env: Roundabout,

@@ -409,3 +409,52 @@ fn bad_inputs_are_errors_naming_the_value() {
         Err(traffic::PredictionError::InvalidParameterBox { component: "theta_a[0]", .. })
     ));
 }
+
+/// Mean widths of the sound boxes at 1, 2, 3 and 5 s (20 roundabout scenes, every interval
+/// vehicle, idle ego; measured and printed for the docs), with the nominal vehicle inside its
+/// box at every frame.
+#[test]
+fn sound_box_widths() {
+    for profile in Profile::ALL {
+        let marks = [15usize, 30, 45, 75];
+        let mut sums = [[0.0f64; 2]; 4];
+        let mut counts = [0usize; 4];
+        for seed in 0..20u64 {
+            let scene = roundabout(profile, seed);
+            let theta = ParamBox::nominal(profile);
+            let mut s = IntervalScene::new(&scene, theta, Predictor::Sound, CollisionTest::Off)
+                .expect("scene");
+            let tracked: Vec<usize> = s.interval_vehicles().collect();
+            let mut frame = 0;
+            for _ in 0..5 {
+                s.step_decision_with(MetaAction::Idle, FRAMES_PER_DECISION, DT, u32::MAX, |s| {
+                    frame += 1;
+                    if ego_crashed(s.nominal()) {
+                        return;
+                    }
+                    for &i in &tracked {
+                        let b = s.bounds(i).expect("bounds");
+                        assert!(b.contains(&s.nominal().vehicles()[i]), "{profile:?} seed {seed}");
+                        if let Some(m) = marks.iter().position(|&m| m == frame) {
+                            sums[m][0] += b.x[1] - b.x[0];
+                            sums[m][1] += b.heading[1] - b.heading[0];
+                            counts[m] += 1;
+                        }
+                    }
+                });
+            }
+        }
+        for (m, &f) in marks.iter().enumerate() {
+            let n = counts[m].max(1) as f64;
+            eprintln!(
+                "widths {:4} at {:.0} s: x {:.2} m, heading {:.2} rad ({} boxes)",
+                profile.name(),
+                f as f64 / 15.0,
+                sums[m][0] / n,
+                sums[m][1] / n,
+                counts[m]
+            );
+        }
+        assert!(counts.iter().all(|&c| c > 0));
+    }
+}
