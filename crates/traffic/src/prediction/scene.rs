@@ -40,8 +40,9 @@ struct Tracked {
     timer: [f64; 2],
     /// Whether some trajectory may have crashed (into any vehicle).
     maybe_crashed: bool,
-    /// 1.12.1: whether some trajectory may have an impact pending (applied at the next step).
-    pending_impact: bool,
+    /// 1.12.1: a bound on the impact some trajectory may have pending (applied at the next
+    /// step), per position component; 0 if none.
+    pending_impact: f64,
     decision: FrameDecision,
     steering: Interval,
     acceleration: Interval,
@@ -61,9 +62,42 @@ struct Tracked {
     crash_floor: Option<Interval>,
 }
 
-/// Half the rectangles' diagonal, widened: the largest displacement of a 1.12.1 impact (half
-/// the separating-axis overlap, which is at most the diagonal).
-const IMPACT: f64 = 0.5 * 5.385_164_807_134_505 * (1.0 + 1e-9) + 1e-9;
+/// Whether two 1.12.1 vehicles, anywhere in their (post-step) boxes, may make
+/// `handle_collision_sat` fire (`intersecting` or `will_intersect`), and if so a bound on the
+/// impact each may get, per position component.
+///
+/// Necessary conditions of a hit: the quick reject (centres within the diagonal plus the speed
+/// times dt), and, on each of the four edge directions `n` of the two rectangles that the
+/// separating-axis test projects on, `|Δc·n| ≤ e_a(n) + e_b(n) + |disp·n|`, with `e(n)` the
+/// projected half-extent `L/2·|u·n| + W/2·|w·n|` and `disp = (v_a − v_b)·dt` (evaluated over
+/// the heading and speed intervals; 1e-9 m of slack for the point code's rounding). The
+/// impact is half the smallest overlap on those axes, at most half of `diagonal + |disp|`.
+fn may_touch_1_12(a: &SoundBox, b: &SoundBox, dt: f64) -> Option<f64> {
+    let diagonal = (LENGTH * LENGTH + WIDTH * WIDTH).sqrt();
+    let gap = |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
+    let (gx, gy) = (gap(a.x, b.x), gap(a.y, b.y));
+    let speeds = (a.speed.mag() + b.speed.mag()) * dt;
+    let reach = diagonal + a.speed.mag().max(b.speed.mag()) * dt + 1e-9;
+    if (gx * gx + gy * gy).sqrt() > reach {
+        return None;
+    }
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let (ca, sa, cb, sb) = (a.heading.cos(), a.heading.sin(), b.heading.cos(), b.heading.sin());
+    // (u, w) of each rectangle: u = (cos ψ, sin ψ), w = (−sin ψ, cos ψ).
+    let axes = [(ca, sa), (-sa, ca), (cb, sb), (-sb, cb)];
+    for &(nx, ny) in &axes {
+        let proj = dx * nx + dy * ny;
+        let ext = |c: Interval, s: Interval| {
+            (c * nx + s * ny).abs() * (LENGTH / 2.0) + (-s * nx + c * ny).abs() * (WIDTH / 2.0)
+        };
+        let disp = ((a.speed * ca - b.speed * cb) * nx + (a.speed * sa - b.speed * sb) * ny) * dt;
+        let room = ext(ca, sa) + ext(cb, sb) + disp.abs();
+        if proj.mig() > room.hi() + 1e-9 {
+            return None;
+        }
+    }
+    Some(0.5 * (diagonal + speeds) * (1.0 + 1e-9) + 1e-9)
+}
 
 /// What [`IntervalScene::decide`] returns.
 struct Decided {
@@ -243,7 +277,9 @@ impl IntervalScene {
                     route: v.route,
                     timer: [v.timer; 2],
                     maybe_crashed: v.crashed,
-                    pending_impact: v.impact.is_some(),
+                    pending_impact: v
+                        .impact
+                        .map_or(0.0, |d| (d.x.abs().max(d.y.abs()) + 1e-9) * (1.0 + 1e-9)),
                     decision: FrameDecision::nominal(v),
                     steering: Interval::ZERO,
                     acceleration: Interval::ZERO,
@@ -501,13 +537,13 @@ impl IntervalScene {
                 old.speed = old.speed.hull(floor);
             }
             let mut b = sound::kinematics(&old, t.steering, t.acceleration, dt, profile);
-            if t.pending_impact {
-                // 1.12.1 applies a pending impact (at most half the rectangles' diagonal) in
-                // this step, and the vehicle is crashed from then on.
-                b.x = b.x.inflate(IMPACT).unwrap_or(Interval::ENTIRE);
-                b.y = b.y.inflate(IMPACT).unwrap_or(Interval::ENTIRE);
+            if t.pending_impact > 0.0 {
+                // 1.12.1 applies a pending impact in this step, and the vehicle is crashed from
+                // then on.
+                let m = std::mem::take(&mut t.pending_impact);
+                b.x = b.x.inflate(m).unwrap_or(Interval::ENTIRE);
+                b.y = b.y.inflate(m).unwrap_or(Interval::ENTIRE);
                 t.local = None;
-                t.pending_impact = false;
                 t.maybe_crashed = true;
             }
             // The carried local coordinates, one step on; the position box is cut to their
@@ -701,9 +737,8 @@ impl IntervalScene {
     /// 1.12.1 collisions (pairs after every step): a pair whose rectangles may intersect or be
     /// about to may be crashed from now on, with an impact pending for the next step.
     fn crashes_1_12(&mut self, agents: &[Agent], dt: f64) {
-        let diagonal = (LENGTH * LENGTH + WIDTH * WIDTH).sqrt();
         let n = agents.len();
-        with_buf(n, false, |hit| {
+        with_buf(n, 0.0f64, |impact| {
             let post = |j: usize| -> SoundBox {
                 self.tracked.iter().find(|t| t.index == j).map_or_else(
                     || sound_box(&StateBounds::point(&self.nominal.vehicles()[j])),
@@ -713,20 +748,17 @@ impl IntervalScene {
             for a in 0..n {
                 for b in a + 1..n {
                     let (pa, pb) = (post(a), post(b));
-                    let gap =
-                        |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
-                    let (dx, dy) = (gap(pa.x, pb.x), gap(pa.y, pb.y));
-                    let reach = diagonal + pa.speed.mag().max(pb.speed.mag()) * dt + 1e-9;
-                    if (dx * dx + dy * dy).sqrt() <= reach {
-                        hit[a] = true;
-                        hit[b] = true;
+                    if let Some(m) = may_touch_1_12(&pa, &pb, dt) {
+                        impact[a] = impact[a].max(m);
+                        impact[b] = impact[b].max(m);
                     }
                 }
             }
             for t in &mut self.tracked {
-                if hit[t.index] {
+                let m = impact[t.index];
+                if m > 0.0 {
                     t.maybe_crashed = true;
-                    t.pending_impact = true;
+                    t.pending_impact = t.pending_impact.max(m);
                 }
             }
         });
