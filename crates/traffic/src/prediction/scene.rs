@@ -680,6 +680,7 @@ impl IntervalScene {
         let a_max = a_max.fold(0.0f64, f64::max);
         // Where each vehicle may be during the frame, the lowest speed it may have, and
         // whether it may crash.
+        let ego = self.nominal.vehicles().iter().position(Vehicle::is_ego);
         with_buf(n, (Interval::ZERO, Interval::ZERO, 0.0f64, false), |reach| {
             for ((j, a), r) in agents.iter().enumerate().zip(reach.iter_mut()) {
                 let post = self.nominal.vehicles()[j];
@@ -706,7 +707,8 @@ impl IntervalScene {
                 for t in &self.tracked {
                     let a = t.index;
                     for b in 0..n {
-                        if a != b && close(&reach[a], &reach[b]) {
+                        // A crash with the ego ends the guarantee (the state is terminal then).
+                        if a != b && Some(b) != ego && close(&reach[a], &reach[b]) {
                             reach[a].3 = true;
                             let m = reach[a].2.min(reach[b].2);
                             changed |= m < reach[a].2 || m < reach[b].2;
@@ -745,8 +747,13 @@ impl IntervalScene {
                     |t| sound_box(&t.bounds),
                 )
             };
+            let ego = self.nominal.vehicles().iter().position(Vehicle::is_ego);
             for a in 0..n {
                 for b in a + 1..n {
+                    // A crash with the ego ends the guarantee (the state is terminal then).
+                    if Some(a) == ego || Some(b) == ego {
+                        continue;
+                    }
                     let (pa, pb) = (post(a), post(b));
                     if let Some(m) = may_touch_1_12(&pa, &pb, dt) {
                         impact[a] = impact[a].max(m);
