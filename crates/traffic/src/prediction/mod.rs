@@ -67,12 +67,19 @@ use crate::vehicle::Vehicle;
 ///   exact polar form of the Euler step, the position box is cut to their polar box every
 ///   frame, and steering, lane distances and gaps on that lane use them (`local`).
 ///
-/// Widths after (same scenes): 2018 x 3.2 / 24.6 / 48.8 m, ψ 1.5 / 9.5 / 17.9 rad; 1.12.1
-/// x 0.7 / 13.6 / 37.5 m, ψ 0.08 / 2.2 / 8.2 rad. The remaining growth is the lateral loop
-/// itself: `(r, ψ − ψ_L)` is a non-cooperative pair (r′ grows with the relative heading, the
-/// relative heading's update falls with r) with complex eigenvalues, whose box image grows by
-/// ≈ 1.1× per frame whatever the bounds of each component; curbing it needs a rotated
-/// (Jordan-form) or zonotope representation of that pair.
+/// Widths after (same scenes, before the decision sets below): 2018 x 3.2 / 24.6 / 48.8 m,
+/// ψ 1.5 / 9.5 / 17.9 rad; 1.12.1 x 0.7 / 13.6 / 37.5 m, ψ 0.08 / 2.2 / 8.2 rad. With the
+/// decision sets and the crash model (test `sound_box_widths`, same scenes): 2018 x 3.3 /
+/// 26.4 / 59.7 m, ψ 1.5 / 10.2 / 21.7 rad; 1.12.1 x 0.7 / 25.1 / 161 m, ψ 0.08 / 2.9 / 11.7
+/// rad. The extra growth after 1 s is mostly the possible crashes between the other vehicles
+/// once their boxes can touch (1.12.1 pushes a crashed pair apart by an impact of up to
+/// 3.7 m per frame, so every frame in which a pair may touch widens both boxes by that much;
+/// without the crash model the 1.12.1 widths would be 14 / 44 m at 2 / 3 s, but they would not
+/// be sound). The remaining growth is the lateral loop itself: `(r, ψ − ψ_L)` is a
+/// non-cooperative pair (r′ grows with the relative heading, the relative heading's update
+/// falls with r) with complex eigenvalues, whose box image grows by ≈ 1.1× per frame whatever
+/// the bounds of each component; curbing it needs a rotated (Jordan-form or sheared) or
+/// zonotope representation of that pair.
 ///
 /// **Discrete decisions, as sets.** A vehicle's trajectory also depends on discrete choices
 /// that comparisons over its state make: its current (closest) lane, its target lane
@@ -145,10 +152,10 @@ use crate::vehicle::Vehicle;
 ///
 /// | profile | scene | vehicle-frames | several discrete states | samples crashed | sound misses | compat misses (any) | x | y | ψ | v |
 /// |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-/// | 2018 | roundabout | 171 228 | 69.1 % | 0.73 % | 0 | 88.0 % | 69.3 % | 35.2 % | 41.8 % | 9.1 % |
-/// | 2018 | straight road | 99 228 | 64.4 % | 0.18 % | 0 | 87.9 % | 24.8 % | 3.2 % | 81.6 % | 2.6 % |
-/// | 1.12.1 | roundabout | 160 560 | 73.9 % | 0.42 % | 0 | 88.5 % | 42.5 % | 47.8 % | 39.3 % | 6.4 % |
-/// | 1.12.1 | straight road | 97 049 | 60.0 % | 0.23 % | 0 | 4.7 % | 0.9 % | 2.7 % | 0.7 % | 1.8 % |
+/// | 2018 | roundabout | 171 228 | 64.1 % | 0.73 % | 0 | 88.0 % | 69.3 % | 35.2 % | 41.8 % | 9.1 % |
+/// | 2018 | straight road | 99 228 | 62.5 % | 0.18 % | 0 | 87.9 % | 24.8 % | 3.2 % | 81.6 % | 2.6 % |
+/// | 1.12.1 | roundabout | 160 560 | 66.6 % | 0.42 % | 0 | 88.5 % | 42.5 % | 47.8 % | 39.3 % | 6.4 % |
+/// | 1.12.1 | straight road | 97 049 | 58.1 % | 0.23 % | 0 | 4.7 % | 0.9 % | 2.7 % | 0.7 % | 1.8 % |
 ///
 /// (The 2018 observer has no noise inflation, and on curved lanes the corner propagation and
 /// the nominal lane geometry miss most of the spread; the recordings' own Monte-Carlo
@@ -181,17 +188,20 @@ use crate::vehicle::Vehicle;
 ///
 /// | step | point | sound interval | ratio | compat observer | ratio |
 /// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.54 µs | 4.60 µs | 8.6× | 2.09 µs | 3.9× |
-/// | decision (15 frames), 2018 | 7.1 µs | 67.4 µs | 9.5× | 29.5 µs | 4.1× |
-/// | frame, 1.12.1 | 0.68 µs | 5.83 µs | 8.6× | 2.36 µs | 3.5× |
-/// | decision (15 frames), 1.12.1 | 9.0 µs | 84.9 µs | 9.5× | 36.4 µs | 4.1× |
+/// | frame, 2018 | 0.54 µs | 6.02 µs | 11.2× | 2.00 µs | 3.7× |
+/// | decision (15 frames), 2018 | 7.2 µs | 89.3 µs | 12.4× | 29.1 µs | 4.0× |
+/// | frame, 1.12.1 | 0.68 µs | 8.20 µs | 12.1× | 2.32 µs | 3.4× |
+/// | decision (15 frames), 1.12.1 | 8.8 µs | 112.2 µs | 12.7× | 34.4 µs | 3.9× |
 ///
-/// The interval step includes the nominal point step. The tightening (heading endpoint or
-/// centred evaluations per candidate target, the carried polar coordinates and their polar
-/// box) doubled the sound step: before it, in the same session, 2.13 / 34.3 / 2.80 / 43.5 µs
-/// (2.8× / 4.3× / 3.7× / 4.1× of that tree's point step). The interval work is spread over
-/// many small costs: `steering` (three evaluations per target lane), interval `tan`,
-/// `sin`/`cos` of the kinematics and of the polar step, and the lane geometry.
+/// The interval step includes the nominal point step. The target of at most 3× is missed.
+/// Where the time goes (2018 decision, `perf`): the heading step's endpoint evaluations
+/// (`heading_step`, ≈ 15 %), the closest-lane sets (≈ 11 %), the interval local coordinates of
+/// boxes on lanes (≈ 11 %, memoised per decision phase), the steering law (≈ 9 %), the
+/// carried polar coordinates (≈ 10 %), interval `sin`/`cos`/`tan` (≈ 15 %), the nominal scene
+/// (≈ 8 %). Before the decision sets the same step cost 4.60 / 67.4 / 5.83 / 84.9 µs, and the
+/// first, looser version (no heading or polar tightening) 2.13 / 34.3 / 2.80 / 43.5 µs
+/// (2.8× / 4.3× / 3.7× / 4.1×): soundness over the discrete decisions costs ≈ 1.3×, the
+/// tightening ≈ 2×.
 ///
 /// # Example
 ///
