@@ -600,6 +600,24 @@ impl RoadNetwork {
         }
     }
 
+    /// How many roads the 2018 `next_lane` from `current` with `route` draws among (0 when a
+    /// route step gives the next road, or when there is no successor: no draw then).
+    pub(crate) fn random_branches(&self, current: LaneIndex, route: &Route) -> usize {
+        let (_, to) = self.road_nodes(current.road);
+        let mut route = *route;
+        if !route.is_empty() {
+            if route.first().map(|s| s.road) == Some(current.road) {
+                route.pop_front();
+            }
+            if let Some(step) = route.first()
+                && self.road_nodes(step.road).0 == to
+            {
+                return 0;
+            }
+        }
+        self.outgoing(to).len()
+    }
+
     fn closest_id_on(&self, road: u16, p: DVec2) -> u16 {
         let mut best = (0u16, f64::INFINITY);
         for id in 0..self.lane_count(road) {

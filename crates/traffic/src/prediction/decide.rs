@@ -362,7 +362,8 @@ pub(crate) fn closest_lanes(
 }
 
 /// Every outcome `(lane, route offset)` of `RoadNetwork::next_lane` from `current` with
-/// `route` for some point of the box (and any random draw): added to `out`.
+/// `route` for some point of the box (and any random draw): added to `out`. Returns whether
+/// the point code draws from the scene's random stream there (2018, no route step ahead).
 pub(crate) fn next_lanes(
     net: &RoadNetwork,
     current: LaneIndex,
@@ -370,7 +371,7 @@ pub(crate) fn next_lanes(
     b: &SoundBox,
     profile: Profile,
     out: &mut Modes,
-) {
+) -> bool {
     let (_, to) = net.road_nodes(current.road);
     let mut next: Option<(u16, Option<u16>)> = None;
     if !route.is_empty() {
@@ -412,7 +413,7 @@ pub(crate) fn next_lanes(
                 }
                 None if successors.is_empty() => {
                     out.insert(current, offset);
-                    return;
+                    return false;
                 }
                 None => {
                     // A random draw: every successor.
@@ -425,6 +426,9 @@ pub(crate) fn next_lanes(
                 }
             };
             for &road in &roads[..n_roads] {
+                if net.lane_count(road) > 64 {
+                    out.complete = false;
+                }
                 if net.lane_count(road) == current_count {
                     out.insert(LaneIndex { road, id: current.id }, offset);
                 } else {
@@ -435,13 +439,14 @@ pub(crate) fn next_lanes(
                     }
                 }
             }
+            next.is_none()
         }
         Profile::V1_12 => {
             let lane = net.lane(current);
             let (s, _) = geometry::local_coordinates(lane, b.position());
             let Some(projected) = position(lane, s) else {
                 out.complete = false;
-                return;
+                return false;
             };
             // (road, id, distance) of `pick` for one road: every id it may pick.
             let mut picks = [(0u16, 0u16, Interval::ENTIRE); 64];
@@ -455,6 +460,9 @@ pub(crate) fn next_lanes(
                         n_picks += 1;
                     }
                 };
+                if net.lane_count(road) > 64 {
+                    out.complete = false;
+                }
                 if net.lane_count(road) == current_count {
                     push(given.unwrap_or(current.id));
                 } else {
@@ -469,7 +477,7 @@ pub(crate) fn next_lanes(
                 Some((road, given)) => pick(road, given),
                 None if successors.is_empty() => {
                     out.insert(current, offset);
-                    return;
+                    return false;
                 }
                 None => {
                     for &road in successors {
@@ -489,6 +497,7 @@ pub(crate) fn next_lanes(
                     out.insert(LaneIndex { road, id }, offset);
                 }
             }
+            false
         }
     }
 }

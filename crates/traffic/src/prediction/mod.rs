@@ -108,7 +108,8 @@ use crate::vehicle::Vehicle;
 ///   other vehicle steps; 1.12.1 after the step) makes both possibly crashed from then on:
 ///   their commands are hulled with the crashed ones (no steering, braking by the speed), their
 ///   decisions with the skipped ones, their speed with the other's lowest, and (1.12.1) their
-///   position at the next step with the impact (at most half the rectangles' diagonal).
+///   position at the next step with the impact (at most half of the rectangles' diagonal
+///   plus the swept displacement `(|v_a| + |v_b|)·dt`).
 ///
 /// A set that would exceed [`SET_CAPACITY`] becomes *incomplete*, and the commands fall back to
 /// their clips (steering ±max steering, acceleration ±a_max), which hold whatever the choice.
@@ -117,13 +118,14 @@ use crate::vehicle::Vehicle;
 /// So the bounds contain every trajectory with θ ∈ Θ (each vehicle its own θ), whatever
 /// discrete decisions it makes, as long as the ego has not crashed (from then on the state is
 /// terminal); the property tests check every sampled vehicle-frame. The ego is exact: its
-/// decisions read no other vehicle (one caveat: an ego whose route is exhausted at a junction
-/// draws its branch from the scene's random stream, which the other vehicles' draws also
-/// advance; the nominal draw is taken — the roundabout's routes never run out there, and the
-/// tests assert that the sampled ego stays the nominal one). Scope: every non-ego vehicle must be an interval vehicle
-/// ([`IntervalScene::new`]); with [`IntervalScene::with_interval_vehicles`], the remaining
-/// vehicles are simulated as exact nominal points (highway-env's mode), and their reactions to
-/// the interval vehicles are not bounded.
+/// decisions read no other vehicle, with one exception, which the scene detects: in 2018 an
+/// ego whose route is exhausted at a junction draws its branch from the scene's random stream,
+/// which the other vehicles' own draws also advance; once their trajectories may have drawn
+/// different numbers of times, such a draw is no longer the nominal one, and the state is
+/// made terminal ([`IntervalScene::ego_exact`] turns false, [`IntervalScene::possibly_crashed`]
+/// true). Every non-ego vehicle must be an interval vehicle: [`IntervalScene::new`] makes them
+/// all so, and [`IntervalScene::with_interval_vehicles`] (highway-env's mode, where the other
+/// vehicles stay nominal points) refuses the sound predictor unless all are listed.
 ///
 /// # The compatibility observer ([`Predictor::Compat`])
 ///
@@ -356,6 +358,15 @@ pub enum PredictionError {
         index: usize,
         /// Vehicles in the scene.
         count: usize,
+    },
+    /// The sound predictor was asked to leave a non-ego vehicle as a point: it would then
+    /// not bound that vehicle's reactions to the interval vehicles.
+    #[error(
+        "vehicle {index} is not listed as an interval vehicle: the sound predictor needs every non-ego vehicle to be one"
+    )]
+    NotAllInterval {
+        /// The first non-ego vehicle not listed.
+        index: usize,
     },
     /// An interval vehicle that is not a linear vehicle.
     #[error("vehicle {index} is {found}: only linear vehicles can be interval vehicles")]

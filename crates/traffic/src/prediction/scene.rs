@@ -103,6 +103,9 @@ fn may_touch_1_12(a: &SoundBox, b: &SoundBox, dt: f64) -> Option<f64> {
 struct Decided {
     modes: Modes,
     timer: [f64; 2],
+    /// Whether some trajectories may draw from the scene's random stream this frame while
+    /// others do not.
+    draw_spread: bool,
 }
 
 /// The speeds after a crashed step (`v + (−v)·dt`, increasing in `v` for `dt < 1`) over a
@@ -145,6 +148,11 @@ pub struct IntervalScene {
     predictor: Predictor,
     collision: CollisionTest,
     possibly_crashed: bool,
+    /// 2018: whether the interval vehicles' trajectories may have drawn from the scene's
+    /// random stream different numbers of times (then an ego draw is no longer the nominal's).
+    draws_spread: bool,
+    /// Whether the ego may have left the nominal ego (see [`IntervalScene::ego_exact`]).
+    ego_uncertain: bool,
 }
 
 fn check_box(b: &ParamBox) -> Result<(), PredictionError> {
@@ -229,8 +237,10 @@ impl IntervalScene {
     /// exactly as a point, as highway-env does for non-interval vehicles.
     ///
     /// # Errors
-    /// [`PredictionError::NoSuchVehicle`], [`PredictionError::NotLinear`], or
-    /// [`PredictionError::InvalidParameterBox`].
+    /// [`PredictionError::NoSuchVehicle`], [`PredictionError::NotLinear`],
+    /// [`PredictionError::InvalidParameterBox`], or, for [`Predictor::Sound`],
+    /// [`PredictionError::NotAllInterval`] if a non-ego vehicle is not listed (the sound
+    /// predictor bounds every vehicle but the ego).
     pub fn with_interval_vehicles(
         scene: &Scene,
         indices: &[usize],
@@ -248,6 +258,15 @@ impl IntervalScene {
             if !matches!(v.behavior, Behavior::Linear(_)) {
                 return Err(PredictionError::NotLinear { index, found: kind(&v.behavior) });
             }
+        }
+        if predictor == Predictor::Sound
+            && let Some(index) = scene
+                .vehicles()
+                .iter()
+                .enumerate()
+                .position(|(j, v)| !v.is_ego() && !indices.contains(&j))
+        {
+            return Err(PredictionError::NotAllInterval { index });
         }
         Self::build(scene.clone(), indices, theta, predictor, collision)
     }
@@ -292,7 +311,15 @@ impl IntervalScene {
                 }
             })
             .collect();
-        Ok(Self { nominal, tracked, predictor, collision, possibly_crashed: false })
+        Ok(Self {
+            nominal,
+            tracked,
+            predictor,
+            collision,
+            possibly_crashed: false,
+            draws_spread: false,
+            ego_uncertain: false,
+        })
     }
 
     /// The nominal scene (nominal θ for the interval vehicles; the ego's `crashed` flag is
@@ -343,6 +370,7 @@ impl IntervalScene {
         }
         match self.predictor {
             Predictor::Sound => {
+                self.check_ego_draw();
                 with_buf(self.nominal.vehicles().len(), Agent::PLACEHOLDER, |agents| {
                     self.fill_agents(agents);
                     self.nominal.act();
@@ -355,6 +383,34 @@ impl IntervalScene {
             }
         }
         self.collide(dt);
+    }
+
+    /// Whether the ego is exactly the nominal ego: true until, in 2018, the ego draws its
+    /// branch at a junction (its route exhausted) from the scene's random stream while the
+    /// interval vehicles' trajectories may have advanced that stream differently. The state is
+    /// then made terminal (as if possibly crashed): the bounds, computed against the nominal
+    /// ego, are not guaranteed from there on.
+    #[must_use]
+    pub fn ego_exact(&self) -> bool {
+        !self.ego_uncertain
+    }
+
+    /// Marks the ego uncertain if its next `follow_road` draws among several roads while the
+    /// draws of the interval vehicles may differ between trajectories.
+    fn check_ego_draw(&mut self) {
+        if !self.draws_spread || self.predictor != Predictor::Sound {
+            return;
+        }
+        let Some(e) = self.nominal.ego() else { return };
+        let net = self.nominal.network();
+        let lane = net.lane(e.target_lane);
+        let switch = lane.length() - VEHICLE_LENGTH / 2.0;
+        if lane.local_coordinates(e.position).0 > switch
+            && net.random_branches(e.target_lane, &e.route) >= 2
+        {
+            self.ego_uncertain = true;
+            self.possibly_crashed = true;
+        }
     }
 
     /// Every vehicle before `act()`: interval vehicles with their boxes and sets, the others
@@ -441,6 +497,7 @@ impl IntervalScene {
             let theta = t.theta_box;
             let lanes = t.lanes;
             let d = self.decide(k, &me, agents, &net, &memo);
+            self.draws_spread |= d.draw_spread;
             agents[i].targets = d.modes.lanes();
             let view = View { net: &net, profile, agents, memo: &memo };
             let at = |lane: LaneIndex| view.local(&agents[i], lane);
@@ -598,12 +655,18 @@ impl IntervalScene {
         // follow_road: trajectories past the switching point of their target take the next
         // lane (every branch the box and a draw allow), the others keep it.
         let mut modes = t.modes.empty_like();
+        // Whether some (every) trajectory draws from the random stream in `next_lane`.
+        let (mut may_draw, mut sure_draw) = (!t.modes.complete, t.modes.complete);
         for &(c, offset) in t.modes.iter() {
             let s = view.local(&agents[i], c).0;
             let switch = net.lane(c).length() - VEHICLE_LENGTH / 2.0;
+            let mut drew = false;
             if s.hi() > switch {
-                decide::next_lanes(net, c, t.route.at_offset(offset), me, profile, &mut modes);
+                let route = t.route.at_offset(offset);
+                drew = decide::next_lanes(net, c, route, me, profile, &mut modes);
+                may_draw |= drew;
             }
+            sure_draw &= drew && s.lo() > switch;
             // (Interval bounds are never NaN.)
             if s.lo() <= switch {
                 modes.insert(c, offset);
@@ -667,8 +730,9 @@ impl IntervalScene {
             // A crashed vehicle skips its decisions.
             modes.union(&t.modes);
             timer = [timer[0].min(t.timer[0]), timer[1].max(t.timer[1])];
+            sure_draw = false;
         }
-        Decided { modes, timer }
+        Decided { modes, timer, draw_spread: may_draw && !sure_draw }
     }
 
     /// 2018 collisions (each vehicle checks every other right after its own step): for every
@@ -684,14 +748,11 @@ impl IntervalScene {
         with_buf(n, (Interval::ZERO, Interval::ZERO, 0.0f64, false), |reach| {
             for ((j, a), r) in agents.iter().enumerate().zip(reach.iter_mut()) {
                 let post = self.nominal.vehicles()[j];
-                let (lo, hi) = a.bx.speed.bounds();
-                let ds = (lo.abs().max(hi.abs()) + a_max * dt) * dt + 1e-9;
-                let grow =
-                    |x: Interval, p: f64| x.inflate(ds).unwrap_or(Interval::ENTIRE).hull(point(p));
+                let lo = a.bx.speed.lo();
                 // A step brakes by at most a_max·dt, or by the speed times dt when crashed.
                 let low = lo.min(post.speed);
                 let floor = low - if low > 0.0 { low.max(a_max) } else { a_max } * dt - 1e-9;
-                *r = (grow(a.bx.x, post.position.x), grow(a.bx.y, post.position.y), floor, false);
+                r.2 = floor;
             }
             let close = |p: &(Interval, Interval, f64, bool),
                          q: &(Interval, Interval, f64, bool)| {
@@ -700,24 +761,47 @@ impl IntervalScene {
                 let (dx, dy) = (gap(p.0, q.0), gap(p.1, q.1));
                 dx * dx + dy * dy <= LENGTH * LENGTH * (1.0 + 1e-9) + 1e-9
             };
-            // Speeds propagate along chains of crashes: the floor of a connected group is its
-            // minimum.
-            for _ in 0..n {
-                let mut changed = false;
-                for t in &self.tracked {
-                    let a = t.index;
-                    for b in 0..n {
-                        // A crash with the ego ends the guarantee (the state is terminal then).
-                        if a != b && Some(b) != ego && close(&reach[a], &reach[b]) {
-                            reach[a].3 = true;
-                            let m = reach[a].2.min(reach[b].2);
-                            changed |= m < reach[a].2 || m < reach[b].2;
-                            reach[a].2 = m;
-                            reach[b].2 = m;
+            // A crash before a vehicle's own step can make it integrate with a speed down to
+            // its group's floor, which moves it farther: the reach is recomputed until the
+            // floors and the crash flags are stable (they only decrease, each to one of the n
+            // initial floors, and only turn on: at most n² + n changes).
+            for _ in 0..n * n + n + 2 {
+                for ((j, a), r) in agents.iter().enumerate().zip(reach.iter_mut()) {
+                    let post = self.nominal.vehicles()[j];
+                    let (lo, hi) = a.bx.speed.bounds();
+                    let v = lo.abs().max(hi.abs()).max(r.2.abs());
+                    let ds = (v + a_max * dt) * dt + 1e-9;
+                    let grow = |x: Interval, p: f64| {
+                        x.inflate(ds).unwrap_or(Interval::ENTIRE).hull(point(p))
+                    };
+                    r.0 = grow(a.bx.x, post.position.x);
+                    r.1 = grow(a.bx.y, post.position.y);
+                }
+                // Speeds propagate along chains of crashes: the floor of a connected group is
+                // its minimum.
+                let mut changed_any = false;
+                for _ in 0..n {
+                    let mut changed = false;
+                    for t in &self.tracked {
+                        let a = t.index;
+                        for b in 0..n {
+                            // A crash with the ego ends the guarantee (the state is terminal).
+                            if a != b && Some(b) != ego && close(&reach[a], &reach[b]) {
+                                changed |= !reach[a].3;
+                                reach[a].3 = true;
+                                let m = reach[a].2.min(reach[b].2);
+                                changed |= m < reach[a].2 || m < reach[b].2;
+                                reach[a].2 = m;
+                                reach[b].2 = m;
+                            }
                         }
                     }
+                    changed_any |= changed;
+                    if !changed {
+                        break;
+                    }
                 }
-                if !changed {
+                if !changed_any {
                     break;
                 }
             }
@@ -887,6 +971,7 @@ impl IntervalScene {
             Profile::V1_12 => {
                 for f in 0..frames {
                     if f == 0 {
+                        self.check_ego_draw();
                         self.nominal.ego_act(action);
                     }
                     self.step_frame(dt);
@@ -895,6 +980,7 @@ impl IntervalScene {
                 self.possibly_crashed()
             }
             Profile::V2018 => {
+                self.check_ego_draw();
                 self.nominal.ego_act(action);
                 for _ in 0..frames {
                     self.step_frame(dt);

@@ -77,6 +77,71 @@ fn straight(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
     scene
 }
 
+/// A fork: a two-lane road `a → b` splitting into `b → c` and `b → d` (one lane each, then
+/// dead ends), the ego routed to `c`, 2–4 linear vehicles without routes (2018 draws their
+/// branch from the scene's random stream, 1.12.1 takes the closest).
+fn fork(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
+    let mut net = RoadNetwork::new();
+    let lane = |a: (f64, f64), b: (f64, f64)| {
+        traffic::Lane::straight(glam::DVec2::new(a.0, a.1), glam::DVec2::new(b.0, b.1))
+    };
+    let ab0 = net.add_lane("a", "b", lane((0.0, 0.0), (120.0, 0.0)));
+    net.add_lane("a", "b", lane((0.0, 4.0), (120.0, 4.0)));
+    let bc = net.add_lane("b", "c", lane((120.0, 0.0), (240.0, 25.0)));
+    net.add_lane("b", "d", lane((120.0, 4.0), (240.0, -21.0)));
+    let net = Arc::new(net);
+    let mut scene =
+        Scene::new(net.clone(), profile, SpeedGrid::default(), rng.random_range(0..1000));
+    let mut ego = Vehicle::new(
+        &net,
+        profile,
+        glam::DVec2::new(0.0, 0.0),
+        0.0,
+        15.0,
+        Behavior::Ego { speed_index: 1 },
+    );
+    ego.target_speed = 15.0;
+    ego.route = traffic::Route::new(&[
+        traffic::RouteStep { road: ab0.road, lane: None },
+        traffic::RouteStep { road: bc.road, lane: None },
+    ])
+    .expect("route");
+    scene.push(ego);
+    let n = rng.random_range(2..=4usize);
+    for k in 0..n {
+        let y = if rng.random_bool(0.5) { 0.0 } else { 4.0 };
+        let x = 25.0 + 22.0 * k as f64 + rng.random_range(0.0..8.0);
+        let mut v = Vehicle::new(
+            &net,
+            profile,
+            glam::DVec2::new(x, y + rng.random_range(-0.5..0.5)),
+            rng.random_range(-0.05..0.05),
+            rng.random_range(10.0..22.0),
+            Behavior::Linear(LinearParams::nominal(profile)),
+        );
+        v.target_speed = rng.random_range(12.0..25.0);
+        v.enable_lane_change = rng.random_bool(0.5);
+        scene.push(v);
+    }
+    scene
+}
+
+/// The box widened to twice its width about its centre.
+fn wide(b: ParamBox) -> ParamBox {
+    let mut out = b;
+    for k in 0..3 {
+        let h = 0.5 * (b.hi.theta_a[k] - b.lo.theta_a[k]);
+        out.lo.theta_a[k] -= h;
+        out.hi.theta_a[k] += h;
+    }
+    for k in 0..2 {
+        let h = 0.5 * (b.hi.theta_b[k] - b.lo.theta_b[k]);
+        out.lo.theta_b[k] -= h;
+        out.hi.theta_b[k] += h;
+    }
+    out
+}
+
 fn random_actions(rng: &mut ChaCha8Rng, n: usize) -> Vec<MetaAction> {
     (0..n).map(|_| MetaAction::ALL[rng.random_range(0..5)]).collect()
 }
@@ -127,8 +192,18 @@ fn run(
     rng: &mut ChaCha8Rng,
     compat: bool,
 ) -> (Tally, Option<String>) {
+    run_with(scene, ParamBox::nominal(scene.profile()), actions, rng, compat)
+}
+
+/// [`run`] with a parameter box.
+fn run_with(
+    scene: &Scene,
+    theta: ParamBox,
+    actions: &[MetaAction],
+    rng: &mut ChaCha8Rng,
+    compat: bool,
+) -> (Tally, Option<String>) {
     let profile = scene.profile();
-    let theta = ParamBox::nominal(profile);
     let mut sound =
         IntervalScene::new(scene, theta, Predictor::Sound, CollisionTest::Off).expect("scene");
     let mut obs = compat.then(|| {
@@ -147,7 +222,8 @@ fn run(
                 .iter()
                 .map(|&i| (s.bounds(i).expect("b"), s.decision(i).expect("d")))
                 .collect();
-            let ego = (!ego_crashed(s.nominal())).then(|| s.nominal().ego().copied()).flatten();
+            let exact = !ego_crashed(s.nominal()) && s.ego_exact();
+            let ego = exact.then(|| s.nominal().ego().copied()).flatten();
             frames.push((b, ego));
         });
         let mut compat_frames: Vec<Vec<StateBounds>> = Vec::new();
@@ -222,6 +298,30 @@ proptest! {
         let scene = roundabout(profile, seed);
         let actions = random_actions(&mut rng, 5);
         let (_, failure) = run(&scene, &actions, &mut rng, false);
+        prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+    }
+
+    /// Every sampled trajectory through a fork (vehicles without routes: random or closest
+    /// branches) stays in the sound bounds for 75 frames.
+    #[test]
+    fn sound_predictor_contains_sampled_fork_trajectories(seed in any::<u64>(), v2018 in any::<bool>()) {
+        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let scene = fork(profile, &mut rng);
+        let actions = random_actions(&mut rng, 5);
+        let (_, failure) = run(&scene, &actions, &mut rng, false);
+        prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+    }
+
+    /// With a parameter box twice as wide, every sampled roundabout trajectory stays in the
+    /// sound bounds.
+    #[test]
+    fn sound_predictor_contains_trajectories_of_a_wider_box(seed in any::<u64>(), v2018 in any::<bool>()) {
+        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let scene = roundabout(profile, seed);
+        let actions = random_actions(&mut rng, 5);
+        let (_, failure) = run_with(&scene, wide(ParamBox::nominal(profile)), &actions, &mut rng, false);
         prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
     }
 
@@ -401,6 +501,43 @@ fn bad_inputs_are_errors_naming_the_value() {
     )
     .unwrap_err();
     assert_eq!(e, traffic::PredictionError::NotLinear { index: 0, found: "the ego" });
+    // The sound predictor bounds every non-ego vehicle: leaving one as a point is refused
+    // (the compatibility observer, highway-env's mode, accepts it).
+    let linear: Vec<usize> = (1..scene.vehicles().len()).collect();
+    let e = IntervalScene::with_interval_vehicles(
+        &scene,
+        &linear[1..],
+        theta,
+        Predictor::Sound,
+        CollisionTest::Sound,
+    )
+    .unwrap_err();
+    assert_eq!(e, traffic::PredictionError::NotAllInterval { index: 1 });
+    assert!(e.to_string().contains("vehicle 1 is not listed"), "{e}");
+    let mut compat = scene.clone();
+    for v in compat.vehicles_mut().iter_mut().skip(1) {
+        v.behavior = Behavior::Linear(LinearParams::nominal(profile));
+    }
+    assert!(
+        IntervalScene::with_interval_vehicles(
+            &compat,
+            &linear[1..],
+            theta,
+            Predictor::Compat,
+            CollisionTest::Reference
+        )
+        .is_ok()
+    );
+    assert!(
+        IntervalScene::with_interval_vehicles(
+            &compat,
+            &linear,
+            theta,
+            Predictor::Sound,
+            CollisionTest::Sound
+        )
+        .is_ok()
+    );
     let mut nan = theta;
     nan.hi.theta_a[0] = f64::NAN;
     let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
@@ -456,5 +593,67 @@ fn sound_box_widths() {
             );
         }
         assert!(counts.iter().all(|&c| c > 0));
+    }
+}
+
+/// 2018: an ego whose route runs out at a junction draws its branch from the scene's random
+/// stream; once an interval vehicle's trajectories may have drawn at different frames, that
+/// draw is not the nominal's, and the scene says so (terminal, ego no longer exact). 1.12.1
+/// never draws.
+#[test]
+fn an_ego_draw_after_the_interval_vehicles_may_have_drawn_is_flagged() {
+    for profile in Profile::ALL {
+        let mut net = RoadNetwork::new();
+        let lane = |a: (f64, f64), b: (f64, f64)| {
+            traffic::Lane::straight(glam::DVec2::new(a.0, a.1), glam::DVec2::new(b.0, b.1))
+        };
+        // The ego's fork, far from the other vehicle's fork.
+        net.add_lane("a", "b", lane((0.0, 0.0), (60.0, 0.0)));
+        net.add_lane("b", "c", lane((60.0, 0.0), (160.0, 20.0)));
+        net.add_lane("b", "d", lane((60.0, 0.0), (160.0, -20.0)));
+        net.add_lane("p", "q", lane((0.0, 1000.0), (70.0, 1000.0)));
+        net.add_lane("q", "r", lane((70.0, 1000.0), (170.0, 1020.0)));
+        net.add_lane("q", "s", lane((70.0, 1000.0), (170.0, 980.0)));
+        let net = Arc::new(net);
+        let mut scene = Scene::new(net.clone(), profile, SpeedGrid::default(), 3);
+        let mut ego = Vehicle::new(
+            &net,
+            profile,
+            glam::DVec2::new(0.0, 0.0),
+            0.0,
+            10.0,
+            Behavior::Ego { speed_index: 1 },
+        );
+        ego.target_speed = 10.0;
+        scene.push(ego);
+        let mut v = Vehicle::new(
+            &net,
+            profile,
+            glam::DVec2::new(0.0, 1000.0),
+            0.0,
+            5.0,
+            Behavior::Linear(LinearParams::nominal(profile)),
+        );
+        v.target_speed = 20.0;
+        v.enable_lane_change = false;
+        scene.push(v);
+        let theta = ParamBox::nominal(profile);
+        let mut s =
+            IntervalScene::new(&scene, theta, Predictor::Sound, CollisionTest::Off).expect("scene");
+        let mut exact = Vec::new();
+        for _ in 0..8 {
+            s.step_decision_with(MetaAction::Idle, FRAMES_PER_DECISION, DT, u32::MAX, |s| {
+                exact.push(s.ego_exact());
+            });
+        }
+        match profile {
+            Profile::V2018 => {
+                assert!(exact.contains(&false), "the ego's draw was not flagged");
+                assert!(s.possibly_crashed());
+                // Flagged only once the other vehicle may have drawn: not at the start.
+                assert!(exact[0]);
+            }
+            Profile::V1_12 => assert!(exact.iter().all(|&e| e)),
+        }
     }
 }
