@@ -190,10 +190,10 @@ use crate::vehicle::Vehicle;
 ///
 /// | step | point | sound interval | ratio | compat observer | ratio |
 /// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.54 µs | 6.02 µs | 11.2× | 2.00 µs | 3.7× |
-/// | decision (15 frames), 2018 | 7.2 µs | 89.3 µs | 12.4× | 29.1 µs | 4.0× |
-/// | frame, 1.12.1 | 0.68 µs | 8.20 µs | 12.1× | 2.32 µs | 3.4× |
-/// | decision (15 frames), 1.12.1 | 8.8 µs | 112.2 µs | 12.7× | 34.4 µs | 3.9× |
+/// | frame, 2018 | 0.53 µs | 6.01 µs | 11.3× | 2.05 µs | 3.9× |
+/// | decision (15 frames), 2018 | 7.1 µs | 89.2 µs | 12.5× | 29.2 µs | 4.1× |
+/// | frame, 1.12.1 | 0.67 µs | 7.72 µs | 11.5× | 2.39 µs | 3.5× |
+/// | decision (15 frames), 1.12.1 | 8.8 µs | 111.4 µs | 12.6× | 34.2 µs | 3.9× |
 ///
 /// The interval step includes the nominal point step. The target of at most 3× is missed.
 /// Where the time goes (2018 decision, `perf`): the heading step's endpoint evaluations
