@@ -537,19 +537,8 @@ impl RoadNetwork {
         profile: Profile,
         draw: &mut dyn FnMut(usize) -> usize,
     ) -> LaneIndex {
-        let (_, to) = self.road_nodes(current.road);
-        let mut next: Option<(u16, Option<u16>)> = None;
-        if !route.is_empty() {
-            if route.first().map(|s| s.road) == Some(current.road) {
-                route.pop_front();
-            }
-            if let Some(step) = route.first()
-                && self.road_nodes(step.road).0 == to
-            {
-                next = Some((step.road, step.lane));
-            }
-        }
-        let successors = self.outgoing(to);
+        let next = self.route_step(current, route);
+        let successors = self.outgoing(self.road_nodes(current.road).1);
         let current_count = self.lane_count(current.road);
         match profile {
             Profile::V2018 => {
@@ -600,22 +589,31 @@ impl RoadNetwork {
         }
     }
 
+    /// The route part of `next_lane`: pops the route's first step when it is the current road,
+    /// and returns the next step `(road, lane)` when it starts where `current` ends.
+    pub(crate) fn route_step(
+        &self,
+        current: LaneIndex,
+        route: &mut Route,
+    ) -> Option<(u16, Option<u16>)> {
+        if route.is_empty() {
+            return None;
+        }
+        if route.first().map(|s| s.road) == Some(current.road) {
+            route.pop_front();
+        }
+        let (_, to) = self.road_nodes(current.road);
+        route.first().filter(|step| self.road_nodes(step.road).0 == to).map(|s| (s.road, s.lane))
+    }
+
     /// How many roads the 2018 `next_lane` from `current` with `route` draws among (0 when a
     /// route step gives the next road, or when there is no successor: no draw then).
     pub(crate) fn random_branches(&self, current: LaneIndex, route: &Route) -> usize {
-        let (_, to) = self.road_nodes(current.road);
         let mut route = *route;
-        if !route.is_empty() {
-            if route.first().map(|s| s.road) == Some(current.road) {
-                route.pop_front();
-            }
-            if let Some(step) = route.first()
-                && self.road_nodes(step.road).0 == to
-            {
-                return 0;
-            }
+        if self.route_step(current, &mut route).is_some() {
+            return 0;
         }
-        self.outgoing(to).len()
+        self.outgoing(self.road_nodes(current.road).1).len()
     }
 
     fn closest_id_on(&self, road: u16, p: DVec2) -> u16 {

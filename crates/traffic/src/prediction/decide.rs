@@ -372,18 +372,8 @@ pub(crate) fn next_lanes(
     profile: Profile,
     out: &mut Modes,
 ) -> bool {
-    let (_, to) = net.road_nodes(current.road);
-    let mut next: Option<(u16, Option<u16>)> = None;
-    if !route.is_empty() {
-        if route.first().map(|s| s.road) == Some(current.road) {
-            route.pop_front();
-        }
-        if let Some(step) = route.first()
-            && net.road_nodes(step.road).0 == to
-        {
-            next = Some((step.road, step.lane));
-        }
-    }
+    let to = net.road_nodes(current.road).1;
+    let next = net.route_step(current, &mut route);
     let offset = route.offset();
     let successors = net.outgoing(to);
     let current_count = net.lane_count(current.road);
