@@ -159,6 +159,97 @@ impl Modes {
     }
 }
 
+/// The lane-change timers some trajectories of a vehicle may have: a few disjoint-ish
+/// intervals (trajectories that reset at different frames have different timers; one interval
+/// for all would keep MOBIL possibly running every frame once any reset may have happened).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Timers {
+    items: [[f64; 2]; TIMER_CAPACITY],
+    len: u8,
+}
+
+const TIMER_CAPACITY: usize = 4;
+
+impl Timers {
+    pub(crate) fn one(t: f64) -> Self {
+        Self { items: [[t, t]; TIMER_CAPACITY], len: 1 }
+    }
+
+    fn items(&self) -> &[[f64; 2]] {
+        &self.items[..usize::from(self.len)]
+    }
+
+    /// Whether some trajectory's timer may exceed `delay`.
+    pub(crate) fn may_exceed(&self, delay: f64) -> bool {
+        self.items().iter().any(|t| t[1] > delay)
+    }
+
+    /// Adds an interval of timers (merging the two closest intervals when full).
+    pub(crate) fn add(&mut self, t: [f64; 2]) {
+        if self.items().iter().any(|u| u[0] <= t[0] && t[1] <= u[1]) {
+            return;
+        }
+        if usize::from(self.len) == TIMER_CAPACITY {
+            // Merge the pair whose hull is the narrowest (a superset).
+            let n = TIMER_CAPACITY;
+            let mut best = (0, 1, f64::INFINITY);
+            for a in 0..n {
+                for b in a + 1..n {
+                    let (x, y) = (self.items[a], self.items[b]);
+                    let w = x[1].max(y[1]) - x[0].min(y[0]);
+                    if w < best.2 {
+                        best = (a, b, w);
+                    }
+                }
+            }
+            let (a, b, _) = best;
+            let (x, y) = (self.items[a], self.items[b]);
+            self.items[a] = [x[0].min(y[0]), x[1].max(y[1])];
+            self.items[b] = self.items[n - 1];
+            self.len -= 1;
+        }
+        self.items[usize::from(self.len)] = t;
+        self.len += 1;
+    }
+
+    /// The timers after a possible MOBIL run: trajectories whose timer exceeds `delay` may
+    /// reset it to 0; when `sure`, every trajectory runs it, so those timers do.
+    pub(crate) fn reset(&mut self, delay: f64, sure: bool) {
+        if !self.may_exceed(delay) {
+            return;
+        }
+        let old = *self;
+        self.len = 0;
+        for &t in old.items() {
+            if t[1] <= delay {
+                self.add(t);
+            } else if !sure {
+                self.add(t);
+            } else if t[0] <= delay {
+                // Timers at most `delay` do not reset.
+                self.add([t[0], delay]);
+            }
+        }
+        self.add([0.0, 0.0]);
+    }
+
+    /// Every timer one frame on (the same float addition as the point code, which is
+    /// monotone, so the interval ends stay enclosures).
+    pub(crate) fn advance(&mut self, dt: f64) {
+        let n = usize::from(self.len);
+        for t in &mut self.items[..n] {
+            *t = [t[0] + dt, t[1] + dt];
+        }
+    }
+
+    /// The union with `other`.
+    pub(crate) fn union(&mut self, other: &Self) {
+        for &t in other.items() {
+            self.add(t);
+        }
+    }
+}
+
 /// What the decisions of one vehicle can see of another: its box, its possible current and
 /// target lanes, its target speed.
 #[derive(Clone, Copy, Debug)]
@@ -870,4 +961,59 @@ pub(crate) fn may_reach(lane: &Lane, b: &SoundBox) -> bool {
     }
     let (s, r) = geometry::local_coordinates(lane, b.position());
     r.mig() <= 2.0 * lane.width() && s.hi() >= 0.0 && s.lo() < lane.length() + VEHICLE_LENGTH
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    impl Timers {
+        fn contains(&self, t: f64) -> bool {
+            self.items().iter().any(|u| u[0] <= t && t <= u[1])
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+        /// Trajectories that run MOBIL (reset when their timer exceeds the delay) or not, frame
+        /// after frame: every trajectory's timer stays in the timer set.
+        #[test]
+        fn timers_enclose_every_trajectory(
+            start in 0.0..1.0f64,
+            runs in proptest::collection::vec(proptest::collection::vec(any::<bool>(), 6), 1..60),
+        ) {
+            let (delay, dt) = (1.0, 1.0 / 15.0);
+            let mut timers = Timers::one(start);
+            let mut ts = [start; 6];
+            for frame in &runs {
+                let sure = frame.iter().all(|&r| r);
+                if frame.iter().any(|&r| r) {
+                    timers.reset(delay, sure);
+                }
+                for (t, &run) in ts.iter_mut().zip(frame) {
+                    if run && *t > delay {
+                        *t = 0.0;
+                    }
+                    *t += dt;
+                }
+                timers.advance(dt);
+                for &t in &ts {
+                    prop_assert!(timers.contains(t), "{t} not in {timers:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_sure_reset_leaves_only_the_timers_below_the_delay() {
+        let mut t = Timers::one(0.5);
+        t.add([1.2, 1.4]);
+        t.reset(1.0, true);
+        assert_eq!(t.items(), &[[0.5, 0.5], [0.0, 0.0]]);
+        t.reset(1.0, false);
+        assert_eq!(t.items(), &[[0.5, 0.5], [0.0, 0.0]]);
+    }
 }

@@ -7,7 +7,7 @@ use mdp::{DeterministicMdp, Outcome};
 
 use super::collision::{CollisionTest, possible_collision, worst_case_collision};
 use super::compat::{ObserverInputs, partial_step};
-use super::decide::{self, Agent, LaneSet, Modes, View};
+use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
 use super::geometry;
 use super::local::{self, Local};
 use super::lpv::{LpvInputs, LpvPair};
@@ -36,8 +36,8 @@ struct Tracked {
     modes: Modes,
     /// The route the offsets of `modes` apply to.
     route: Route,
-    /// Encloses the lane-change timer of every trajectory, s.
-    timer: [f64; 2],
+    /// The lane-change timers the trajectories may have, s.
+    timer: Timers,
     /// Whether some trajectory may have crashed (into any vehicle).
     maybe_crashed: bool,
     /// 1.12.1: a bound on the impact some trajectory may have pending (applied at the next
@@ -102,7 +102,7 @@ fn may_touch_1_12(a: &SoundBox, b: &SoundBox, dt: f64) -> Option<f64> {
 /// What [`IntervalScene::decide`] returns.
 struct Decided {
     modes: Modes,
-    timer: [f64; 2],
+    timer: Timers,
     /// Whether some trajectories may draw from the scene's random stream this frame while
     /// others do not.
     draw_spread: bool,
@@ -294,7 +294,7 @@ impl IntervalScene {
                     lanes: LaneSet::one(v.lane),
                     modes: Modes::one(v.target_lane, v.route.offset()),
                     route: v.route,
-                    timer: [v.timer; 2],
+                    timer: Timers::one(v.timer),
                     maybe_crashed: v.crashed,
                     pending_impact: v
                         .impact
@@ -629,7 +629,7 @@ impl IntervalScene {
                 b.speed = b.speed.hull(floor);
             }
             t.bounds = bounds_of(&b);
-            t.timer = [t.timer[0] + dt, t.timer[1] + dt];
+            t.timer.advance(dt);
             t.lanes = decide::closest_lanes(&net, &b, profile, &t.lanes);
         }
         if profile == Profile::V1_12 {
@@ -687,8 +687,7 @@ impl IntervalScene {
                             }
                             continue;
                         }
-                        sure_reset &= timer[0] > delay;
-                        if timer[1] <= delay {
+                        if !timer.may_exceed(delay) {
                             continue;
                         }
                         may_reset = true;
@@ -719,17 +718,17 @@ impl IntervalScene {
                     }
                 }
                 if may_reset {
-                    timer = if sure_reset { [0.0, 0.0] } else { [0.0, timer[1]] };
+                    timer.reset(delay, sure_reset);
                 }
             } else {
                 modes.complete = false;
-                timer[0] = 0.0;
+                timer.reset(v.params.lane_change_delay, false);
             }
         }
         if t.maybe_crashed {
             // A crashed vehicle skips its decisions.
             modes.union(&t.modes);
-            timer = [timer[0].min(t.timer[0]), timer[1].max(t.timer[1])];
+            timer.union(&t.timer);
             sure_draw = false;
         }
         Decided { modes, timer, draw_spread: may_draw && !sure_draw }
