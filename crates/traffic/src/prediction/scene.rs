@@ -71,7 +71,9 @@ struct Tracked {
 /// separating-axis test projects on, `|Δc·n| ≤ e_a(n) + e_b(n) + |disp·n|`, with `e(n)` the
 /// projected half-extent `L/2·|u·n| + W/2·|w·n|` and `disp = (v_a − v_b)·dt` (evaluated over
 /// the heading and speed intervals; 1e-9 m of slack for the point code's rounding). The
-/// impact is half the smallest overlap on those axes, at most half of `diagonal + |disp|`.
+/// impact is half the smallest overlap on those axes (on each axis at most the longer of the
+/// two projections, `2·e_a(n) + |disp·n|` or `2·e_b(n)`), and at most half of
+/// `diagonal + |disp|`.
 fn may_touch_1_12(a: &SoundBox, b: &SoundBox, dt: f64) -> Option<f64> {
     let diagonal = (LENGTH * LENGTH + WIDTH * WIDTH).sqrt();
     let gap = |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
@@ -85,18 +87,25 @@ fn may_touch_1_12(a: &SoundBox, b: &SoundBox, dt: f64) -> Option<f64> {
     let (ca, sa, cb, sb) = (a.heading.cos(), a.heading.sin(), b.heading.cos(), b.heading.sin());
     // (u, w) of each rectangle: u = (cos ψ, sin ψ), w = (−sin ψ, cos ψ).
     let axes = [(ca, sa), (-sa, ca), (cb, sb), (-sb, cb)];
+    let mut overlap = diagonal + speeds;
     for &(nx, ny) in &axes {
         let proj = dx * nx + dy * ny;
         let ext = |c: Interval, s: Interval| {
             (c * nx + s * ny).abs() * (LENGTH / 2.0) + (-s * nx + c * ny).abs() * (WIDTH / 2.0)
         };
         let disp = ((a.speed * ca - b.speed * cb) * nx + (a.speed * sa - b.speed * sb) * ny) * dt;
-        let room = ext(ca, sa) + ext(cb, sb) + disp.abs();
+        let (ea, eb) = (ext(ca, sa), ext(cb, sb));
+        let room = ea + eb + disp.abs();
         if proj.mig() > room.hi() + 1e-9 {
             return None;
         }
+        // The overlap of two overlapping intervals is at most the longer one: the swept
+        // projection of a (2·e_a + |disp·n|) or that of b (2·e_b).
+        let longer = (ea * 2.0 + disp.abs()).hi().max((eb * 2.0).hi());
+        overlap = overlap.min(longer);
     }
-    Some(0.5 * (diagonal + speeds) * (1.0 + 1e-9) + 1e-9)
+    // The impact is half the smallest overlap over the axes, along a unit axis.
+    Some(0.5 * overlap * (1.0 + 1e-9) + 1e-9)
 }
 
 /// What [`IntervalScene::decide`] returns.
