@@ -221,9 +221,8 @@ impl Timers {
         let old = *self;
         self.len = 0;
         for &t in old.items() {
-            if t[1] <= delay {
-                self.add(t);
-            } else if !sure {
+            // Kept: timers that cannot reset, and all of them when the reset is not sure.
+            if t[1] <= delay || !sure {
                 self.add(t);
             } else if t[0] <= delay {
                 // Timers at most `delay` do not reset.
