@@ -126,6 +126,43 @@ fn fork(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
     scene
 }
 
+/// A dense single-lane road: 3–5 linear vehicles 6–10 m apart (centres), fast ones behind
+/// slow ones, so that sampled vehicles crash into each other (chains included).
+fn dense(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
+    let net = Arc::new(RoadNetwork::straight_road(1, 10_000.0, None));
+    let lane = net.lane_index("0", "1", 0).expect("lane");
+    let mut scene = Scene::new(net.clone(), profile, SpeedGrid::default(), 0);
+    let l0 = net.lane(lane);
+    let mut ego = Vehicle::new(
+        &net,
+        profile,
+        l0.position(0.0, 0.0),
+        0.0,
+        10.0,
+        Behavior::Ego { speed_index: 1 },
+    );
+    ego.target_speed = 10.0;
+    scene.push(ego);
+    let n = rng.random_range(3..=5usize);
+    let mut s = 60.0;
+    for k in 0..n {
+        let mut v = Vehicle::new(
+            &net,
+            profile,
+            l0.position(s, rng.random_range(-0.3..0.3)),
+            0.0,
+            // Faster behind, slower ahead.
+            30.0 - 5.0 * k as f64 + rng.random_range(-2.0..2.0),
+            Behavior::Linear(LinearParams::nominal(profile)),
+        );
+        v.target_speed = rng.random_range(10.0..30.0);
+        v.enable_lane_change = false;
+        scene.push(v);
+        s += rng.random_range(6.0..10.0);
+    }
+    scene
+}
+
 /// The box widened to twice its width about its centre.
 fn wide(b: ParamBox) -> ParamBox {
     let mut out = b;
@@ -308,6 +345,18 @@ proptest! {
         let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let scene = fork(profile, &mut rng);
+        let actions = random_actions(&mut rng, 5);
+        let (_, failure) = run(&scene, &actions, &mut rng, false);
+        prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+    }
+
+    /// Every sampled trajectory of a dense road, where vehicles crash into each other, stays
+    /// in the sound bounds for 75 frames.
+    #[test]
+    fn sound_predictor_contains_sampled_crashing_trajectories(seed in any::<u64>(), v2018 in any::<bool>()) {
+        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let scene = dense(profile, &mut rng);
         let actions = random_actions(&mut rng, 5);
         let (_, failure) = run(&scene, &actions, &mut rng, false);
         prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
@@ -655,5 +704,34 @@ fn an_ego_draw_after_the_interval_vehicles_may_have_drawn_is_flagged() {
             }
             Profile::V1_12 => assert!(exact.iter().all(|&e| e)),
         }
+    }
+}
+
+/// The dense-road scenes do exercise the crash model: sampled vehicles crash into each other
+/// (and are checked after it) in a good share of the runs, with no sound miss.
+#[test]
+fn dense_roads_make_sampled_vehicles_crash() {
+    for profile in Profile::ALL {
+        let mut all = Tally::default();
+        for seed in 0..100u64 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let scene = dense(profile, &mut rng);
+            let actions = random_actions(&mut rng, 5);
+            let (t, failure) = run(&scene, &actions, &mut rng, false);
+            assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+            all.add(&t);
+        }
+        eprintln!(
+            "dense {:4}: {} vehicle-frames, {} of them crashed samples",
+            profile.name(),
+            all.total,
+            all.crashed
+        );
+        assert!(
+            all.crashed * 20 > all.total,
+            "{profile:?}: only {} crashed of {}",
+            all.crashed,
+            all.total
+        );
     }
 }
