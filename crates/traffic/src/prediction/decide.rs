@@ -406,29 +406,44 @@ pub(crate) fn closest_lanes(
     b: &SoundBox,
     profile: Profile,
     hint: &LaneSet,
+    carried: Option<(LaneIndex, (Interval, Interval))>,
 ) -> LaneSet {
     let p = b.position();
+    // Local coordinates: the carried (tighter) ones on their lane, else the box's.
+    let local = |l: LaneIndex| match carried {
+        Some((c, sr)) if c == l => sr,
+        _ => geometry::local_coordinates(net.lane(l), p),
+    };
+    let mut known = [(LaneIndex::default(), Interval::ZERO); SET_CAPACITY];
+    let mut n_known = 0;
     let mut best = f64::INFINITY;
     for l in hint.iter() {
-        let lane = net.lane(l);
-        best = best.min(lane_metric(lane, geometry::local_coordinates(lane, p), b, profile).hi());
+        let m = lane_metric(net.lane(l), local(l), b, profile);
+        known[n_known] = (l, m);
+        n_known += 1;
+        best = best.min(m.hi());
     }
     let mut found = [(LaneIndex::default(), 0.0f64); 2 * SET_CAPACITY];
     let mut n = 0;
     let mut overflow = false;
     for &l in net.lanes_in_order() {
         let lane = net.lane(l);
-        let pb = lane.prune_box();
-        // The metric is at least the distance to the centre line's bounding box over the
-        // shape's factor (`Lane::prune_box`), with a relative margin against rounding.
-        if box_gap2(&p, [pb[0], pb[1], pb[2], pb[3]]) > best * best * pb[4] * (1.0 + 1e-9) + 1e-9 {
-            continue;
-        }
-        // The metric is at least |r| (cheap on circular lanes: no polar angle).
-        if geometry::lateral_gap(lane, p) > best {
-            continue;
-        }
-        let m = lane_metric(lane, geometry::local_coordinates(lane, p), b, profile);
+        let m = if let Some(&(_, m)) = known[..n_known].iter().find(|k| k.0 == l) {
+            m
+        } else {
+            let pb = lane.prune_box();
+            // The metric is at least the distance to the centre line's bounding box over the
+            // shape's factor (`Lane::prune_box`), with a relative margin against rounding.
+            let gap2 = box_gap2(&p, [pb[0], pb[1], pb[2], pb[3]]);
+            if gap2 > best * best * pb[4] * (1.0 + 1e-9) + 1e-9 {
+                continue;
+            }
+            // The metric is at least |r| (cheap on circular lanes: no polar angle).
+            if geometry::lateral_gap(lane, p) > best {
+                continue;
+            }
+            lane_metric(lane, local(l), b, profile)
+        };
         best = best.min(m.hi());
         if m.lo() <= best {
             if n == found.len() {

@@ -639,7 +639,8 @@ impl IntervalScene {
             }
             t.bounds = bounds_of(&b);
             t.timer.advance(dt);
-            t.lanes = decide::closest_lanes(&net, &b, profile, &t.lanes);
+            let carried = t.local.map(|l| (l.lane, (l.s, l.r)));
+            t.lanes = decide::closest_lanes(&net, &b, profile, &t.lanes, carried);
         }
         if profile == Profile::V1_12 {
             self.crashes_1_12(agents, dt);
