@@ -190,10 +190,10 @@ use crate::vehicle::Vehicle;
 ///
 /// | step | point | sound interval | ratio | compat observer | ratio |
 /// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.53 µs | 6.01 µs | 11.3× | 2.05 µs | 3.9× |
-/// | decision (15 frames), 2018 | 7.1 µs | 89.2 µs | 12.5× | 29.2 µs | 4.1× |
-/// | frame, 1.12.1 | 0.67 µs | 7.72 µs | 11.5× | 2.39 µs | 3.5× |
-/// | decision (15 frames), 1.12.1 | 8.8 µs | 111.4 µs | 12.6× | 34.2 µs | 3.9× |
+/// | frame, 2018 | 0.55 µs | 5.60 µs | 10.1× | 2.01 µs | 3.6× |
+/// | decision (15 frames), 2018 | 7.3 µs | 86.1 µs | 11.8× | 29.2 µs | 4.0× |
+/// | frame, 1.12.1 | 0.68 µs | 7.23 µs | 10.7× | 2.34 µs | 3.5× |
+/// | decision (15 frames), 1.12.1 | 9.1 µs | 103.8 µs | 11.4× | 34.1 µs | 3.8× |
 ///
 /// The interval step includes the nominal point step. The target of at most 3× is missed.
 /// Where the time goes (2018 decision, `perf`): the heading step's endpoint evaluations
