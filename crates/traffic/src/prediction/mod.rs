@@ -70,7 +70,7 @@ use crate::vehicle::Vehicle;
 /// Widths after (same scenes, before the decision sets below): 2018 x 3.2 / 24.6 / 48.8 m,
 /// ψ 1.5 / 9.5 / 17.9 rad; 1.12.1 x 0.7 / 13.6 / 37.5 m, ψ 0.08 / 2.2 / 8.2 rad. With the
 /// decision sets and the crash model (test `sound_box_widths`, same scenes): 2018 x 3.3 /
-/// 26.4 / 59.7 m, ψ 1.5 / 10.2 / 21.7 rad; 1.12.1 x 0.7 / 25.1 / 161 m, ψ 0.08 / 2.9 / 11.7
+/// 26.4 / 59.4 m, ψ 1.5 / 10.2 / 21.6 rad; 1.12.1 x 0.7 / 25.0 / 161 m, ψ 0.08 / 2.8 / 11.6
 /// rad. The extra growth after 1 s is mostly the possible crashes between the other vehicles
 /// once their boxes can touch (1.12.1 pushes a crashed pair apart by an impact of up to
 /// 3.7 m per frame, so every frame in which a pair may touch widens both boxes by that much;
