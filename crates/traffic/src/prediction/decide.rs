@@ -601,15 +601,11 @@ pub(crate) fn next_lanes(
 fn position(lane: &Lane, s: Interval) -> Option<PosBox> {
     let p = match *lane.shape() {
         crate::lane::Shape::Straight { start, end } => {
-            let d = end - start;
-            let len = (d.x * d.x + d.y * d.y).sqrt();
-            let dir = d / len;
+            let (dir, _, _) = geometry::segment(start, end);
             PosBox { x: s * dir.x + start.x, y: s * dir.y + start.y }
         }
         crate::lane::Shape::Sine { start, end, amplitude, pulsation, phase } => {
-            let d = end - start;
-            let len = (d.x * d.x + d.y * d.y).sqrt();
-            let (dir, lat) = (d / len, glam::DVec2::new(-d.y / len, d.x / len));
+            let (dir, lat, _) = geometry::segment(start, end);
             let r = (s * pulsation + phase).sin() * amplitude;
             PosBox { x: s * dir.x + r * lat.x + start.x, y: s * dir.y + r * lat.y + start.y }
         }
@@ -766,22 +762,15 @@ impl View<'_> {
         out.unwrap_or(Interval::ENTIRE)
     }
 
-    /// Hull of [`View::law`] over the candidate egos and fronts.
-    fn law_over(
+    /// Hull of [`View::law`] over the candidate egos and fronts (`None`: no vehicle).
+    pub(crate) fn law_over(
         &self,
         theta: &ThetaBox,
         params: &DriverParams,
-        egos: impl Iterator<Item = Option<Agent>> + Clone,
-        fronts: impl Iterator<Item = Option<Agent>> + Clone,
+        egos: &[Option<Agent>],
+        fronts: &[Option<Agent>],
     ) -> Interval {
-        let mut out: Option<Interval> = None;
-        for e in egos {
-            for f in fronts.clone() {
-                let a = self.law(theta, params, e.as_ref(), f.as_ref());
-                out = Some(out.map_or(a, |o| o.hull(a)));
-            }
-        }
-        out.unwrap_or(Interval::ENTIRE)
+        hull_pairs(egos, fronts, |e, f| self.law(theta, params, e, f))
     }
 
     fn agent(&self, j: Option<usize>) -> Option<Agent> {
@@ -789,7 +778,7 @@ impl View<'_> {
     }
 
     /// The agents of a candidate set (`None`: no neighbour), in a small buffer.
-    fn options(&self, c: &Cands) -> ([Option<Agent>; SET_CAPACITY + 1], usize) {
+    pub(crate) fn options(&self, c: &Cands) -> ([Option<Agent>; SET_CAPACITY + 1], usize) {
         let mut out = [None; SET_CAPACITY + 1];
         let mut n = 0;
         for (slot, j) in out.iter_mut().zip(c.options()) {
@@ -865,14 +854,13 @@ impl View<'_> {
         if !(nf.complete && nr.complete) {
             return true;
         }
-        let some_me = Some(mine);
-        let nfs = nf.options().map(|j| self.agent(j));
-        let nrs = nr.options().map(|j| self.agent(j));
-        let new_rear_pred = self.law_over(theta, params, nrs.clone(), std::iter::once(some_me));
+        let me_only = [Some(mine)];
+        let (nf_buf, nr_buf) = (self.options(&nf), self.options(&nr));
+        let (nfs, nrs) = (&nf_buf.0[..nf_buf.1], &nr_buf.0[..nr_buf.1]);
+        let new_rear_pred = self.law_over(theta, params, nrs, &me_only);
         if new_rear_pred.hi() < -b {
             return false;
         }
-        let self_pred = self.law_over(theta, params, std::iter::once(some_me), nfs.clone());
         if let Some((route_id, targets)) = preferred {
             // Towards the route's lane only: sign(side − target) = sign(route − target).
             let sign = |x: i64| x.signum();
@@ -880,6 +868,7 @@ impl View<'_> {
                 let t = i64::from(t);
                 sign(i64::from(side.id) - t) == sign(i64::from(route_id) - t)
             });
+            let self_pred = self.law_over(theta, params, &me_only, nfs);
             return toward && self_pred.hi() >= -b;
         }
         let s_lane = self.local(&mine, lane).0;
@@ -887,27 +876,16 @@ impl View<'_> {
         if !(of.complete && or.complete) {
             return true;
         }
+        let (of_buf, or_buf) = (self.options(&of), self.options(&or));
+        let (ofs, ors) = (&of_buf.0[..of_buf.1], &or_buf.0[..or_buf.1]);
         // Each difference compares one ego behind two fronts: the target-speed term cancels,
         // and only the front terms (θ_a1·Δdv + θ_a2·Δdp) remain.
-        let delta = |egos: &[Option<Agent>],
-                     firsts: &[Option<Agent>],
-                     seconds: &[Option<Agent>]| {
-            let mut out: Option<Interval> = None;
-            for e in egos {
-                for f1 in firsts {
-                    for f2 in seconds {
-                        let d = self.law_delta(theta, params, e.as_ref(), f1.as_ref(), f2.as_ref());
-                        out = Some(out.map_or(d, |o| o.hull(d)));
-                    }
-                }
-            }
-            out.unwrap_or(Interval::ENTIRE)
-        };
-        let (nf_buf, nr_buf) = (self.options(&nf), self.options(&nr));
-        let (of_buf, or_buf) = (self.options(&of), self.options(&or));
-        let (nfs, nrs) = (&nf_buf.0[..nf_buf.1], &nr_buf.0[..nr_buf.1]);
-        let (ofs, ors) = (&of_buf.0[..of_buf.1], &or_buf.0[..or_buf.1]);
-        let me_only = [some_me];
+        let delta =
+            |egos: &[Option<Agent>], firsts: &[Option<Agent>], seconds: &[Option<Agent>]| {
+                hull_pairs(egos, firsts, |e, f1| {
+                    hull_pairs(&[None], seconds, |_, f2| self.law_delta(theta, params, e, f1, f2))
+                })
+            };
         // self_pred − self_a, new_rear_pred − new_rear_a, old_rear_pred − old_rear_a.
         let d_self = delta(&me_only, nfs, ofs);
         let d_new = delta(nrs, &me_only, nfs);
@@ -955,16 +933,25 @@ impl View<'_> {
         front: Option<&Agent>,
     ) -> (Interval, Interval) {
         let Some(f) = front else { return (Interval::ZERO, Interval::ZERO) };
-        let v = ego.bx.speed;
-        let d_safe = match self.profile {
-            Profile::V1_12 => v.max(Interval::ZERO) * params.time_wanted + params.distance_wanted,
-            Profile::V2018 => v * params.time_wanted + params.distance_wanted + LENGTH,
-        };
-        let d = self.local(f, l).0 - self.local(ego, l).0;
-        let dv = (f.bx.speed - v).min(Interval::ZERO);
-        let dp = (d - d_safe).min(Interval::ZERO);
-        (dv, dp)
+        let (s_ego, s_front) = (self.local(ego, l).0, self.local(f, l).0);
+        sound::front_terms(&ego.bx, s_ego, (&f.bx, s_front), params, self.profile)
     }
+}
+
+/// The hull of `f` over every pair of `a × b` (`ENTIRE` if one is empty).
+fn hull_pairs(
+    a: &[Option<Agent>],
+    b: &[Option<Agent>],
+    f: impl Fn(Option<&Agent>, Option<&Agent>) -> Interval,
+) -> Interval {
+    let mut out: Option<Interval> = None;
+    for x in a {
+        for y in b {
+            let v = f(x.as_ref(), y.as_ref());
+            out = Some(out.map_or(v, |o| o.hull(v)));
+        }
+    }
+    out.unwrap_or(Interval::ENTIRE)
 }
 
 /// Whether a side lane may be reachable from some point of the box (`is_reachable_from`:

@@ -33,7 +33,7 @@ pub(crate) struct PosBox {
 }
 
 /// Unit direction of a straight or sine lane's segment, computed as `Lane::new` does.
-fn segment(start: DVec2, end: DVec2) -> (DVec2, DVec2, f64) {
+pub(crate) fn segment(start: DVec2, end: DVec2) -> (DVec2, DVec2, f64) {
     let d = end - start;
     let length = (d.x * d.x + d.y * d.y).sqrt();
     let dir = d / length;

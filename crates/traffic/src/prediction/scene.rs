@@ -507,7 +507,8 @@ impl IntervalScene {
             let lanes = t.lanes;
             let d = self.decide(k, &me, agents, &net, &memo);
             self.draws_spread |= d.draw_spread;
-            agents[i].targets = d.modes.lanes();
+            let targets = d.modes.lanes();
+            agents[i].targets = targets;
             let view = View { net: &net, profile, agents, memo: &memo };
             let at = |lane: LaneIndex| view.local(&agents[i], lane);
             let full_acc = symmetric(v.params.acc_max);
@@ -527,12 +528,8 @@ impl IntervalScene {
                         continue;
                     }
                     let ahead = |c: &decide::Cands| {
-                        let mut out: Option<Interval> = None;
-                        for f in c.options() {
-                            let a = view.law(&theta, &v.params, Some(&mine), f.map(|f| &agents[f]));
-                            out = Some(out.map_or(a, |o| o.hull(a)));
-                        }
-                        out.unwrap_or(full_acc)
+                        let (fronts, n) = view.options(c);
+                        view.law_over(&theta, &v.params, &[Some(mine)], &fronts[..n])
                     };
                     let a_lane = ahead(&fronts);
                     if profile == Profile::V2018 {
@@ -584,8 +581,7 @@ impl IntervalScene {
             }
             let tr = &mut self.tracked[k];
             tr.crash_step = tr.maybe_crashed;
-            tr.decision =
-                FrameDecision { lanes, targets: d.modes.lanes(), maybe_crashed: tr.maybe_crashed };
+            tr.decision = FrameDecision { lanes, targets, maybe_crashed: tr.maybe_crashed };
             tr.modes = d.modes;
             tr.timer = d.timer;
             tr.steering = steering;
@@ -643,7 +639,7 @@ impl IntervalScene {
             t.lanes = decide::closest_lanes(&net, &b, profile, &t.lanes, carried);
         }
         if profile == Profile::V1_12 {
-            self.crashes_1_12(agents, dt);
+            self.crashes_1_12(dt);
         }
     }
 
@@ -831,37 +827,24 @@ impl IntervalScene {
 
     /// 1.12.1 collisions (pairs after every step): a pair whose rectangles may intersect or be
     /// about to may be crashed from now on, with an impact pending for the next step.
-    fn crashes_1_12(&mut self, agents: &[Agent], dt: f64) {
-        let n = agents.len();
-        with_buf(n, 0.0f64, |impact| {
-            let post = |j: usize| -> SoundBox {
-                self.tracked.iter().find(|t| t.index == j).map_or_else(
-                    || sound_box(&StateBounds::point(&self.nominal.vehicles()[j])),
-                    |t| sound_box(&t.bounds),
-                )
-            };
-            let ego = self.nominal.vehicles().iter().position(Vehicle::is_ego);
-            for a in 0..n {
-                for b in a + 1..n {
-                    // A crash with the ego ends the guarantee (the state is terminal then).
-                    if Some(a) == ego || Some(b) == ego {
-                        continue;
-                    }
-                    let (pa, pb) = (post(a), post(b));
-                    if let Some(m) = may_touch_1_12(&pa, &pb, dt) {
-                        impact[a] = impact[a].max(m);
-                        impact[b] = impact[b].max(m);
+    fn crashes_1_12(&mut self, dt: f64) {
+        // Every non-ego vehicle is an interval vehicle (the sound predictor refuses others), and
+        // a crash with the ego ends the guarantee (the state is terminal then): the pairs are
+        // the interval vehicles'.
+        let n = self.tracked.len();
+        for a in 0..n {
+            for b in a + 1..n {
+                let (pa, pb) =
+                    (sound_box(&self.tracked[a].bounds), sound_box(&self.tracked[b].bounds));
+                if let Some(m) = may_touch_1_12(&pa, &pb, dt) {
+                    for k in [a, b] {
+                        let t = &mut self.tracked[k];
+                        t.maybe_crashed = true;
+                        t.pending_impact = t.pending_impact.max(m);
                     }
                 }
             }
-            for t in &mut self.tracked {
-                let m = impact[t.index];
-                if m > 0.0 {
-                    t.maybe_crashed = true;
-                    t.pending_impact = t.pending_impact.max(m);
-                }
-            }
-        });
+        }
     }
 
     fn compat_frame(&mut self, dt: f64) {

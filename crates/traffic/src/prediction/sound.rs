@@ -142,21 +142,34 @@ pub(crate) fn acceleration(
     profile: Profile,
 ) -> Interval {
     let vt = ftz(target_speed - me.speed);
-    if let Some((f, s_f)) = front {
-        let d_safe = match profile {
-            Profile::V1_12 => {
-                me.speed.max(Interval::ZERO) * params.time_wanted + params.distance_wanted
-            }
-            Profile::V2018 => me.speed * params.time_wanted + params.distance_wanted + LENGTH,
-        };
-        let d = s_f - s_me;
-        let dv = ftz((f.speed - me.speed).min(Interval::ZERO));
-        let dp = ftz((d - d_safe).min(Interval::ZERO));
+    if let Some(front) = front {
+        let (dv, dp) = front_terms(me, s_me, front, params, profile);
         theta.a[0] * vt + theta.a[1] * dv + theta.a[2] * dp
     } else {
         // θ·0 = 0 exactly: the last two terms vanish without a front vehicle.
         theta.a[0] * vt
     }
+}
+
+/// The front terms `(min(v_f − v, 0), min(d − d_safe, 0))` of the linear law of `me` behind
+/// `front` (boxes with their longitudinal coordinates on `me`'s current lane).
+pub(crate) fn front_terms(
+    me: &SoundBox,
+    s_me: Interval,
+    (f, s_f): (&SoundBox, Interval),
+    params: &DriverParams,
+    profile: Profile,
+) -> (Interval, Interval) {
+    let d_safe = match profile {
+        Profile::V1_12 => {
+            me.speed.max(Interval::ZERO) * params.time_wanted + params.distance_wanted
+        }
+        Profile::V2018 => me.speed * params.time_wanted + params.distance_wanted + LENGTH,
+    };
+    let d = s_f - s_me;
+    let dv = ftz((f.speed - me.speed).min(Interval::ZERO));
+    let dp = ftz((d - d_safe).min(Interval::ZERO));
+    (dv, dp)
 }
 
 /// Clips an acceleration interval to ±a_max.
