@@ -282,7 +282,14 @@ impl Div<f64> for Interval {
     /// [`IntervalError::DivisionByZero`] for `s = 0`.
     #[inline]
     fn div(self, s: f64) -> Result<Interval, IntervalError> {
-        self / Interval::point(s)?
+        let divisor = Interval::point(s)?;
+        if s == 0.0 {
+            return Err(IntervalError::DivisionByZero { divisor });
+        }
+        // The two endpoint quotients (the four of the general quotient pair up).
+        let (a, b) = (self.lo() / s, self.hi() / s);
+        let (lo, hi) = if s > 0.0 { (a, b) } else { (b, a) };
+        Ok(Interval::new_unchecked(rd(lo), ru(hi)))
     }
 }
 impl Div<Interval> for f64 {
@@ -294,7 +301,14 @@ impl Div<Interval> for f64 {
     /// [`IntervalError::DivisionByZero`] if `x` contains 0.
     #[inline]
     fn div(self, x: Interval) -> Result<Interval, IntervalError> {
-        Interval::point(self)? / x
+        let s = Interval::point(self)?;
+        if x.contains(0.0) {
+            return Err(IntervalError::DivisionByZero { divisor: x });
+        }
+        // The two endpoint quotients (the four of the general quotient pair up); never NaN,
+        // the numerator being finite.
+        let (q1, q2) = (s.lo() / x.lo(), s.lo() / x.hi());
+        Ok(Interval::new_unchecked(rd(q1.min(q2)), ru(q1.max(q2))))
     }
 }
 impl AddAssign for Interval {

@@ -15,6 +15,9 @@ use crate::{Interval, IntervalError};
 /// How many floating-point numbers libm endpoint values are widened by, in each direction.
 pub const LIBM_ULPS: u32 = 2;
 
+/// The largest radius [`Interval::sin_cos`] takes the Taylor form for (`2⁻⁴` rad).
+pub const SIN_COS_TAYLOR_RADIUS: f64 = 0.0625;
+
 /// Above this magnitude, non-point `sin`/`cos` give `[−1, 1]` and non-point `tan` an error.
 pub const REDUCTION_LIMIT: f64 = 281_474_976_710_656.0; // 2^48
 
@@ -44,6 +47,28 @@ fn multiple_of_half_pi_may_meet(m: f64, lo: f64, hi: f64) -> bool {
         (mul_down(m, HALF_PI_HI), mul_up(m, HALF_PI_LO))
     };
     elo < hi && lo < ehi
+}
+
+/// Whether no multiple of `π/2` lies in `[lo, hi]` (for `|lo|, |hi| ≤ REDUCTION_LIMIT`):
+/// the cheap test that lets `sin`, `cos` and `tan` skip [`scan_extrema`]. It may answer
+/// `false` for intervals that do avoid every multiple (the scan then decides), never `true`
+/// for one that meets a multiple.
+///
+/// **Why it holds.** `q = fl(x·fl(2/π))` is within `2⁻⁵²·|q|` of the exact `x·2/π` (two
+/// roundings of relative error `2⁻⁵³`), and the pads `2⁻⁴⁰·|q| + 10⁻³⁰⁰` exceed that error plus
+/// the rounding of the padded sums. So `k = ⌊q_lo − pad⌋ = ⌊q_hi + pad⌋` gives
+/// `k < lo·2/π ≤ hi·2/π < k + 1`: no integer `m` has `m·π/2` in `[lo, hi]`. (`|q| < 2⁴⁸` keeps
+/// `⌊·⌋` exact.)
+#[inline]
+fn inside_one_quadrant(lo: f64, hi: f64) -> bool {
+    const PAD: f64 = 1.0 / 1_099_511_627_776.0; // 2^-40
+    let (ql, qh) = (lo * std::f64::consts::FRAC_2_PI, hi * std::f64::consts::FRAC_2_PI);
+    let (kl, kh) =
+        ((ql - (ql.abs() * PAD + 1e-300)).floor(), (qh + (qh.abs() * PAD + 1e-300)).floor());
+    // Both are integers of magnitude below 2^49: compare them as integers.
+    #[expect(clippy::cast_possible_truncation, reason = "|k| < 2^49 fits in i64")]
+    let same = kl as i64 == kh as i64;
+    same
 }
 
 /// For `m·π/2` with `m ≡ parity (mod 2)` inside `[lo, hi]` (finite, `|·| ≤ REDUCTION_LIMIT`),
@@ -90,7 +115,8 @@ fn sin_cos(x: Interval, parity: i64, f: fn(f64) -> f64) -> Interval {
     }
     let (fl, fh) = (f(lo), f(hi));
     let (mut rlo, mut rhi) = (down_by(fl.min(fh), LIBM_ULPS), up_by(fl.max(fh), LIBM_ULPS));
-    let (has_max, has_min) = scan_extrema(lo, hi, parity);
+    let (has_max, has_min) =
+        if inside_one_quadrant(lo, hi) { (false, false) } else { scan_extrema(lo, hi, parity) };
     if has_max {
         rhi = 1.0;
     }
@@ -129,6 +155,45 @@ impl Interval {
         sin_cos(self, 0, f64::cos)
     }
 
+    /// `(sin, cos)` of `self` at once: for narrow intervals (radius ≤ [`SIN_COS_TAYLOR_RADIUS`])
+    /// by the second-order Taylor form around the midpoint, which takes one `sin` and one `cos`
+    /// evaluation instead of four; otherwise `(self.sin(), self.cos())`.
+    ///
+    /// With `m` the midpoint and `ρ ≥ |x − m|` over the interval, Taylor's theorem gives
+    /// `sin x = sin m + (x − m)·cos m − (x − m)²/2·sin ξ`, so
+    /// `sin x ∈ sin m ± (ρ·|cos m| + ρ²/2)`, and `cos x ∈ cos m ± (ρ·|sin m| + ρ²/2)`; the libm
+    /// values of `sin m`, `cos m` are widened by [`LIBM_ULPS`] and every operation rounds
+    /// outwards. The result is at most `ρ² + ρ³` (plus a few ulps) wider than the tight range,
+    /// so `≤ 0.0042` for the largest radius taken.
+    ///
+    /// ```
+    /// use interval::Interval;
+    /// let (s, c) = Interval::new(0.50, 0.52)?.sin_cos();
+    /// for x in [0.50, 0.51, 0.52] {
+    ///     assert!(s.contains(f64::sin(x)) && c.contains(f64::cos(x)));
+    /// }
+    /// assert!(s.width() < 0.02 * 0.88 + 1e-4 && c.width() < 0.02 * 0.5 + 1e-4);
+    /// # Ok::<(), interval::IntervalError>(())
+    /// ```
+    #[must_use]
+    pub fn sin_cos(self) -> (Self, Self) {
+        let r = self.rad();
+        // (Unbounded intervals have an infinite radius; NaN never occurs.)
+        if r > SIN_COS_TAYLOR_RADIUS || self.mag() > REDUCTION_LIMIT {
+            return (self.sin(), self.cos());
+        }
+        let m = self.mid();
+        let widen = |v: f64| Self::new_unchecked(down_by(v, LIBM_ULPS), up_by(v, LIBM_ULPS));
+        let (s0, c0) = (widen(m.sin()), widen(m.cos()));
+        let q = ru(ru(r * r) * 0.5);
+        let spread = |d: Self| {
+            let e = ru(ru(d.mag() * r) + q);
+            Self::new_unchecked(-e, e)
+        };
+        let clamp = |x: Self| x.clamp(Self::UNIT);
+        (clamp(s0 + spread(c0)), clamp(c0 + spread(s0)))
+    }
+
     /// `{tan x : x ∈ self}` for an interval between two consecutive poles.
     ///
     /// # Errors
@@ -153,7 +218,8 @@ impl Interval {
             return Err(err());
         }
         // Poles are the odd multiples of π/2: parity 1, either kind of "extremum".
-        let (a, b) = scan_extrema(lo, hi, 1);
+        let (a, b) =
+            if inside_one_quadrant(lo, hi) { (false, false) } else { scan_extrema(lo, hi, 1) };
         if a || b {
             return Err(err());
         }
@@ -349,6 +415,59 @@ mod tests {
     }
 
     const FRAC_PI_2_F64: f64 = std::f64::consts::FRAC_PI_2;
+
+    /// `x` moved by `d` floating-point numbers (through 0 as well).
+    fn nudge(x: f64, d: i64) -> f64 {
+        // The doubles in order, as integers: negative ones below 0 mirrored.
+        let ord = |v: f64| {
+            #[expect(clippy::cast_possible_wrap, reason = "magnitude bits < 2^63")]
+            let b = (v.to_bits() & !(1 << 63)) as i64;
+            if v.is_sign_negative() { -b } else { b }
+        };
+        let n = ord(x) + d;
+        let mag = f64::from_bits(n.unsigned_abs());
+        if n < 0 { -mag } else { mag }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20_000))]
+        /// The quadrant fast path never skips an extremum the exact scan finds: whenever it
+        /// answers "one quadrant", the scan finds no multiple of π/2 of either parity. The
+        /// intervals start or end within ±20,000 ulps of a multiple, on both sides of the
+        /// fast path's pad (2⁻⁴⁰ relative, about 4,096 ulps), or span one.
+        #[test]
+        fn the_quadrant_fast_path_agrees_with_the_scan(
+            k in -100_000i64..100_000, d in -20_000i64..=20_000, w in 0.0..2.0f64,
+            e in -50i32..1, side in proptest::bool::ANY,
+            scale in proptest::sample::select(vec![1.0, 1e3, 1e9]),
+        ) {
+            #[expect(clippy::cast_precision_loss, reason = "the rounding only moves m")]
+            let m = nudge(k as f64 * scale * FRAC_PI_2_F64, d);
+            let width = w * 2f64.powi(e);
+            let (lo, hi) = if side { (m, m + width) } else { (m - width, m) };
+            if inside_one_quadrant(lo, hi) {
+                proptest::prop_assert_eq!(scan_extrema(lo, hi, 0), (false, false), "{} {}", lo, hi);
+                proptest::prop_assert_eq!(scan_extrema(lo, hi, 1), (false, false), "{} {}", lo, hi);
+            }
+        }
+    }
+
+    #[test]
+    fn the_quadrant_fast_path_takes_narrow_intervals_and_leaves_multiples_to_the_scan() {
+        assert!(inside_one_quadrant(0.1, 0.2));
+        assert!(inside_one_quadrant(-3.0, -2.0));
+        assert!(!inside_one_quadrant(0.0, 0.1));
+        assert!(!inside_one_quadrant(-0.1, 0.1));
+        assert!(!inside_one_quadrant(1.5, 1.6));
+        assert!(!inside_one_quadrant(FRAC_PI_2_F64, 1.6));
+        assert!(!inside_one_quadrant(1.0, FRAC_PI_2_F64));
+        // Within the pad (2^-40 relative ≈ 4,096 ulps) of a multiple: left to the scan;
+        // beyond it: taken.
+        let m = 1e6 * FRAC_PI_2_F64;
+        assert!(!inside_one_quadrant(nudge(m, 100), nudge(m, 200)));
+        assert!(inside_one_quadrant(nudge(m, 10_000), nudge(m, 20_000)));
+        assert!(inside_one_quadrant(nudge(m, -20_000), nudge(m, -10_000)));
+    }
 
     #[test]
     fn monotone_helpers_report_their_errors() {

@@ -75,9 +75,19 @@ proptest! {
         prop_assert!(contains_exact(a + s, t, e), "{a} + {s} misses {x} + {s}");
         let (t, e) = two_sum(s, -x);
         prop_assert!(contains_exact(s - a, t, e), "{s} - {a} misses {s} - {x}");
+        let point = Interval::point(s).expect("finite");
         if s != 0.0 {
             let r = (a / s).expect("non-zero finite divisor");
             prop_assert!(contains_quotient(r, x, s), "{a} / {s} misses {x} / {s}");
+            // The scalar fast path is the general quotient by [s, s], bound for bound.
+            prop_assert_eq!(Some(r), (a / point).ok());
+        }
+        if !a.contains(0.0) {
+            let r = (s / a).expect("divisor without 0");
+            prop_assert!(contains_quotient(r, s, x), "{s} / {a} misses {s} / {x}");
+            prop_assert_eq!(Some(r), (point / a).ok());
+        } else {
+            prop_assert_eq!(s / a, Err(interval::IntervalError::DivisionByZero { divisor: a }));
         }
     }
 
@@ -128,6 +138,20 @@ proptest! {
         let r = a.cos();
         prop_assert!(contains_neighbourhood(r, x.cos(), -1.0, 1.0), "cos {a} = {r} misses cos {x}");
         prop_assert!(r.is_subset(Interval::UNIT));
+    }
+
+    #[test]
+    fn sin_cos_contains_and_is_nearly_tight((a, x) in interval_and_point()) {
+        let (s, c) = a.sin_cos();
+        prop_assert!(contains_neighbourhood(s, x.sin(), -1.0, 1.0), "sin_cos {a}: {s} misses sin {x}");
+        prop_assert!(contains_neighbourhood(c, x.cos(), -1.0, 1.0), "sin_cos {a}: {c} misses cos {x}");
+        prop_assert!(s.is_subset(Interval::UNIT) && c.is_subset(Interval::UNIT));
+        // At most ρ² + ρ³ wider than the separate functions, plus rounding (of the midpoint,
+        // a few ulps of the magnitude, and of the values).
+        let r = a.rad();
+        let slack = r * r * (1.0 + r) + 1e-14 + 4.0 * f64::EPSILON * a.mag();
+        prop_assert!(s.width() <= a.sin().width() + slack, "{a}: {s} vs {}", a.sin());
+        prop_assert!(c.width() <= a.cos().width() + slack, "{a}: {c} vs {}", a.cos());
     }
 
     #[test]

@@ -793,9 +793,9 @@ impl View<'_> {
         let ab = -p.comfort_acc_max * p.comfort_acc_min;
         let (d0, dv) = match self.profile {
             Profile::V1_12 => {
-                let (ce, se) = (ego.heading.cos(), ego.heading.sin());
-                let rx = ego.speed * ce - front.speed * front.heading.cos();
-                let ry = ego.speed * se - front.speed * front.heading.sin();
+                let ((se, ce), (sf, cf)) = (ego.heading.sin_cos(), front.heading.sin_cos());
+                let rx = ego.speed * ce - front.speed * cf;
+                let ry = ego.speed * se - front.speed * sf;
                 (p.distance_wanted, rx * ce + ry * se)
             }
             Profile::V2018 => {

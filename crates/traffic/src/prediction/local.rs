@@ -80,7 +80,8 @@ pub(crate) fn position_box(lane: &Lane, s: Interval, r: Interval) -> Option<PosB
     if rho.lo() <= 0.0 {
         return None;
     }
-    Some(PosBox { x: rho * phi.cos() + center.x, y: rho * phi.sin() + center.y })
+    let (sin, cos) = phi.sin_cos();
+    Some(PosBox { x: rho * cos + center.x, y: rho * sin + center.y })
 }
 
 /// Carries `(s, r)` through one Euler step `p′ = p + v·dt·(cos α, sin α)` of the position,
@@ -119,12 +120,12 @@ pub(crate) fn step(
         Profile::V2018 => heading,
         Profile::V1_12 => heading + ftz((ftz(tan_small(steering)) * 0.5).atan()),
     };
-    let rel = alpha - phi;
-    let along = rho + vdt * ftz(rel.cos());
+    let (sin, cos) = (alpha - phi).sin_cos();
+    let along = rho + vdt * ftz(cos);
     if along.lo() <= 0.0 {
         return None;
     }
-    let across = vdt * ftz(rel.sin());
+    let across = vdt * ftz(sin);
     let rho_next = (along.sqr() + ftz(across).sqr()).sqrt().ok()?;
     let turn = (across / along).ok()?.atan();
     let r_next = ((radius - rho_next) * direction).inflate(m).ok()?;

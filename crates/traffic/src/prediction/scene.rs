@@ -84,7 +84,7 @@ fn may_touch_1_12(a: &SoundBox, b: &SoundBox, dt: f64) -> Option<f64> {
         return None;
     }
     let (dx, dy) = (b.x - a.x, b.y - a.y);
-    let (ca, sa, cb, sb) = (a.heading.cos(), a.heading.sin(), b.heading.cos(), b.heading.sin());
+    let ((sa, ca), (sb, cb)) = (a.heading.sin_cos(), b.heading.sin_cos());
     // (u, w) of each rectangle: u = (cos ψ, sin ψ), w = (−sin ψ, cos ψ).
     let axes = [(ca, sa), (-sa, ca), (cb, sb), (-sb, cb)];
     let mut overlap = diagonal + speeds;

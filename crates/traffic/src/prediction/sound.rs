@@ -200,20 +200,23 @@ pub(crate) fn kinematics(
                 a = if v.hi() < -MAX_SPEED { limited } else { a.hull(limited) };
             }
             let beta = ftz((ftz(tan_small(steering)) * 0.5).atan());
-            let ang = b.heading + beta;
+            let (sin, cos) = (b.heading + beta).sin_cos();
             SoundBox {
-                x: b.x + v * ftz(ang.cos()) * dt,
-                y: b.y + v * ftz(ang.sin()) * dt,
+                x: b.x + v * ftz(cos) * dt,
+                y: b.y + v * ftz(sin) * dt,
                 heading: b.heading + ftz(yaw_1_12(v, beta)) * dt,
                 speed: v + a * dt,
             }
         }
-        Profile::V2018 => SoundBox {
-            x: b.x + v * ftz(b.heading.cos()) * dt,
-            y: b.y + v * ftz(b.heading.sin()) * dt,
-            heading: b.heading + ftz(yaw_2018(v, steering)) * dt,
-            speed: v + acceleration * dt,
-        },
+        Profile::V2018 => {
+            let (sin, cos) = b.heading.sin_cos();
+            SoundBox {
+                x: b.x + v * ftz(cos) * dt,
+                y: b.y + v * ftz(sin) * dt,
+                heading: b.heading + ftz(yaw_2018(v, steering)) * dt,
+                speed: v + acceleration * dt,
+            }
+        }
     }
 }
 
