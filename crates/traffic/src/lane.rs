@@ -223,6 +223,12 @@ impl Lane {
         )
     }
 
+    /// A straight or sine lane's unit direction, lateral unit vector and heading, as
+    /// `Lane::new` computed them (meaningless for circular lanes).
+    pub(crate) fn segment(&self) -> (DVec2, DVec2, f64) {
+        (self.dir, self.lat, self.heading)
+    }
+
     /// The shape.
     #[must_use]
     pub fn shape(&self) -> &Shape {

@@ -600,12 +600,12 @@ pub(crate) fn next_lanes(
 /// Encloses `lane.position(s, 0)` over `s` (widened by 1e-9 m for the point code's rounding).
 fn position(lane: &Lane, s: Interval) -> Option<PosBox> {
     let p = match *lane.shape() {
-        crate::lane::Shape::Straight { start, end } => {
-            let (dir, _, _) = geometry::segment(start, end);
+        crate::lane::Shape::Straight { start, .. } => {
+            let (dir, _, _) = lane.segment();
             PosBox { x: s * dir.x + start.x, y: s * dir.y + start.y }
         }
-        crate::lane::Shape::Sine { start, end, amplitude, pulsation, phase } => {
-            let (dir, lat, _) = geometry::segment(start, end);
+        crate::lane::Shape::Sine { start, amplitude, pulsation, phase, .. } => {
+            let (dir, lat, _) = lane.segment();
             let r = (s * pulsation + phase).sin() * amplitude;
             PosBox { x: s * dir.x + r * lat.x + start.x, y: s * dir.y + r * lat.y + start.y }
         }

@@ -10,7 +10,6 @@
 
 use std::f64::consts::{PI, TAU};
 
-use glam::DVec2;
 use interval::Interval;
 
 use crate::lane::{Lane, Shape, wrap_to_pi};
@@ -32,25 +31,17 @@ pub(crate) struct PosBox {
     pub(crate) y: Interval,
 }
 
-/// Unit direction of a straight or sine lane's segment, computed as `Lane::new` does.
-pub(crate) fn segment(start: DVec2, end: DVec2) -> (DVec2, DVec2, f64) {
-    let d = end - start;
-    let length = (d.x * d.x + d.y * d.y).sqrt();
-    let dir = d / length;
-    (dir, DVec2::new(-dir.y, dir.x), d.y.atan2(d.x))
-}
-
 /// Encloses `lane.local_coordinates(p)` for every `p` of the box. Returns the entire line for
 /// `s` when a circular lane's box contains the centre or straddles the angle cut.
 pub(crate) fn local_coordinates(lane: &Lane, b: PosBox) -> (Interval, Interval) {
     match *lane.shape() {
-        Shape::Straight { start, end } => {
-            let (dir, lat, _) = segment(start, end);
+        Shape::Straight { start, .. } => {
+            let (dir, lat, _) = lane.segment();
             let (dx, dy) = (b.x - start.x, b.y - start.y);
             (dx * dir.x + dy * dir.y, dx * lat.x + dy * lat.y)
         }
-        Shape::Sine { start, end, amplitude, pulsation, phase } => {
-            let (dir, lat, _) = segment(start, end);
+        Shape::Sine { start, amplitude, pulsation, phase, .. } => {
+            let (dir, lat, _) = lane.segment();
             let (dx, dy) = (b.x - start.x, b.y - start.y);
             let s = dx * dir.x + dy * dir.y;
             let r = dx * lat.x + dy * lat.y;
@@ -112,11 +103,9 @@ fn polar_offset(dx: Interval, dy: Interval, start: f64) -> Option<Interval> {
 /// Encloses `lane.heading_at(s)` for every `s` of the interval.
 pub(crate) fn heading_at(lane: &Lane, s: Interval) -> Interval {
     match *lane.shape() {
-        Shape::Straight { start, end } => {
-            Interval::new(segment(start, end).2, segment(start, end).2).unwrap_or(Interval::ENTIRE)
-        }
-        Shape::Sine { start, end, amplitude, pulsation, phase } => {
-            let heading = segment(start, end).2;
+        Shape::Straight { .. } => Interval::point(lane.segment().2).unwrap_or(Interval::ENTIRE),
+        Shape::Sine { amplitude, pulsation, phase, .. } => {
+            let heading = lane.segment().2;
             ((s * pulsation + phase).cos() * (amplitude * pulsation)).atan() + heading
         }
         Shape::Circular { radius, start_phase, direction, .. } => {
@@ -152,6 +141,8 @@ pub(crate) fn wrap_shift(a: Interval) -> Option<Interval> {
 
 #[cfg(test)]
 mod tests {
+    use glam::DVec2;
+
     use super::*;
     use crate::lane::LineType;
 

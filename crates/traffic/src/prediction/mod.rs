@@ -62,7 +62,7 @@ use crate::vehicle::Vehicle;
 ///
 /// * the heading step is evaluated at the heading box's two bounds (monotonicity in `ψ`,
 ///   proven when `dt·|θ_b0|·S(δ) < 1`), or in centred form with a bound on `|∂ψ′/∂ψ|`
-///   otherwise, and intersected with the plain step (`sound::heading_step`);
+///   otherwise (`sound::heading_step`), which then replaces the plain step;
 /// * on circular lanes an enclosure of the local coordinates `(s, r)` is carried with the
 ///   exact polar form of the Euler step, the position box is cut to their polar box every
 ///   frame, and steering, lane distances and gaps on that lane use them (`local`).

@@ -556,15 +556,19 @@ impl IntervalScene {
             let mut steering: Option<Interval> = None;
             let mut heading: Option<Interval> = None;
             if d.modes.complete {
-                for &(c, _) in d.modes.iter() {
-                    let s = sound::steering(&me, &theta, net.lane(c), at(c), profile);
+                // The steering law's parts towards each target, computed once for both uses.
+                let mut parts = [None; decide::SET_CAPACITY];
+                for (slot, &(c, _)) in parts.iter_mut().zip(d.modes.iter()) {
+                    let sr = at(c);
+                    let p = sound::SteeringParts::new(&me, net.lane(c), sr, profile);
+                    let s = sound::steering(&me, &theta, p, profile);
                     steering = Some(steering.map_or(s, |x| x.hull(s)));
+                    *slot = Some((p, sr.1));
                 }
                 if let Some(st) = steering {
-                    for &(c, _) in d.modes.iter() {
-                        let sr = at(c);
-                        let n = sound::heading_step(&me, &theta, net.lane(c), sr, st, dt, profile);
-                        let Some(n) = n else {
+                    for &(p, r) in parts.iter().flatten() {
+                        let Some(n) = sound::heading_step(&me, &theta, p, r, st, dt, profile)
+                        else {
                             heading = None;
                             break;
                         };
@@ -598,7 +602,7 @@ impl IntervalScene {
                 // A 2018 crash within the frame may lower the speed the step integrates with.
                 old.speed = old.speed.hull(floor);
             }
-            let mut b = sound::kinematics(&old, t.steering, t.acceleration, dt, profile);
+            let mut b = sound::kinematics(&old, t.steering, t.acceleration, dt, profile, t.heading);
             if t.pending_impact > 0.0 {
                 // 1.12.1 applies a pending impact in this step, and the vehicle is crashed from
                 // then on.
@@ -621,10 +625,6 @@ impl IntervalScene {
             {
                 b.x = b.x.intersect(p.x).unwrap_or(b.x);
                 b.y = b.y.intersect(p.y).unwrap_or(b.y);
-            }
-            // Both enclose the next heading: so does their intersection.
-            if let Some(h) = t.heading.and_then(|h| h.intersect(b.heading)) {
-                b.heading = h;
             }
             if std::mem::take(&mut t.crash_step) {
                 b.speed = b.speed.hull(crashed_speed(old.speed, dt));

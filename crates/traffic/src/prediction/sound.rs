@@ -80,52 +80,46 @@ fn sin_small(x: Interval) -> Interval {
 /// `not_zero`'s threshold: above it, `not_zero(v) = v`.
 const NOT_ZERO_EPS: f64 = 0.01;
 
-/// Encloses `Vehicle::linear_steering` towards `lane` (clipped to ±max steering), given the
-/// box's local coordinates `(s, r)` on that lane.
+/// The heading-independent parts of the steering law of a box towards one lane: the lane
+/// heading ahead `ψ_L` and, above `not_zero`'s threshold, the lateral feature `−r·L/v²`
+/// (`None` for the documented slow-box fallback, or when the feature is unbounded).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SteeringParts {
+    psi_l: Interval,
+    f1: Option<Interval>,
+}
+
+impl SteeringParts {
+    /// The parts of `b` towards `lane`, given the box's local coordinates `(s, r)` there.
+    pub(crate) fn new(
+        b: &SoundBox,
+        lane: &Lane,
+        (s, r): (Interval, Interval),
+        profile: Profile,
+    ) -> Self {
+        let c = profile.control();
+        let psi_l = geometry::heading_at(lane, s + b.speed * c.pursuit_tau);
+        let v = b.speed;
+        // Documented fallback: 1/not_zero(v) is unbounded near 0; the clip bounds δ anyway.
+        let f1 = if v.lo() <= NOT_ZERO_EPS { None } else { (-ftz(r) * LENGTH / (v * v)).ok() };
+        Self { psi_l, f1 }
+    }
+}
+
+/// Encloses `Vehicle::linear_steering` towards a lane (clipped to ±max steering) over the
+/// box, from its [`SteeringParts`] there.
 pub(crate) fn steering(
     b: &SoundBox,
     theta: &ThetaBox,
-    lane: &Lane,
-    sr: (Interval, Interval),
-    profile: Profile,
-) -> Interval {
-    steering_at(b.heading, steering_parts(b, lane, sr, profile), theta, b.speed, profile)
-}
-
-/// The heading-independent parts of [`steering`]: the lane heading ahead `ψ_L` and the
-/// lateral feature `−r·L/v²`; `None` for the documented slow-box fallback.
-type SteeringParts = Option<(Interval, Result<Interval, interval::IntervalError>)>;
-
-fn steering_parts(
-    b: &SoundBox,
-    lane: &Lane,
-    (s, r): (Interval, Interval),
-    profile: Profile,
-) -> SteeringParts {
-    let c = profile.control();
-    if b.speed.lo() <= NOT_ZERO_EPS {
-        return None;
-    }
-    let psi_l = geometry::heading_at(lane, s + b.speed * c.pursuit_tau);
-    let v = b.speed;
-    Some((psi_l, -ftz(r) * LENGTH / (v * v)))
-}
-
-/// [`steering`] at `heading` from its heading-independent parts (the same operations).
-fn steering_at(
-    heading: Interval,
     parts: SteeringParts,
-    theta: &ThetaBox,
-    v: Interval,
     profile: Profile,
 ) -> Interval {
     let clip = symmetric(profile.control().max_steering);
-    // Documented fallback: 1/not_zero(v) is unbounded near 0; the clip bounds δ anyway.
-    let Some((psi_l, f1)) = parts else { return clip };
-    let f0 = ftz(geometry::wrap(psi_l - heading)) * LENGTH / v;
-    match (f0, f1) {
-        (Ok(f0), Ok(f1)) => (theta.b[0] * ftz(f0) + theta.b[1] * ftz(f1)).clamp(clip),
-        _ => clip,
+    let Some(f1) = parts.f1 else { return clip };
+    let f0 = ftz(geometry::wrap(parts.psi_l - b.heading)) * LENGTH / b.speed;
+    match f0 {
+        Ok(f0) => (theta.b[0] * ftz(f0) + theta.b[1] * ftz(f1)).clamp(clip),
+        Err(_) => clip,
     }
 }
 
@@ -178,12 +172,15 @@ pub(crate) fn clip_acceleration(a: Interval, params: &DriverParams) -> Interval 
 }
 
 /// One Euler step of the profile's kinematics over the box, with command intervals.
+/// `next_heading`, when given, is an enclosure of the next heading already computed (see
+/// [`heading_step`]): it is used instead of the plain interval step of the heading.
 pub(crate) fn kinematics(
     b: &SoundBox,
     steering: Interval,
     acceleration: Interval,
     dt: f64,
     profile: Profile,
+    next_heading: Option<Interval>,
 ) -> SoundBox {
     let v = b.speed;
     let steering = ftz(steering);
@@ -204,7 +201,7 @@ pub(crate) fn kinematics(
             SoundBox {
                 x: b.x + v * ftz(cos) * dt,
                 y: b.y + v * ftz(sin) * dt,
-                heading: b.heading + ftz(yaw_1_12(v, beta)) * dt,
+                heading: next_heading.unwrap_or_else(|| b.heading + ftz(yaw_1_12(v, beta)) * dt),
                 speed: v + a * dt,
             }
         }
@@ -213,7 +210,8 @@ pub(crate) fn kinematics(
             SoundBox {
                 x: b.x + v * ftz(cos) * dt,
                 y: b.y + v * ftz(sin) * dt,
-                heading: b.heading + ftz(yaw_2018(v, steering)) * dt,
+                heading: next_heading
+                    .unwrap_or_else(|| b.heading + ftz(yaw_2018(v, steering)) * dt),
                 speed: v + acceleration * dt,
             }
         }
@@ -230,27 +228,66 @@ fn yaw_2018(v: Interval, steering: Interval) -> Interval {
     (v * ftz(tan_small(steering)) / LENGTH).unwrap_or(Interval::ENTIRE)
 }
 
-/// The heading after one step of the kinematics with the steering law towards `lane`, for the
-/// box's speed and local coordinates and one heading `psi` (a point).
-fn heading_from(
-    b: &SoundBox,
-    psi: f64,
-    parts: SteeringParts,
-    theta: &ThetaBox,
+/// What [`heading_step`] evaluates at each heading: the real-arithmetic step
+/// `g(ψ) = ψ + dt·Y(clip(θ_b0·wrap(ψ_L − ψ)·L/v + θ_b1·f1))` over every other variable of the
+/// box, with the heading-independent factors computed once. (The point code's rounding is
+/// covered by `heading_step`'s error bound, so these need not mirror its operations.)
+struct HeadingMap {
+    psi_l: Interval,
+    /// `(L/v, θ_b1·f1)`; `None` for the slow-box fallback (`δ` ranges over the clip).
+    law: Option<(Interval, Interval)>,
+    theta0: Interval,
+    /// 2018: `v/L`; 1.12.1: `v/(L/2)`.
+    yaw_gain: Interval,
+    clip: Interval,
     dt: f64,
     profile: Profile,
-) -> Interval {
-    let psi = Interval::point(psi).unwrap_or(Interval::ENTIRE);
-    let d = ftz(steering_at(psi, parts, theta, b.speed, profile));
-    let yaw = match profile {
-        Profile::V1_12 => yaw_1_12(b.speed, ftz((ftz(tan_small(d)) * 0.5).atan())),
-        Profile::V2018 => yaw_2018(b.speed, d),
-    };
-    psi + ftz(yaw) * dt
 }
 
-/// Encloses the next heading of every point of the box steering towards `lane` (with local
-/// coordinates `sr`), by monotonicity in the heading, or by the centred form when monotonicity
+impl HeadingMap {
+    fn new(
+        b: &SoundBox,
+        theta: &ThetaBox,
+        parts: SteeringParts,
+        dt: f64,
+        profile: Profile,
+    ) -> Self {
+        let half = match profile {
+            Profile::V2018 => LENGTH,
+            Profile::V1_12 => LENGTH / 2.0,
+        };
+        let law = parts.f1.and_then(|f1| Some(((LENGTH / b.speed).ok()?, theta.b[1] * ftz(f1))));
+        Self {
+            psi_l: parts.psi_l,
+            law,
+            theta0: theta.b[0],
+            yaw_gain: (b.speed / half).unwrap_or(Interval::ENTIRE),
+            clip: symmetric(profile.control().max_steering),
+            dt,
+            profile,
+        }
+    }
+
+    /// `g(psi)` for one heading `psi`.
+    fn at(&self, psi: f64) -> Interval {
+        let d = match self.law {
+            Some((l_over_v, lateral)) => {
+                let w = ftz(geometry::wrap(self.psi_l - psi));
+                ftz((self.theta0 * ftz(w * l_over_v) + lateral).clamp(self.clip))
+            }
+            None => self.clip,
+        };
+        let t = ftz(tan_small(d));
+        let yaw = match self.profile {
+            Profile::V1_12 => ftz(sin_small(ftz((t * 0.5).atan()))) * self.yaw_gain,
+            Profile::V2018 => t * self.yaw_gain,
+        };
+        ftz(yaw) * self.dt + psi
+    }
+}
+
+/// Encloses the next heading of every point of the box steering towards a lane (from its
+/// [`SteeringParts`] and the box's lateral coordinate `r` there), by monotonicity in the heading, or by the centred form when monotonicity
 /// cannot be established; `None` when `wrap(ψ_L − ψ)` may jump over the box (then only the
 /// plain interval step applies).
 ///
@@ -281,16 +318,14 @@ fn heading_from(
 pub(crate) fn heading_step(
     b: &SoundBox,
     theta: &ThetaBox,
-    lane: &Lane,
-    sr: (Interval, Interval),
+    parts: SteeringParts,
+    r: Interval,
     steering: Interval,
     dt: f64,
     profile: Profile,
 ) -> Option<Interval> {
     let c = profile.control();
-    let parts = steering_parts(b, lane, sr, profile);
-    let psi_l =
-        parts.map_or_else(|| geometry::heading_at(lane, sr.0 + b.speed * c.pursuit_tau), |p| p.0);
+    let psi_l = parts.psi_l;
     geometry::wrap_shift(psi_l - b.heading)?;
     let m = steering.mag().min(c.max_steering);
     let tm = m.tan() * (1.0 + 1e-9);
@@ -305,9 +340,8 @@ pub(crate) fn heading_step(
         return None;
     }
     let (lo, hi, spread) = if gain < 0.999 {
-        let lo = heading_from(b, b.heading.lo(), parts, theta, dt, profile);
-        let hi = heading_from(b, b.heading.hi(), parts, theta, dt, profile);
-        (lo, hi, 0.0)
+        let g = HeadingMap::new(b, theta, parts, dt, profile);
+        (g.at(b.heading.lo()), g.at(b.heading.hi()), 0.0)
     } else {
         // Centred form: g(Ψ) ⊆ g(ψ_c) + K·[−ρ, ρ], K ≥ |g′| on the box (mean-value theorem;
         // g is continuous and piecewise differentiable). g′ ∈ [1 − gain, 1] when v > 0 and
@@ -320,7 +354,7 @@ pub(crate) fn heading_step(
         let (l, h) = b.heading.bounds();
         let mid = 0.5 * (l + h);
         let rad = (h - mid).max(mid - l) * (1.0 + 1e-12);
-        let g = heading_from(b, mid, parts, theta, dt, profile);
+        let g = HeadingMap::new(b, theta, parts, dt, profile).at(mid);
         (g, g, k * rad * (1.0 + 1e-12))
     };
     // The floating-point error bound `e` of the documentation.
@@ -328,7 +362,7 @@ pub(crate) fn heading_step(
     let vz = b.speed.mig().max(NOT_ZERO_EPS);
     let (vm, psi_m) = (b.speed.mag(), b.heading.mag());
     let t1 = theta0 * std::f64::consts::PI * LENGTH / vz;
-    let t2 = theta.b[1].mag() * sr.1.mag() * LENGTH / (vz * vz);
+    let t2 = theta.b[1].mag() * r.mag() * LENGTH / (vz * vz);
     let e_delta =
         16.0 * eps * (t1 + t2) + theta0 * LENGTH / vz * 16.0 * eps * (psi_l.mag() + psi_m + 8.0);
     let e_yaw = 2.0 * vm / LENGTH * (slope * e_delta + 32.0 * eps * (1.0 + tm));
@@ -357,7 +391,8 @@ mod tests {
             speed: iv(0.0, 3.0),
         };
         let t = ThetaBox { a: [iv(0.1, 0.2); 3], b: [iv(4.0, 6.0), iv(7.0, 9.0)] };
-        let d = steering(&b, &t, &lane, (iv(1.0, 2.0), iv(0.0, 0.5)), Profile::V1_12);
+        let parts = SteeringParts::new(&b, &lane, (iv(1.0, 2.0), iv(0.0, 0.5)), Profile::V1_12);
+        let d = steering(&b, &t, parts, Profile::V1_12);
         let m = Profile::V1_12.control().max_steering;
         assert_eq!((d.lo(), d.hi()), (-m, m));
     }
@@ -370,7 +405,7 @@ mod tests {
             heading: iv(0.0, 0.0),
             speed: iv(39.0, 41.0),
         };
-        let out = kinematics(&b, Interval::ZERO, iv(1.0, 2.0), 0.1, Profile::V1_12);
+        let out = kinematics(&b, Interval::ZERO, iv(1.0, 2.0), 0.1, Profile::V1_12, None);
         // v = 41 limits a to ≤ −1; v = 39 keeps a = 2.
         assert!(out.speed.contains(41.0 - 0.1) && out.speed.contains(39.0 + 0.2));
     }
@@ -412,8 +447,9 @@ mod tests {
                 heading: iv(lane.heading_at(s0) + chi, hpsi),
                 speed: iv(v0, hv),
             };
-            let d = steering(&b, &theta, &lane, (s, r), profile);
-            let Some(h) = heading_step(&b, &theta, &lane, (s, r), d, 1.0 / 15.0, profile) else {
+            let parts = SteeringParts::new(&b, &lane, (s, r), profile);
+            let d = steering(&b, &theta, parts, profile);
+            let Some(h) = heading_step(&b, &theta, parts, r, d, 1.0 / 15.0, profile) else {
                 return Ok(());
             };
             let at = |k: usize, x: Interval| x.lo() + u[k] * x.width();
@@ -459,9 +495,10 @@ mod tests {
                     heading: iv(lane.heading_at(10.0) + 0.1, 0.2),
                     speed: iv(8.0, 0.5),
                 };
-                let d = steering(&b, &theta, &lane, sr, profile);
-                let h = heading_step(&b, &theta, &lane, sr, d, 1.0 / 15.0, profile).expect("h");
-                let plain = kinematics(&b, d, Interval::ZERO, 1.0 / 15.0, profile).heading;
+                let parts = SteeringParts::new(&b, &lane, sr, profile);
+                let d = steering(&b, &theta, parts, profile);
+                let h = heading_step(&b, &theta, parts, sr.1, d, 1.0 / 15.0, profile).expect("h");
+                let plain = kinematics(&b, d, Interval::ZERO, 1.0 / 15.0, profile, None).heading;
                 assert!(h.width() < plain.width(), "{profile:?} {hr} {h} {plain}");
             }
         }
