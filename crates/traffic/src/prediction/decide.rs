@@ -614,7 +614,7 @@ fn position(lane: &Lane, s: Interval) -> Option<PosBox> {
     Some(PosBox { x: p.x.inflate(1e-9).ok()?, y: p.y.inflate(1e-9).ok()? })
 }
 
-impl View<'_> {
+impl<'a> View<'a> {
     /// Encloses `lane.local_coordinates` over agent `a`'s box (memoised).
     pub(crate) fn local(&self, a: &Agent, lane: LaneIndex) -> (Interval, Interval) {
         let key = Memo::key(a.id, lane);
@@ -767,22 +767,18 @@ impl View<'_> {
         &self,
         theta: &ThetaBox,
         params: &DriverParams,
-        egos: &[Option<Agent>],
-        fronts: &[Option<Agent>],
+        egos: &[Option<&Agent>],
+        fronts: &[Option<&Agent>],
     ) -> Interval {
         hull_pairs(egos, fronts, |e, f| self.law(theta, params, e, f))
     }
 
-    fn agent(&self, j: Option<usize>) -> Option<Agent> {
-        j.map(|j| self.agents[j])
-    }
-
     /// The agents of a candidate set (`None`: no neighbour), in a small buffer.
-    pub(crate) fn options(&self, c: &Cands) -> ([Option<Agent>; SET_CAPACITY + 1], usize) {
+    pub(crate) fn options(&self, c: &Cands) -> ([Option<&'a Agent>; SET_CAPACITY + 1], usize) {
         let mut out = [None; SET_CAPACITY + 1];
         let mut n = 0;
         for (slot, j) in out.iter_mut().zip(c.options()) {
-            *slot = self.agent(j);
+            *slot = j.map(|j| &self.agents[j]);
             n += 1;
         }
         (out, n)
@@ -854,7 +850,7 @@ impl View<'_> {
         if !(nf.complete && nr.complete) {
             return true;
         }
-        let me_only = [Some(mine)];
+        let me_only = [Some(&mine)];
         let (nf_buf, nr_buf) = (self.options(&nf), self.options(&nr));
         let (nfs, nrs) = (&nf_buf.0[..nf_buf.1], &nr_buf.0[..nr_buf.1]);
         let new_rear_pred = self.law_over(theta, params, nrs, &me_only);
@@ -881,7 +877,7 @@ impl View<'_> {
         // Each difference compares one ego behind two fronts: the target-speed term cancels,
         // and only the front terms (θ_a1·Δdv + θ_a2·Δdp) remain.
         let delta =
-            |egos: &[Option<Agent>], firsts: &[Option<Agent>], seconds: &[Option<Agent>]| {
+            |egos: &[Option<&Agent>], firsts: &[Option<&Agent>], seconds: &[Option<&Agent>]| {
                 hull_pairs(egos, firsts, |e, f1| {
                     hull_pairs(&[None], seconds, |_, f2| self.law_delta(theta, params, e, f1, f2))
                 })
@@ -940,14 +936,14 @@ impl View<'_> {
 
 /// The hull of `f` over every pair of `a × b` (`ENTIRE` if one is empty).
 fn hull_pairs(
-    a: &[Option<Agent>],
-    b: &[Option<Agent>],
+    a: &[Option<&Agent>],
+    b: &[Option<&Agent>],
     f: impl Fn(Option<&Agent>, Option<&Agent>) -> Interval,
 ) -> Interval {
     let mut out: Option<Interval> = None;
-    for x in a {
-        for y in b {
-            let v = f(x.as_ref(), y.as_ref());
+    for &x in a {
+        for &y in b {
+            let v = f(x, y);
             out = Some(out.map_or(v, |o| o.hull(v)));
         }
     }

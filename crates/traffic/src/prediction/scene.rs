@@ -529,7 +529,7 @@ impl IntervalScene {
                     }
                     let ahead = |c: &decide::Cands| {
                         let (fronts, n) = view.options(c);
-                        view.law_over(&theta, &v.params, &[Some(mine)], &fronts[..n])
+                        view.law_over(&theta, &v.params, &[Some(&mine)], &fronts[..n])
                     };
                     let a_lane = ahead(&fronts);
                     if profile == Profile::V2018 {
