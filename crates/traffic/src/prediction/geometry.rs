@@ -125,6 +125,13 @@ pub(crate) fn wrap(a: Interval) -> Interval {
 /// [`wrap`] when the whole interval lies in one period, where the point `wrap_to_pi` is the
 /// continuous shift `a − 2π·q` (slope 1); `None` otherwise.
 pub(crate) fn wrap_shift(a: Interval) -> Option<Interval> {
+    wrap_turns(a).map(|(m, _)| m - PI)
+}
+
+/// For an interval in one period of `wrap_to_pi`: `(m, k)` with `m = a + π − k` (in
+/// `[0, 2π)`) and `k` an enclosure of the multiple `q·2π` the point code subtracts from every
+/// point of `a` (so the real `wrap_to_pi(x) = x − q·2π` there); `None` otherwise.
+pub(crate) fn wrap_turns(a: Interval) -> Option<(Interval, Interval)> {
     if !a.is_bounded() {
         return None;
     }
@@ -135,8 +142,9 @@ pub(crate) fn wrap_shift(a: Interval) -> Option<Interval> {
     }
     // m = t − q·2π must lie in [0, 2π) for every point: then the point code's remainder is
     // exactly t − q·2π (or its rounding, for negative t), which this enclosure contains.
-    let m = t - Interval::new(q, q).map_or(Interval::ENTIRE, |q| q * TAU);
-    (m.lo() >= 0.0 && m.hi() < TAU).then(|| m - PI)
+    let k = Interval::new(q, q).map_or(Interval::ENTIRE, |q| q * TAU);
+    let m = t - k;
+    (m.lo() >= 0.0 && m.hi() < TAU).then_some((m, k))
 }
 
 #[cfg(test)]

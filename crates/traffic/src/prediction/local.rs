@@ -84,7 +84,7 @@ pub(crate) fn position_box(lane: &Lane, s: Interval, r: Interval) -> Option<PosB
     Some(PosBox { x: rho * cos + center.x, y: rho * sin + center.y })
 }
 
-/// Carries `(s, r)` through one Euler step `p′ = p + v·dt·(cos α, sin α)` of the position,
+/// Carries `(s, r)` (and the position box) through one Euler step `p′ = p + v·dt·(cos α, sin α)` of the position,
 /// `α = ψ` (2018) or `ψ + β`, `β = atan(tan δ / 2)` (1.12.1), over the state box (heading
 /// `heading`, speed `speed`, steering `steering`). `None` if the polar form does not apply
 /// (the box near the centre, or the new `s` may cross the angle cut of `local_coordinates`).
@@ -99,7 +99,9 @@ pub(crate) fn position_box(lane: &Lane, s: Interval, r: Interval) -> Option<PosB
 /// the real values; the point code's own rounding (of `v·cos α·dt`, of the position sum, and
 /// of `local_coordinates`: a few ulps of magnitudes ≤ `|c| + R + ρ + L`, and `atan2`'s ≤ 2
 /// ulps) is covered by widening `ρ`, `φ` and the result by [`margin`], four orders of
-/// magnitude above it.
+/// magnitude above it. The position box `c + ρ′·(cos φ′, sin φ′)` of the new position is
+/// returned as well (widened by the same margin, which covers the point code's rounding of the
+/// position sum), when `ρ′ > 0`: the polar box of the new `(s, r)`, without recomputing `ρ′`, `φ′`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn step(
     lane: &Lane,
@@ -110,7 +112,7 @@ pub(crate) fn step(
     steering: Interval,
     dt: f64,
     profile: Profile,
-) -> Option<(Interval, Interval)> {
+) -> Option<(Interval, Interval, Option<PosBox>)> {
     let (center, radius, start, direction) = circle(lane)?;
     let vdt = speed * dt;
     let m = margin(center, radius, Interval::ZERO, vdt);
@@ -135,7 +137,12 @@ pub(crate) fn step(
     if w.lo() <= -PI + 1e-6 || w.hi() >= PI - 1e-6 {
         return None;
     }
-    Some((s_next, r_next))
+    let position = (rho_next.lo() > 0.0).then(|| {
+        let (sin, cos) = (phi + turn).sin_cos();
+        let widen = |x: Interval| x.inflate(m).unwrap_or(Interval::ENTIRE);
+        PosBox { x: widen(rho_next * cos + center.x), y: widen(rho_next * sin + center.y) }
+    });
+    Some((s_next, r_next, position))
 }
 
 /// Re-expresses local coordinates on circular lane `from` on circular lane `to` of the same
@@ -209,7 +216,7 @@ mod tests {
             let pb = position_box(&lane, s, r).expect("box");
             prop_assert!(pb.x.contains(p.x) && pb.y.contains(p.y), "{pb:?} {p}");
             let dt = 1.0 / 15.0;
-            let Some((s1, r1)) =
+            let Some((s1, r1, p1)) =
                 step(&lane, iv(ps, 0.0).hull(s), iv(pr, 0.0).hull(r), heading, speed, steering, dt, profile)
             else {
                 return Ok(());
@@ -224,6 +231,8 @@ mod tests {
             q.y += v * a.sin() * dt;
             let (qs, qr) = lane.local_coordinates(q);
             prop_assert!(s1.contains(qs) && r1.contains(qr), "{s1} {r1} {qs} {qr}");
+            let p1 = p1.expect("away from the centre");
+            prop_assert!(p1.x.contains(q.x) && p1.y.contains(q.y), "{p1:?} {q}");
         }
     }
 
@@ -232,7 +241,7 @@ mod tests {
         let lane = ring(-1.0);
         let (s, r) = (iv(10.0, 0.5), iv(0.0, 0.1));
         let psi = iv(lane.heading_at(10.0), 0.01);
-        let (s1, r1) = step(&lane, s, r, psi, iv(8.0, 0.0), Interval::ZERO, 0.1, Profile::V2018)
+        let (s1, r1, _) = step(&lane, s, r, psi, iv(8.0, 0.0), Interval::ZERO, 0.1, Profile::V2018)
             .expect("step");
         // r grows by at most v·dt·(w(ψ) + w(φ)) = 0.8·(0.02 + 1/20) (plus curvature rounding);
         // the box-derived r of the same rotated region would be ~1 m wide.

@@ -614,15 +614,14 @@ impl IntervalScene {
             }
             // The carried local coordinates, one step on; the position box is cut to their
             // polar box (both enclose the position).
-            t.local = t.local.and_then(|l| {
+            let stepped = t.local.and_then(|l| {
                 let lane = net.lane(l.lane);
-                let (s, r) =
+                let (s, r, p) =
                     local::step(lane, l.s, l.r, old.heading, old.speed, t.steering, dt, profile)?;
-                Some(Local { lane: l.lane, s, r })
+                Some((Local { lane: l.lane, s, r }, p))
             });
-            if let Some(l) = t.local
-                && let Some(p) = local::position_box(net.lane(l.lane), l.s, l.r)
-            {
+            t.local = stepped.map(|(l, _)| l);
+            if let Some((_, Some(p))) = stepped {
                 b.x = b.x.intersect(p.x).unwrap_or(b.x);
                 b.y = b.y.intersect(p.y).unwrap_or(b.y);
             }

@@ -234,6 +234,8 @@ fn yaw_2018(v: Interval, steering: Interval) -> Interval {
 /// covered by `heading_step`'s error bound, so these need not mirror its operations.)
 struct HeadingMap {
     psi_l: Interval,
+    /// The multiple of 2π `wrap` subtracts over the whole box (see `geometry::wrap_turns`).
+    turns: Interval,
     /// `(L/v, θ_b1·f1)`; `None` for the slow-box fallback (`δ` ranges over the clip).
     law: Option<(Interval, Interval)>,
     theta0: Interval,
@@ -249,6 +251,7 @@ impl HeadingMap {
         b: &SoundBox,
         theta: &ThetaBox,
         parts: SteeringParts,
+        turns: Interval,
         dt: f64,
         profile: Profile,
     ) -> Self {
@@ -259,6 +262,7 @@ impl HeadingMap {
         let law = parts.f1.and_then(|f1| Some(((LENGTH / b.speed).ok()?, theta.b[1] * ftz(f1))));
         Self {
             psi_l: parts.psi_l,
+            turns,
             law,
             theta0: theta.b[0],
             yaw_gain: (b.speed / half).unwrap_or(Interval::ENTIRE),
@@ -272,7 +276,8 @@ impl HeadingMap {
     fn at(&self, psi: f64) -> Interval {
         let d = match self.law {
             Some((l_over_v, lateral)) => {
-                let w = ftz(geometry::wrap(self.psi_l - psi));
+                // wrap(ψ_L − ψ) = ψ_L − ψ − q·2π for every ψ of the box.
+                let w = ftz(self.psi_l - psi - self.turns);
                 ftz((self.theta0 * ftz(w * l_over_v) + lateral).clamp(self.clip))
             }
             None => self.clip,
@@ -326,7 +331,7 @@ pub(crate) fn heading_step(
 ) -> Option<Interval> {
     let c = profile.control();
     let psi_l = parts.psi_l;
-    geometry::wrap_shift(psi_l - b.heading)?;
+    let (_, turns) = geometry::wrap_turns(psi_l - b.heading)?;
     let m = steering.mag().min(c.max_steering);
     let tm = m.tan() * (1.0 + 1e-9);
     let t = tm * tm * (1.0 + 1e-9);
@@ -340,7 +345,7 @@ pub(crate) fn heading_step(
         return None;
     }
     let (lo, hi, spread) = if gain < 0.999 {
-        let g = HeadingMap::new(b, theta, parts, dt, profile);
+        let g = HeadingMap::new(b, theta, parts, turns, dt, profile);
         (g.at(b.heading.lo()), g.at(b.heading.hi()), 0.0)
     } else {
         // Centred form: g(Ψ) ⊆ g(ψ_c) + K·[−ρ, ρ], K ≥ |g′| on the box (mean-value theorem;
@@ -354,7 +359,7 @@ pub(crate) fn heading_step(
         let (l, h) = b.heading.bounds();
         let mid = 0.5 * (l + h);
         let rad = (h - mid).max(mid - l) * (1.0 + 1e-12);
-        let g = HeadingMap::new(b, theta, parts, dt, profile).at(mid);
+        let g = HeadingMap::new(b, theta, parts, turns, dt, profile).at(mid);
         (g, g, k * rad * (1.0 + 1e-12))
     };
     // The floating-point error bound `e` of the documentation.
