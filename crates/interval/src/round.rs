@@ -9,13 +9,32 @@
 /// Rounds a round-to-nearest result of a correctly rounded operation downwards.
 #[inline(always)]
 pub(crate) fn rd(x: f64) -> f64 {
-    x.next_down()
+    // `f64::next_down` with its rare cases (±0, −inf, NaN) moved off the common path: the
+    // result is bit for bit the same (checked against it by the unit tests).
+    let b = x.to_bits();
+    let y = f64::from_bits(if x > 0.0 { b - 1 } else { b + 1 });
+    if x == 0.0 {
+        -f64::from_bits(1)
+    } else if x.is_nan() || x == f64::NEG_INFINITY {
+        x
+    } else {
+        y
+    }
 }
 
 /// Rounds a round-to-nearest result of a correctly rounded operation upwards.
 #[inline(always)]
 pub(crate) fn ru(x: f64) -> f64 {
-    x.next_up()
+    // `f64::next_up`, as [`rd`].
+    let b = x.to_bits();
+    let y = f64::from_bits(if x < 0.0 { b - 1 } else { b + 1 });
+    if x == 0.0 {
+        f64::from_bits(1)
+    } else if x.is_nan() || x == f64::INFINITY {
+        x
+    } else {
+        y
+    }
 }
 
 /// Moves `x` down by `n` floating-point numbers (used for libm results).
@@ -87,4 +106,44 @@ pub(crate) fn sub_up(a: f64, b: f64) -> f64 {
     let bb = s - a;
     let err = (a - (s - bb)) + (b - bb);
     if err > 0.0 { ru(s) } else { s }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20_000))]
+        /// `rd`/`ru` are `f64::next_down`/`next_up`, bit for bit, on every double (random bit
+        /// patterns, NaNs included).
+        #[test]
+        fn directed_steps_are_next_down_and_next_up(bits in proptest::num::u64::ANY) {
+            let x = f64::from_bits(bits);
+            proptest::prop_assert_eq!(rd(x).to_bits(), x.next_down().to_bits());
+            proptest::prop_assert_eq!(ru(x).to_bits(), x.next_up().to_bits());
+        }
+    }
+
+    #[test]
+    fn directed_steps_match_on_the_special_values() {
+        let tiny = f64::from_bits(1);
+        for x in [
+            0.0,
+            -0.0,
+            tiny,
+            -tiny,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            1.0,
+            -1.0,
+            f64::MAX,
+            -f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ] {
+            assert_eq!(rd(x).to_bits(), x.next_down().to_bits(), "{x}");
+            assert_eq!(ru(x).to_bits(), x.next_up().to_bits(), "{x}");
+        }
+    }
 }
