@@ -19,10 +19,9 @@ use glam::DVec2;
 use interval::Interval;
 
 use super::geometry::{self, PosBox};
-use super::sound::{ftz, tan_small};
+use super::sound::ftz;
 use crate::lane::{Lane, Shape};
 use crate::network::LaneIndex;
-use crate::profile::Profile;
 
 /// An enclosure of the point code's `lane.local_coordinates(position)` of a vehicle.
 #[derive(Clone, Copy, Debug)]
@@ -84,10 +83,11 @@ pub(crate) fn position_box(lane: &Lane, s: Interval, r: Interval) -> Option<PosB
     Some(PosBox { x: rho * cos + center.x, y: rho * sin + center.y })
 }
 
-/// Carries `(s, r)` (and the position box) through one Euler step `p′ = p + v·dt·(cos α, sin α)` of the position,
-/// `α = ψ` (2018) or `ψ + β`, `β = atan(tan δ / 2)` (1.12.1), over the state box (heading
-/// `heading`, speed `speed`, steering `steering`). `None` if the polar form does not apply
-/// (the box near the centre, or the new `s` may cross the angle cut of `local_coordinates`).
+/// Carries `(s, r)` (and the position box) through one Euler step
+/// `p′ = p + v·dt·(cos α, sin α)` of the position, over the state box (direction of motion
+/// `alpha`: `ψ` in 2018, `ψ + β` in 1.12.1, as `sound::kinematics` returns it; speed
+/// `speed`). `None` if the polar form does not apply (the box near the centre, or the new `s`
+/// may cross the angle cut of `local_coordinates`).
 ///
 /// **Why it holds.** Write `d = p − c = ρ·(cos φ, sin φ)` and `L = v·dt`. Then
 /// `d′ = d + L·(cos α, sin α)`, and in the frame rotated by `φ`:
@@ -102,26 +102,19 @@ pub(crate) fn position_box(lane: &Lane, s: Interval, r: Interval) -> Option<PosB
 /// magnitude above it. The position box `c + ρ′·(cos φ′, sin φ′)` of the new position is
 /// returned as well (widened by the same margin, which covers the point code's rounding of the
 /// position sum), when `ρ′ > 0`: the polar box of the new `(s, r)`, without recomputing `ρ′`, `φ′`.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn step(
     lane: &Lane,
     s: Interval,
     r: Interval,
-    heading: Interval,
+    alpha: Interval,
     speed: Interval,
-    steering: Interval,
     dt: f64,
-    profile: Profile,
 ) -> Option<(Interval, Interval, Option<PosBox>)> {
     let (center, radius, start, direction) = circle(lane)?;
     let vdt = speed * dt;
     let m = margin(center, radius, Interval::ZERO, vdt);
     let (rho, phi) = polar((radius, start, direction), s, r, m)?;
     let m = margin(center, radius, rho, vdt);
-    let alpha = match profile {
-        Profile::V2018 => heading,
-        Profile::V1_12 => heading + ftz((ftz(tan_small(steering)) * 0.5).atan()),
-    };
     let (sin, cos) = (alpha - phi).sin_cos();
     let along = rho + vdt * ftz(cos);
     if along.lo() <= 0.0 {
@@ -173,6 +166,7 @@ mod tests {
 
     use super::*;
     use crate::lane::LineType;
+    use crate::profile::Profile;
 
     fn ring(direction: f64) -> Lane {
         Lane::new(
@@ -192,6 +186,17 @@ mod tests {
 
     fn iv(c: f64, h: f64) -> Interval {
         Interval::new(c - h, c + h).expect("valid")
+    }
+
+    /// The direction of motion `sound::kinematics` uses for these boxes.
+    fn direction(heading: Interval, steering: Interval, profile: Profile) -> Interval {
+        let b = crate::prediction::sound::SoundBox {
+            x: Interval::ZERO,
+            y: Interval::ZERO,
+            heading,
+            speed: Interval::ZERO,
+        };
+        crate::prediction::sound::kinematics(&b, steering, Interval::ZERO, 0.1, profile, None).1
     }
 
     proptest! {
@@ -217,7 +222,7 @@ mod tests {
             prop_assert!(pb.x.contains(p.x) && pb.y.contains(p.y), "{pb:?} {p}");
             let dt = 1.0 / 15.0;
             let Some((s1, r1, p1)) =
-                step(&lane, iv(ps, 0.0).hull(s), iv(pr, 0.0).hull(r), heading, speed, steering, dt, profile)
+                step(&lane, iv(ps, 0.0).hull(s), iv(pr, 0.0).hull(r), direction(heading, steering, profile), speed, dt)
             else {
                 return Ok(());
             };
@@ -241,8 +246,7 @@ mod tests {
         let lane = ring(-1.0);
         let (s, r) = (iv(10.0, 0.5), iv(0.0, 0.1));
         let psi = iv(lane.heading_at(10.0), 0.01);
-        let (s1, r1, _) = step(&lane, s, r, psi, iv(8.0, 0.0), Interval::ZERO, 0.1, Profile::V2018)
-            .expect("step");
+        let (s1, r1, _) = step(&lane, s, r, psi, iv(8.0, 0.0), 0.1).expect("step");
         // r grows by at most v·dt·(w(ψ) + w(φ)) = 0.8·(0.02 + 1/20) (plus curvature rounding);
         // the box-derived r of the same rotated region would be ~1 m wide.
         assert!(r1.width() < 0.2 + 0.8 * (0.02 + 0.05) + 1e-3, "{r1}");

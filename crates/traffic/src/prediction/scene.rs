@@ -602,7 +602,8 @@ impl IntervalScene {
                 // A 2018 crash within the frame may lower the speed the step integrates with.
                 old.speed = old.speed.hull(floor);
             }
-            let mut b = sound::kinematics(&old, t.steering, t.acceleration, dt, profile, t.heading);
+            let (mut b, alpha) =
+                sound::kinematics(&old, t.steering, t.acceleration, dt, profile, t.heading);
             if t.pending_impact > 0.0 {
                 // 1.12.1 applies a pending impact in this step, and the vehicle is crashed from
                 // then on.
@@ -616,8 +617,7 @@ impl IntervalScene {
             // polar box (both enclose the position).
             let stepped = t.local.and_then(|l| {
                 let lane = net.lane(l.lane);
-                let (s, r, p) =
-                    local::step(lane, l.s, l.r, old.heading, old.speed, t.steering, dt, profile)?;
+                let (s, r, p) = local::step(lane, l.s, l.r, alpha, old.speed, dt)?;
                 Some((Local { lane: l.lane, s, r }, p))
             });
             t.local = stepped.map(|(l, _)| l);

@@ -66,7 +66,7 @@ const MONOTONE: Interval = match Interval::new(-1.5, 1.5) {
 
 /// `tan` of a steering interval (|δ| ≤ π/3 after the clip): on `(−1.5, 1.5)` rad it is
 /// increasing, so the widened endpoint values bound it without the interval `tan`'s pole scan.
-pub(crate) fn tan_small(x: Interval) -> Interval {
+fn tan_small(x: Interval) -> Interval {
     x.map_increasing("tan", MONOTONE, interval::LIBM_ULPS, f64::tan)
         .or_else(|_| x.tan())
         .unwrap_or(Interval::ENTIRE)
@@ -171,9 +171,15 @@ pub(crate) fn clip_acceleration(a: Interval, params: &DriverParams) -> Interval 
     a.clamp(symmetric(params.acc_max))
 }
 
-/// One Euler step of the profile's kinematics over the box, with command intervals.
-/// `next_heading`, when given, is an enclosure of the next heading already computed (see
-/// [`heading_step`]): it is used instead of the plain interval step of the heading.
+/// 1.12.1's slip angle `β = atan(tan δ / 2)`.
+fn slip(steering: Interval) -> Interval {
+    ftz((ftz(tan_small(ftz(steering))) * 0.5).atan())
+}
+
+/// One Euler step of the profile's kinematics over the box, with command intervals, and the
+/// direction of motion `α` it used: the heading (2018), or the heading plus the slip angle
+/// (1.12.1). `next_heading`, when given, is an enclosure of the next heading already computed
+/// (see [`heading_step`]): it is used instead of the plain interval step of the heading.
 pub(crate) fn kinematics(
     b: &SoundBox,
     steering: Interval,
@@ -181,7 +187,7 @@ pub(crate) fn kinematics(
     dt: f64,
     profile: Profile,
     next_heading: Option<Interval>,
-) -> SoundBox {
+) -> (SoundBox, Interval) {
     let v = b.speed;
     let steering = ftz(steering);
     let acceleration = ftz(acceleration);
@@ -196,24 +202,27 @@ pub(crate) fn kinematics(
                 let limited = a.max(-MAX_SPEED - v);
                 a = if v.hi() < -MAX_SPEED { limited } else { a.hull(limited) };
             }
-            let beta = ftz((ftz(tan_small(steering)) * 0.5).atan());
-            let (sin, cos) = (b.heading + beta).sin_cos();
-            SoundBox {
+            let beta = slip(steering);
+            let alpha = b.heading + beta;
+            let (sin, cos) = alpha.sin_cos();
+            let next = SoundBox {
                 x: b.x + v * ftz(cos) * dt,
                 y: b.y + v * ftz(sin) * dt,
                 heading: next_heading.unwrap_or_else(|| b.heading + ftz(yaw_1_12(v, beta)) * dt),
                 speed: v + a * dt,
-            }
+            };
+            (next, alpha)
         }
         Profile::V2018 => {
             let (sin, cos) = b.heading.sin_cos();
-            SoundBox {
+            let next = SoundBox {
                 x: b.x + v * ftz(cos) * dt,
                 y: b.y + v * ftz(sin) * dt,
                 heading: next_heading
                     .unwrap_or_else(|| b.heading + ftz(yaw_2018(v, steering)) * dt),
                 speed: v + acceleration * dt,
-            }
+            };
+            (next, b.heading)
         }
     }
 }
@@ -272,8 +281,13 @@ impl HeadingMap {
         }
     }
 
-    /// `g(psi)` for one heading `psi`.
-    fn at(&self, psi: f64) -> Interval {
+    /// `g(psi)` for one heading `psi`. With `end` set, only that bound of the result is
+    /// meant (`Some(true)`: the lower one): when the speed box is non-negative the yaw rate
+    /// increases with `δ` (`tan`, and `sin β = x/√(1 + x²)` of `x = tan δ / 2`, increase), so
+    /// its infimum (supremum) over the `δ` range is taken at `δ`'s lower (upper) end, a point:
+    /// one `tan` instead of two, and for 1.12.1 the algebraic form of `sin(atan x)` instead of
+    /// `atan` and `sin`.
+    fn at(&self, psi: f64, end: Option<bool>) -> Interval {
         let d = match self.law {
             Some((l_over_v, lateral)) => {
                 // wrap(ψ_L − ψ) = ψ_L − ψ − q·2π for every ψ of the box.
@@ -282,10 +296,27 @@ impl HeadingMap {
             }
             None => self.clip,
         };
-        let t = ftz(tan_small(d));
-        let yaw = match self.profile {
-            Profile::V1_12 => ftz(sin_small(ftz((t * 0.5).atan()))) * self.yaw_gain,
-            Profile::V2018 => t * self.yaw_gain,
+        let yaw = match end.filter(|_| self.yaw_gain.lo() >= 0.0) {
+            Some(lower) => {
+                let d = Interval::point(if lower { d.lo() } else { d.hi() });
+                let t = ftz(d.and_then(Interval::tan).unwrap_or(Interval::ENTIRE));
+                match self.profile {
+                    Profile::V1_12 => {
+                        let x = t * 0.5;
+                        let sin_beta = (x / (x.sqr() + 1.0).sqrt().unwrap_or(Interval::ENTIRE))
+                            .unwrap_or(Interval::UNIT);
+                        ftz(sin_beta) * self.yaw_gain
+                    }
+                    Profile::V2018 => t * self.yaw_gain,
+                }
+            }
+            None => {
+                let t = ftz(tan_small(d));
+                match self.profile {
+                    Profile::V1_12 => ftz(sin_small(ftz((t * 0.5).atan()))) * self.yaw_gain,
+                    Profile::V2018 => t * self.yaw_gain,
+                }
+            }
         };
         ftz(yaw) * self.dt + psi
     }
@@ -346,7 +377,7 @@ pub(crate) fn heading_step(
     }
     let (lo, hi, spread) = if gain < 0.999 {
         let g = HeadingMap::new(b, theta, parts, turns, dt, profile);
-        (g.at(b.heading.lo()), g.at(b.heading.hi()), 0.0)
+        (g.at(b.heading.lo(), Some(true)), g.at(b.heading.hi(), Some(false)), 0.0)
     } else {
         // Centred form: g(Ψ) ⊆ g(ψ_c) + K·[−ρ, ρ], K ≥ |g′| on the box (mean-value theorem;
         // g is continuous and piecewise differentiable). g′ ∈ [1 − gain, 1] when v > 0 and
@@ -359,7 +390,7 @@ pub(crate) fn heading_step(
         let (l, h) = b.heading.bounds();
         let mid = 0.5 * (l + h);
         let rad = (h - mid).max(mid - l) * (1.0 + 1e-12);
-        let g = HeadingMap::new(b, theta, parts, turns, dt, profile).at(mid);
+        let g = HeadingMap::new(b, theta, parts, turns, dt, profile).at(mid, None);
         (g, g, k * rad * (1.0 + 1e-12))
     };
     // The floating-point error bound `e` of the documentation.
@@ -410,7 +441,7 @@ mod tests {
             heading: iv(0.0, 0.0),
             speed: iv(39.0, 41.0),
         };
-        let out = kinematics(&b, Interval::ZERO, iv(1.0, 2.0), 0.1, Profile::V1_12, None);
+        let (out, _) = kinematics(&b, Interval::ZERO, iv(1.0, 2.0), 0.1, Profile::V1_12, None);
         // v = 41 limits a to ≤ −1; v = 39 keeps a = 2.
         assert!(out.speed.contains(41.0 - 0.1) && out.speed.contains(39.0 + 0.2));
     }
@@ -503,7 +534,7 @@ mod tests {
                 let parts = SteeringParts::new(&b, &lane, sr, profile);
                 let d = steering(&b, &theta, parts, profile);
                 let h = heading_step(&b, &theta, parts, sr.1, d, 1.0 / 15.0, profile).expect("h");
-                let plain = kinematics(&b, d, Interval::ZERO, 1.0 / 15.0, profile, None).heading;
+                let plain = kinematics(&b, d, Interval::ZERO, 1.0 / 15.0, profile, None).0.heading;
                 assert!(h.width() < plain.width(), "{profile:?} {hr} {h} {plain}");
             }
         }
