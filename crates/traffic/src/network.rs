@@ -221,6 +221,26 @@ impl LaneGrid {
         let c = (q.y as u32 as usize) * self.nx + q.x as u32 as usize;
         &self.items[self.starts[c] as usize..self.starts[c + 1] as usize]
     }
+
+    /// The candidate lanes for every point of the box `[lo, hi]`: the list of the one cell
+    /// holding the whole box when the cap allows it, else every lane. (Merging the lists of
+    /// the 2 × 2 cells a box may straddle measured slower on the roundabout than the full scan.)
+    fn candidates_box(&self, lo: DVec2, hi: DVec2, cap: f64) -> &[Candidate] {
+        let (a, b) = ((lo - self.origin) / self.cell, (hi - self.origin) / self.cell);
+        // NaN bounds fall through to the full scan (every comparison is false).
+        let inside = cap <= self.reach
+            && a.x >= 0.0
+            && a.y >= 0.0
+            && b.x < self.nx as f64
+            && b.y < self.ny as f64;
+        // In range and non-negative: the truncations are the cell indices.
+        let (i, j) = (a.x as usize, a.y as usize);
+        if !inside || b.x as usize != i || b.y as usize != j {
+            return &self.all;
+        }
+        let c = j * self.nx + i;
+        &self.items[self.starts[c] as usize..self.starts[c + 1] as usize]
+    }
 }
 
 impl RoadNetwork {
@@ -468,6 +488,20 @@ impl RoadNetwork {
         best_index
     }
 
+    /// The lanes that may lie within `cap` (in the lanes' pruning metric) of some point of the
+    /// box `[lo, hi]`, in scan order, with their pruning boxes (`Lane::prune_box`): a superset
+    /// of the lanes whose pruning box is within `cap²·factor` of the box (every lane when the
+    /// spatial index cannot answer).
+    pub(crate) fn candidates_near_box(
+        &self,
+        lo: DVec2,
+        hi: DVec2,
+        cap: f64,
+    ) -> impl Iterator<Item = (LaneIndex, &[f64; 5])> + '_ {
+        let grid = self.grid.get_or_init(|| LaneGrid::build(&self.scan_boxes, &self.scan));
+        grid.candidates_box(lo, hi, cap).iter().map(|c| (c.lane, &c.bbox))
+    }
+
     /// `side_lanes`: the lower id first, then the higher id.
     #[must_use]
     pub fn side_lanes(&self, index: LaneIndex) -> ([LaneIndex; 2], usize) {
@@ -676,6 +710,49 @@ impl RoadNetwork {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn box_candidates_are_the_cell_list_for_small_boxes() {
+        let net = crate::roundabout_network(crate::Profile::V2018);
+        for (x, y) in [(2.0, 100.0), (0.0, 22.0), (60.0, -2.0)] {
+            let (lo, hi) = (DVec2::new(x, y), DVec2::new(x + 1.0, y + 1.0));
+            let near: Vec<u16> = net.candidates_near_box(lo, hi, 1.0).map(|c| c.0.road).collect();
+            assert!(near.len() < net.len() / 2, "{x} {y}: {near:?}");
+            // In scan order, each lane once.
+            let order: Vec<usize> = net
+                .candidates_near_box(lo, hi, 1.0)
+                .map(|c| net.scan.iter().position(|&l| l == c.0).expect("listed"))
+                .collect();
+            assert!(order.windows(2).all(|w| w[0] < w[1]), "{order:?}");
+        }
+        let (lo, hi) = (DVec2::new(2.0, 100.0), DVec2::new(3.0, 101.0));
+        // Beyond the index's reach, or over several cells: every lane.
+        assert_eq!(net.candidates_near_box(lo, hi, 10.0).count(), net.len());
+        assert_eq!(net.candidates_near_box(lo, lo + DVec2::splat(40.0), 1.0).count(), net.len());
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(5_000))]
+        /// The spatial index never drops a lane the pruning test keeps: every lane of the
+        /// roundabout whose pruning box lies within `cap²·factor` of a position box is listed.
+        #[test]
+        fn box_candidates_keep_every_lane_within_the_cap(
+            x in -120.0..120.0f64, y in -120.0..120.0f64, w in 0.0..12.0f64, h in 0.0..12.0f64,
+            cap in 0.0..4.0f64, v1_12 in proptest::bool::ANY,
+        ) {
+            let profile = if v1_12 { crate::Profile::V1_12 } else { crate::Profile::V2018 };
+            let net = crate::roundabout_network(profile);
+            let (lo, hi) = (DVec2::new(x, y), DVec2::new(x + w, y + h));
+            let listed: Vec<LaneIndex> = net.candidates_near_box(lo, hi, cap).map(|c| c.0).collect();
+            for (&l, b) in net.scan.iter().zip(&net.scan_boxes) {
+                let dx = (b[0] - hi.x).max(lo.x - b[2]).max(0.0);
+                let dy = (b[1] - hi.y).max(lo.y - b[3]).max(0.0);
+                if dx * dx + dy * dy <= cap * cap * b[4] {
+                    proptest::prop_assert!(listed.contains(&l), "{l:?} missing at {lo} {hi} {cap}");
+                }
+            }
+        }
+    }
 
     fn ring() -> RoadNetwork {
         let mut net = RoadNetwork::new();

@@ -426,12 +426,14 @@ pub(crate) fn closest_lanes(
     let mut found = [(LaneIndex::default(), 0.0f64); 2 * SET_CAPACITY];
     let mut n = 0;
     let mut overflow = false;
-    for &l in net.lanes_in_order() {
+    // Lanes beyond `best` of the whole box are pruned below; the spatial index drops most of
+    // them at once (it lists a superset of the lanes the pruning test keeps).
+    let (lo, hi) = (glam::DVec2::new(p.x.lo(), p.y.lo()), glam::DVec2::new(p.x.hi(), p.y.hi()));
+    for (l, pb) in net.candidates_near_box(lo, hi, best * (1.0 + 1e-9) + 1e-9) {
         let lane = net.lane(l);
         let m = if let Some(&(_, m)) = known[..n_known].iter().find(|k| k.0 == l) {
             m
         } else {
-            let pb = lane.prune_box();
             // The metric is at least the distance to the centre line's bounding box over the
             // shape's factor (`Lane::prune_box`), with a relative margin against rounding.
             let gap2 = box_gap2(&p, [pb[0], pb[1], pb[2], pb[3]]);

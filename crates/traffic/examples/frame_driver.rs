@@ -1,0 +1,56 @@
+//! A driver for instruction counts of one simulation frame of the paper's roundabout scene
+//! (`reset(2)`: ego plus four linear vehicles), point or interval, for `valgrind
+//! --tool=callgrind` (deterministic figures, unlike timings on a shared machine).
+//!
+//! ```text
+//! cargo build --profile bench -p traffic --example frame_driver
+//! valgrind --tool=callgrind --toggle-collect='traffic::prediction::scene::IntervalScene::step_frame' \
+//!     target/release/examples/frame_driver sound 2018 2000
+//! valgrind --tool=callgrind --toggle-collect='traffic::scene::Scene::act' \
+//!     --toggle-collect='traffic::scene::Scene::step' target/release/examples/frame_driver point 2018 2000
+//! ```
+//!
+//! Arguments: `point`, `sound` or `compat`; the profile (`2018` or `1.12`); the number of frames
+//! (each from a fresh clone of the same initial state). Divide the collected instructions by it.
+
+use std::hint::black_box;
+
+use traffic::{
+    CollisionTest, DT, IntervalRoundabout, ParamBox, Predictor, Profile, Roundabout,
+    RoundaboutConfig,
+};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let mode = args.next().unwrap_or_else(|| "sound".into());
+    let profile = match args.next().as_deref() {
+        Some("1.12") => Profile::V1_12,
+        _ => Profile::V2018,
+    };
+    let frames: usize = args.next().map_or(Ok(2000), |s| s.parse())?;
+    let env = Roundabout::new(RoundaboutConfig::paper(profile))?;
+    let scene = env.reset(2);
+    let mut checksum = 0.0;
+    if mode == "point" {
+        for _ in 0..frames {
+            let mut s = scene.clone();
+            s.act();
+            s.step(black_box(DT));
+            checksum += s.vehicles()[1].position.x;
+        }
+    } else {
+        let (predictor, collision) = match mode.as_str() {
+            "compat" => (Predictor::Compat, CollisionTest::Reference),
+            _ => (Predictor::Sound, CollisionTest::Sound),
+        };
+        let mdp = IntervalRoundabout::new(env, ParamBox::nominal(profile), predictor, collision)?;
+        let state = mdp.interval_state(&scene)?;
+        for _ in 0..frames {
+            let mut s = state.clone();
+            s.step_frame(black_box(DT));
+            checksum += s.bounds(1).map_or(0.0, |b| b.x[0]);
+        }
+    }
+    println!("{mode} {} x{frames}: checksum {checksum}", profile.name());
+    Ok(())
+}
