@@ -178,8 +178,9 @@ impl Interval {
     #[must_use]
     pub fn sin_cos(self) -> (Self, Self) {
         let r = self.rad();
-        // (Unbounded intervals have an infinite radius; NaN never occurs.)
-        if r > SIN_COS_TAYLOR_RADIUS || self.mag() > REDUCTION_LIMIT {
+        // (Unbounded intervals have an infinite radius; NaN never occurs. Points take the
+        // one-evaluation point path.)
+        if r > SIN_COS_TAYLOR_RADIUS || self.mag() > REDUCTION_LIMIT || self.is_point() {
             return (self.sin(), self.cos());
         }
         let m = self.mid();

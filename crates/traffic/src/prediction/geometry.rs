@@ -12,6 +12,7 @@ use std::f64::consts::{PI, TAU};
 
 use interval::Interval;
 
+use super::sound::ftz;
 use crate::lane::{Lane, Shape, wrap_to_pi};
 
 /// Widening of the polar angle range of a circular lane (covers libm's `atan2` error and the
@@ -37,18 +38,20 @@ pub(crate) fn local_coordinates(lane: &Lane, b: PosBox) -> (Interval, Interval) 
     match *lane.shape() {
         Shape::Straight { start, .. } => {
             let (dir, lat, _) = lane.segment();
-            let (dx, dy) = (b.x - start.x, b.y - start.y);
+            // (`ftz`: a box on the lane's start coordinate would otherwise carry subnormal
+            // bounds into every product.)
+            let (dx, dy) = (ftz(b.x - start.x), ftz(b.y - start.y));
             (dx * dir.x + dy * dir.y, dx * lat.x + dy * lat.y)
         }
         Shape::Sine { start, amplitude, pulsation, phase, .. } => {
             let (dir, lat, _) = lane.segment();
-            let (dx, dy) = (b.x - start.x, b.y - start.y);
+            let (dx, dy) = (ftz(b.x - start.x), ftz(b.y - start.y));
             let s = dx * dir.x + dy * dir.y;
             let r = dx * lat.x + dy * lat.y;
             (s, r - amplitude * (s * pulsation + phase).sin())
         }
         Shape::Circular { center, radius, start_phase, direction, .. } => {
-            let (dx, dy) = (b.x - center.x, b.y - center.y);
+            let (dx, dy) = (ftz(b.x - center.x), ftz(b.y - center.y));
             let rho = (dx.sqr() + dy.sqr()).sqrt().unwrap_or(Interval::ENTIRE);
             let r = direction * (radius - rho);
             let s = polar_offset(dx, dy, start_phase)
@@ -142,7 +145,12 @@ pub(crate) fn wrap_turns(a: Interval) -> Option<(Interval, Interval)> {
     }
     // m = t − q·2π must lie in [0, 2π) for every point: then the point code's remainder is
     // exactly t − q·2π (or its rounding, for negative t), which this enclosure contains.
-    let k = Interval::new(q, q).map_or(Interval::ENTIRE, |q| q * TAU);
+    // (q = 0 gives exactly 0, not the subnormal bounds an outward product of 0 would.)
+    let k = if q.abs() < 0.5 {
+        Interval::ZERO
+    } else {
+        Interval::new(q, q).map_or(Interval::ENTIRE, |q| q * TAU)
+    };
     let m = t - k;
     (m.lo() >= 0.0 && m.hi() < TAU).then_some((m, k))
 }

@@ -303,8 +303,15 @@ impl HeadingMap {
                 match self.profile {
                     Profile::V1_12 => {
                         let x = t * 0.5;
-                        let sin_beta = (x / (x.sqr() + 1.0).sqrt().unwrap_or(Interval::ENTIRE))
-                            .unwrap_or(Interval::UNIT);
+                        // x/√(1 + x²) lies between 0 and x; for tiny x (a straight steering,
+                        // t = ±1e-300 after `ftz`) that hull is as tight and skips products
+                        // that underflow into slow subnormals.
+                        let sin_beta = if x.mag() < 1e-100 {
+                            x.hull(Interval::ZERO)
+                        } else {
+                            (x / (x.sqr() + 1.0).sqrt().unwrap_or(Interval::ENTIRE))
+                                .unwrap_or(Interval::UNIT)
+                        };
                         ftz(sin_beta) * self.yaw_gain
                     }
                     Profile::V2018 => t * self.yaw_gain,
