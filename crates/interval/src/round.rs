@@ -12,7 +12,8 @@ pub(crate) fn rd(x: f64) -> f64 {
     // `f64::next_down` with its rare cases (±0, −inf, NaN) moved off the common path: the
     // result is bit for bit the same (checked against it by the unit tests).
     let b = x.to_bits();
-    let y = f64::from_bits(if x > 0.0 { b - 1 } else { b + 1 });
+    // (Wrapping: the all-ones NaN pattern must not trip overflow checks; NaN returns `x`.)
+    let y = f64::from_bits(if x > 0.0 { b.wrapping_sub(1) } else { b.wrapping_add(1) });
     if x == 0.0 {
         -f64::from_bits(1)
     } else if x.is_nan() || x == f64::NEG_INFINITY {
@@ -27,7 +28,7 @@ pub(crate) fn rd(x: f64) -> f64 {
 pub(crate) fn ru(x: f64) -> f64 {
     // `f64::next_up`, as [`rd`].
     let b = x.to_bits();
-    let y = f64::from_bits(if x < 0.0 { b - 1 } else { b + 1 });
+    let y = f64::from_bits(if x < 0.0 { b.wrapping_sub(1) } else { b.wrapping_add(1) });
     if x == 0.0 {
         f64::from_bits(1)
     } else if x.is_nan() || x == f64::INFINITY {
@@ -119,6 +120,7 @@ mod tests {
         #[test]
         fn directed_steps_are_next_down_and_next_up(bits in proptest::num::u64::ANY) {
             let x = f64::from_bits(bits);
+            // (Every NaN pattern included; the extreme ones are listed below.)
             proptest::prop_assert_eq!(rd(x).to_bits(), x.next_down().to_bits());
             proptest::prop_assert_eq!(ru(x).to_bits(), x.next_up().to_bits());
         }
@@ -141,6 +143,9 @@ mod tests {
             f64::INFINITY,
             f64::NEG_INFINITY,
             f64::NAN,
+            f64::from_bits(u64::MAX),
+            f64::from_bits(0x7FF0_0000_0000_0001),
+            f64::from_bits(0xFFF0_0000_0000_0001),
         ] {
             assert_eq!(rd(x).to_bits(), x.next_down().to_bits(), "{x}");
             assert_eq!(ru(x).to_bits(), x.next_up().to_bits(), "{x}");

@@ -743,7 +743,8 @@ mod tests {
             let profile = if v1_12 { crate::Profile::V1_12 } else { crate::Profile::V2018 };
             let net = crate::roundabout_network(profile);
             let (lo, hi) = (DVec2::new(x, y), DVec2::new(x + w, y + h));
-            let listed: Vec<LaneIndex> = net.candidates_near_box(lo, hi, cap).map(|c| c.0).collect();
+            let listed: Vec<LaneIndex> =
+                net.candidates_near_box(lo, hi, cap).map(|c| c.0).collect();
             for (&l, b) in net.scan.iter().zip(&net.scan_boxes) {
                 let dx = (b[0] - hi.x).max(lo.x - b[2]).max(0.0);
                 let dy = (b[1] - hi.y).max(lo.y - b[3]).max(0.0);

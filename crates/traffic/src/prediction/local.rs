@@ -221,9 +221,9 @@ mod tests {
             let pb = position_box(&lane, s, r).expect("box");
             prop_assert!(pb.x.contains(p.x) && pb.y.contains(p.y), "{pb:?} {p}");
             let dt = 1.0 / 15.0;
-            let Some((s1, r1, p1)) =
-                step(&lane, iv(ps, 0.0).hull(s), iv(pr, 0.0).hull(r), direction(heading, steering, profile), speed, dt)
-            else {
+            let (s_in, r_in) = (iv(ps, 0.0).hull(s), iv(pr, 0.0).hull(r));
+            let alpha = direction(heading, steering, profile);
+            let Some((s1, r1, p1)) = step(&lane, s_in, r_in, alpha, speed, dt) else {
                 return Ok(());
             };
             let (psi, v, d) = (at(2, heading), at(3, speed), at(4, steering));

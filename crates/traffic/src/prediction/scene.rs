@@ -49,6 +49,9 @@ struct Tracked {
     /// The next heading by monotonicity in the heading (see [`sound::heading_step`]), when
     /// established for every candidate target lane.
     heading: Option<Interval>,
+    /// Whether `heading` came from monotonicity for every target (then it replaces the plain
+    /// step; the centred form is intersected with it).
+    heading_monotone: bool,
     /// Local coordinates on the nominal's current lane, when it is circular (see `local`).
     local: Option<Local>,
     /// The LPVs of the compatibility LPV predictor, once created.
@@ -312,6 +315,7 @@ impl IntervalScene {
                     steering: Interval::ZERO,
                     acceleration: Interval::ZERO,
                     heading: None,
+                    heading_monotone: false,
                     local: None,
                     lpv: None,
                     speed_floor: None,
@@ -555,6 +559,7 @@ impl IntervalScene {
             let clip = symmetric(profile.control().max_steering);
             let mut steering: Option<Interval> = None;
             let mut heading: Option<Interval> = None;
+            let mut monotone = true;
             if d.modes.complete {
                 // The steering law's parts towards each target, computed once for both uses.
                 let mut parts = [None; decide::SET_CAPACITY];
@@ -567,11 +572,13 @@ impl IntervalScene {
                 }
                 if let Some(st) = steering {
                     for &(p, r) in parts.iter().flatten() {
-                        let Some(n) = sound::heading_step(&me, &theta, p, r, st, dt, profile)
+                        let Some((n, mono)) =
+                            sound::heading_step(&me, &theta, p, r, st, dt, profile)
                         else {
                             heading = None;
                             break;
                         };
+                        monotone &= mono;
                         heading = Some(heading.map_or(n, |h: Interval| h.hull(n)));
                     }
                 }
@@ -591,6 +598,7 @@ impl IntervalScene {
             tr.steering = steering;
             tr.acceleration = acceleration;
             tr.heading = heading;
+            tr.heading_monotone = monotone;
         }
         self.nominal.step(dt);
         if profile == Profile::V2018 {
@@ -602,8 +610,16 @@ impl IntervalScene {
                 // A 2018 crash within the frame may lower the speed the step integrates with.
                 old.speed = old.speed.hull(floor);
             }
+            // A monotone heading bound replaces the plain step; a centred one is intersected
+            // with it (both enclose the next heading).
+            let replacement = t.heading.filter(|_| t.heading_monotone);
             let (mut b, alpha) =
-                sound::kinematics(&old, t.steering, t.acceleration, dt, profile, t.heading);
+                sound::kinematics(&old, t.steering, t.acceleration, dt, profile, replacement);
+            if replacement.is_none()
+                && let Some(h) = t.heading.and_then(|h| h.intersect(b.heading))
+            {
+                b.heading = h;
+            }
             if t.pending_impact > 0.0 {
                 // 1.12.1 applies a pending impact in this step, and the vehicle is crashed from
                 // then on.

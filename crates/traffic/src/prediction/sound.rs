@@ -2,7 +2,9 @@
 //! and parameter box, and one interval Euler step of each profile's kinematics.
 //!
 //! Each formula mirrors the point code of [`crate::Vehicle`] (`linear_steering`, the linear
-//! acceleration law, `step`) operation by operation, with [`Interval`] operands: every
+//! acceleration law, `step`) operation by operation (except the monotone heading bound, which
+//! bounds the point code's rounding explicitly, see [`heading_step`]), with [`Interval`]
+//! operands: every
 //! primitive is rounded outwards, `sin`/`cos` are the sound quadrant-scan versions, products
 //! are the tight interval product, `1/v` is only taken on speed boxes above `not_zero`'s
 //! threshold (otherwise the steering falls back to its saturation range, which bounds it
@@ -330,9 +332,11 @@ impl HeadingMap {
 }
 
 /// Encloses the next heading of every point of the box steering towards a lane (from its
-/// [`SteeringParts`] and the box's lateral coordinate `r` there), by monotonicity in the heading, or by the centred form when monotonicity
-/// cannot be established; `None` when `wrap(ψ_L − ψ)` may jump over the box (then only the
-/// plain interval step applies).
+/// [`SteeringParts`] and the box's lateral coordinate `r` there), by monotonicity in the
+/// heading, or by the centred form when monotonicity cannot be established; `None` when
+/// `wrap(ψ_L − ψ)` may jump over the box (then only the plain interval step applies). The flag
+/// tells whether monotonicity held (the bound is then tighter than the plain step; the centred
+/// form may not be, and is meant to be intersected with it).
 ///
 /// `steering` is the enclosure of the clipped steering over the whole box.
 ///
@@ -366,7 +370,7 @@ pub(crate) fn heading_step(
     steering: Interval,
     dt: f64,
     profile: Profile,
-) -> Option<Interval> {
+) -> Option<(Interval, bool)> {
     let c = profile.control();
     let psi_l = parts.psi_l;
     let (_, turns) = geometry::wrap_turns(psi_l - b.heading)?;
@@ -413,7 +417,7 @@ pub(crate) fn heading_step(
     if !e.is_finite() {
         return None;
     }
-    Interval::new(lo.lo() - spread - e, hi.hi() + spread + e).ok()
+    Interval::new(lo.lo() - spread - e, hi.hi() + spread + e).ok().map(|h| (h, gain < 0.999))
 }
 
 #[cfg(test)]
@@ -492,7 +496,7 @@ mod tests {
             };
             let parts = SteeringParts::new(&b, &lane, (s, r), profile);
             let d = steering(&b, &theta, parts, profile);
-            let Some(h) = heading_step(&b, &theta, parts, r, d, 1.0 / 15.0, profile) else {
+            let Some((h, _)) = heading_step(&b, &theta, parts, r, d, 1.0 / 15.0, profile) else {
                 return Ok(());
             };
             let at = |k: usize, x: Interval| x.lo() + u[k] * x.width();
@@ -540,7 +544,8 @@ mod tests {
                 };
                 let parts = SteeringParts::new(&b, &lane, sr, profile);
                 let d = steering(&b, &theta, parts, profile);
-                let h = heading_step(&b, &theta, parts, sr.1, d, 1.0 / 15.0, profile).expect("h");
+                let (h, _) =
+                    heading_step(&b, &theta, parts, sr.1, d, 1.0 / 15.0, profile).expect("h");
                 let plain = kinematics(&b, d, Interval::ZERO, 1.0 / 15.0, profile, None).0.heading;
                 assert!(h.width() < plain.width(), "{profile:?} {hr} {h} {plain}");
             }
