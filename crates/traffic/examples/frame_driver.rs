@@ -12,11 +12,14 @@
 //!
 //! Arguments: `point`, `sound` or `compat`; the profile (`2018` or `1.12`); the number of frames
 //! (each from a fresh clone of the same initial state). Divide the collected instructions by it.
+//! A fourth argument `decision` steps whole decisions (15 frames, reward and collision test;
+//! toggle on `…IntervalRoundabout as mdp::DeterministicMdp>::step`, or on `Roundabout`'s) instead.
 
 use std::hint::black_box;
 
+use mdp::DeterministicMdp;
 use traffic::{
-    CollisionTest, DT, IntervalRoundabout, ParamBox, Predictor, Profile, Roundabout,
+    CollisionTest, DT, IntervalRoundabout, MetaAction, ParamBox, Predictor, Profile, Roundabout,
     RoundaboutConfig,
 };
 
@@ -28,14 +31,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         _ => Profile::V2018,
     };
     let frames: usize = args.next().map_or(Ok(2000), |s| s.parse())?;
+    let decisions = args.next().is_some_and(|a| a == "decision");
     let env = Roundabout::new(RoundaboutConfig::paper(profile))?;
     let scene = env.reset(2);
     let mut checksum = 0.0;
     if mode == "point" {
         for _ in 0..frames {
             let mut s = scene.clone();
-            s.act();
-            s.step(black_box(DT));
+            if decisions {
+                let _ = env.step(&mut s, MetaAction::Idle);
+            } else {
+                s.act();
+                s.step(black_box(DT));
+            }
             checksum += s.vehicles()[1].position.x;
         }
     } else {
@@ -47,7 +55,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let state = mdp.interval_state(&scene)?;
         for _ in 0..frames {
             let mut s = state.clone();
-            s.step_frame(black_box(DT));
+            if decisions {
+                let _ = mdp.step(&mut s, MetaAction::Idle);
+            } else {
+                s.step_frame(black_box(DT));
+            }
             checksum += s.bounds(1).map_or(0.0, |b| b.x[0]);
         }
     }
