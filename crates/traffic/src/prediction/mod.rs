@@ -184,26 +184,27 @@ use crate::vehicle::Vehicle;
 ///
 /// # Cost
 ///
-/// `cargo bench -p traffic --bench prediction -- --warm-up-time 1 --measurement-time 2`
-/// (release, shared 2-core machine, ±20 %), roundabout with the ego and four linear
-/// vehicles:
+/// `cargo bench -p traffic --bench prediction -- --warm-up-time 1 --measurement-time 4`
+/// (release, shared 2-core machine, ±10 %), roundabout with the ego and four linear
+/// vehicles; in brackets the instruction ratio (`valgrind --tool=callgrind` on the
+/// `frame_driver` example, repeatable):
 ///
 /// | step | point | sound interval | ratio | compat observer | ratio |
 /// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.55 µs | 5.60 µs | 10.1× | 2.01 µs | 3.6× |
-/// | decision (15 frames), 2018 | 7.3 µs | 86.1 µs | 11.8× | 29.2 µs | 4.0× |
-/// | frame, 1.12.1 | 0.68 µs | 7.23 µs | 10.7× | 2.34 µs | 3.5× |
-/// | decision (15 frames), 1.12.1 | 9.1 µs | 103.8 µs | 11.4× | 34.1 µs | 3.8× |
+/// | frame, 2018 | 0.55 µs | 4.84 µs | 8.8× (6.1×) | 2.01 µs | 3.6× (3.4×) |
+/// | decision (15 frames), 2018 | 7.3 µs | 79.5 µs | 10.9× (7.7×) | 29.2 µs | 4.0× (3.7×) |
+/// | frame, 1.12.1 | 0.68 µs | 6.47 µs | 9.5× (6.7×) | 2.36 µs | 3.5× (3.1×) |
+/// | decision (15 frames), 1.12.1 | 8.9 µs | 93.7 µs | 10.5× (7.3×) | 34.5 µs | 3.9× (3.4×) |
 ///
 /// The interval step includes the nominal point step. The target of at most 3× is missed.
-/// Where the time goes (2018 decision, `perf`): the heading step's endpoint evaluations
-/// (`heading_step`, ≈ 15 %), the closest-lane sets (≈ 11 %), the interval local coordinates of
-/// boxes on lanes (≈ 11 %, memoised per decision phase), the steering law (≈ 9 %), the
-/// carried polar coordinates (≈ 10 %), interval `sin`/`cos`/`tan` (≈ 15 %), the nominal scene
-/// (≈ 8 %). Before the decision sets the same step cost 4.60 / 67.4 / 5.83 / 84.9 µs, and the
-/// first, looser version (no heading or polar tightening) 2.13 / 34.3 / 2.80 / 43.5 µs
-/// (2.8× / 4.3× / 3.7× / 4.1×): soundness over the discrete decisions costs ≈ 1.3×, the
-/// tightening ≈ 2×.
+/// Where the instructions go (2018 frame): the heading step's endpoint evaluations
+/// (`heading_step`, ≈ 17 %), the carried polar coordinates and their position box (≈ 17 %),
+/// the nominal scene (≈ 16 %), the kinematics (≈ 8 %), the steering law (≈ 8 %), the
+/// closest-lane sets (≈ 7 %), the interval local coordinates of boxes on lanes (≈ 5 %,
+/// memoised per decision phase). Before the decision sets the same step cost 4.60 / 67.4 /
+/// 5.83 / 84.9 µs, and the first, looser version (no heading or polar tightening, not sound
+/// over the discrete decisions) 2.13 / 34.3 / 2.80 / 43.5 µs (2.8× / 4.3× / 3.7× / 4.1×).
+/// `docs/benchmarks.md` lists what was optimised and what was tried and dropped.
 ///
 /// # Example
 ///
