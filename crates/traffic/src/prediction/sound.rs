@@ -526,6 +526,31 @@ mod tests {
         }
     }
 
+    /// A box exactly on a straight lane's centre line, heading along it: the steering is 0 at
+    /// both ends, so the one-end evaluation meets `tan 0 = 0` (and, in 1.12.1, the tiny-`x`
+    /// form of `sin β`); the bound must still hold the point step (heading unchanged) and be
+    /// a few ulps wide, not a subnormal-free blow-up.
+    #[test]
+    fn the_heading_step_of_a_straight_steering_is_tight() {
+        let lane = Lane::straight(glam::DVec2::ZERO, glam::DVec2::new(100.0, 0.0));
+        let theta = ThetaBox { a: [Interval::ZERO; 3], b: [iv(2.0, 3.0), iv(4.0, 6.0)] };
+        for profile in [Profile::V2018, Profile::V1_12] {
+            let b = SoundBox {
+                x: iv(10.0, 10.0),
+                y: iv(0.0, 0.0),
+                heading: iv(0.0, 0.0),
+                speed: iv(8.0, 9.0),
+            };
+            let sr = (iv(10.0, 10.0), iv(0.0, 0.0));
+            let parts = SteeringParts::new(&b, &lane, sr, profile);
+            let d = steering(&b, &theta, parts, profile);
+            let (h, monotone) =
+                heading_step(&b, &theta, parts, sr.1, d, 1.0 / 15.0, profile).expect("one period");
+            assert!(monotone && h.contains(0.0), "{profile:?} {h}");
+            assert!(h.width() < 1e-12, "{profile:?} {h}");
+        }
+    }
+
     #[test]
     fn the_heading_step_is_tighter_than_the_plain_step() {
         let lane = ring();
