@@ -645,6 +645,130 @@ fn sound_box_widths() {
     }
 }
 
+/// How loose the sound boxes are: the hull of 200 sampled trajectories per scene (θ drawn as in
+/// the soundness tests) against the sound box and the compatibility observer's, mean widths
+/// over 20 roundabout scenes × 4 vehicles at 1, 2 and 3 s, idle ego, until the ego crashes
+/// (measured and printed for the docs; the sampled hull must lie in the sound box).
+#[test]
+fn sampled_hull_against_the_boxes() {
+    const SAMPLES: usize = 200;
+    let marks = [15usize, 30, 45];
+    for profile in Profile::ALL {
+        let theta = ParamBox::nominal(profile);
+        // Per mark: sums of the x and heading widths of the hull, the sound and compat boxes.
+        let mut sums = [[0.0f64; 6]; 3];
+        let mut counts = [0usize; 3];
+        for seed in 0..20u64 {
+            let scene = roundabout(profile, seed);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let boxes = |predictor| {
+                let mut s = IntervalScene::new(&scene, theta, predictor, CollisionTest::Off)
+                    .expect("scene");
+                let tracked: Vec<usize> = s.interval_vehicles().collect();
+                let mut out = Vec::new();
+                for _ in 0..3 {
+                    s.step_decision_with(
+                        MetaAction::Idle,
+                        FRAMES_PER_DECISION,
+                        DT,
+                        u32::MAX,
+                        |s| {
+                            let exact = !ego_crashed(s.nominal()) && s.ego_exact();
+                            let b: Vec<StateBounds> =
+                                tracked.iter().map(|&i| s.bounds(i).expect("bounds")).collect();
+                            out.push(exact.then_some(b));
+                        },
+                    );
+                }
+                (tracked, out)
+            };
+            let (tracked, sound) = boxes(Predictor::Sound);
+            let (_, compat) = boxes(Predictor::Compat);
+            // Per mark and vehicle: [x lo, x hi, psi lo, psi hi] of the samples.
+            let mut hull = vec![
+                [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+                3 * tracked.len()
+            ];
+            let mut alive = [true; 3];
+            for _ in 0..SAMPLES {
+                let mut sample = scene.clone();
+                for &i in &tracked {
+                    sample.vehicles_mut()[i].behavior =
+                        Behavior::Linear(draw_theta(&mut rng, &theta));
+                }
+                for frame in 1..=marks[2] {
+                    if frame % FRAMES_PER_DECISION as usize == 1 {
+                        sample.ego_act(MetaAction::Idle);
+                    }
+                    sample.act();
+                    sample.step(DT);
+                    let Some(m) = marks.iter().position(|&m| m == frame) else { continue };
+                    if ego_crashed(&sample) || sound[frame - 1].is_none() {
+                        alive[m] = false;
+                        continue;
+                    }
+                    for (k, &i) in tracked.iter().enumerate() {
+                        let v = sample.vehicles()[i];
+                        let h = &mut hull[m * tracked.len() + k];
+                        h[0] = h[0].min(v.position.x);
+                        h[1] = h[1].max(v.position.x);
+                        h[2] = h[2].min(v.heading);
+                        h[3] = h[3].max(v.heading);
+                    }
+                }
+            }
+            for (m, &frame) in marks.iter().enumerate() {
+                let (Some(sb), Some(cb)) = (&sound[frame - 1], &compat[frame - 1]) else {
+                    continue;
+                };
+                if !alive[m] {
+                    continue;
+                }
+                for k in 0..tracked.len() {
+                    let h = hull[m * tracked.len() + k];
+                    let (b, c) = (sb[k], cb[k]);
+                    assert!(
+                        b.x[0] <= h[0]
+                            && h[1] <= b.x[1]
+                            && b.heading[0] <= h[2]
+                            && h[3] <= b.heading[1],
+                        "{profile:?} seed {seed}: sampled hull {h:?} outside {b:?}"
+                    );
+                    let widths = [
+                        h[1] - h[0],
+                        b.x[1] - b.x[0],
+                        c.x[1] - c.x[0],
+                        h[3] - h[2],
+                        b.heading[1] - b.heading[0],
+                        c.heading[1] - c.heading[0],
+                    ];
+                    for (acc, w) in sums[m].iter_mut().zip(widths) {
+                        *acc += w;
+                    }
+                    counts[m] += 1;
+                }
+            }
+        }
+        for (m, &f) in marks.iter().enumerate() {
+            let n = counts[m].max(1) as f64;
+            let w: Vec<f64> = sums[m].iter().map(|x| x / n).collect();
+            eprintln!(
+                "hull {:4} at {:.0} s: x sampled {:.2} / sound {:.2} / compat {:.2} m, heading sampled {:.3} / sound {:.3} / compat {:.3} rad ({} boxes)",
+                profile.name(),
+                f as f64 / 15.0,
+                w[0],
+                w[1],
+                w[2],
+                w[3],
+                w[4],
+                w[5],
+                counts[m]
+            );
+        }
+        assert!(counts.iter().all(|&c| c > 0));
+    }
+}
+
 /// 2018: an ego whose route runs out at a junction draws its branch from the scene's random
 /// stream; once an interval vehicle's trajectories may have drawn at different frames, that
 /// draw is not the nominal's, and the scene says so (terminal, ego no longer exact). 1.12.1
