@@ -129,19 +129,16 @@ struct CemRun<'a, F> {
 }
 
 impl<F> CemRun<'_, F> {
-    fn sample(&mut self) -> Vec<Vec<f64>> {
-        (0..self.config.population)
-            .map(|_| {
-                self.mean
-                    .iter()
-                    .zip(&self.std)
-                    .map(|(m, s)| {
-                        let z: f64 = StandardNormal.sample(&mut self.rng);
-                        m + s * z
-                    })
-                    .collect()
-            })
-            .collect()
+    /// Draws the population into `members` (reusing their storage).
+    fn sample(&mut self, members: &mut Vec<Vec<f64>>) {
+        members.resize_with(self.config.population, Vec::new);
+        for member in members.iter_mut() {
+            member.clear();
+            for (m, s) in self.mean.iter().zip(&self.std) {
+                let z: f64 = StandardNormal.sample(&mut self.rng);
+                member.push(m + s * z);
+            }
+        }
     }
 }
 
@@ -153,13 +150,15 @@ impl<S: IntervalSystem + ?Sized, F: PolicyFamily<S>> PolicySet<S> for CemRun<'_,
     }
 
     fn initial(&mut self) -> Vec<Vec<f64>> {
-        self.sample()
+        let mut members = Vec::with_capacity(self.config.population);
+        self.sample(&mut members);
+        members
     }
 
-    fn update(&mut self, members: &[Vec<f64>], values: &[f64]) -> Option<Vec<Vec<f64>>> {
+    fn update(&mut self, members: &mut Vec<Vec<f64>>, values: &[f64]) -> bool {
         self.iteration += 1;
         if self.iteration >= self.config.iterations {
-            return None;
+            return false;
         }
         // Elites: the highest values, ties by sampling order (a stable sort keeps it).
         self.order.clear();
@@ -173,7 +172,8 @@ impl<S: IntervalSystem + ?Sized, F: PolicyFamily<S>> PolicySet<S> for CemRun<'_,
             *mean = m;
             *std = var.sqrt().max(self.config.min_std);
         }
-        Some(self.sample())
+        self.sample(members);
+        true
     }
 }
 

@@ -41,9 +41,10 @@ pub trait PolicySet<S: IntervalSystem + ?Sized> {
     /// The initial set Π.
     fn initial(&mut self) -> Vec<Self::Member>;
 
-    /// The next set from the current one and its surrogate values (same order), or `None` when
-    /// the resources are exhausted.
-    fn update(&mut self, members: &[Self::Member], values: &[f64]) -> Option<Vec<Self::Member>>;
+    /// Replaces `members` by the next set, from the current one and its surrogate values (same
+    /// order), in place (so the set can reuse the members' storage); `false` when the resources
+    /// are exhausted (or the next set would be empty).
+    fn update(&mut self, members: &mut Vec<Self::Member>, values: &[f64]) -> bool;
 }
 
 /// Algorithm 2 (Interval-based Robust Control): evaluates every policy of the set on the
@@ -84,9 +85,8 @@ where
             }
             values.push(v);
         }
-        match set.update(&members, &values) {
-            Some(next) if !next.is_empty() => members = next,
-            _ => break,
+        if !set.update(&mut members, &values) || members.is_empty() {
+            break;
         }
     }
     let (policy, surrogate) =

@@ -124,8 +124,8 @@ impl PolicySet<UncertainGain> for Nothing {
         Vec::new()
     }
 
-    fn update(&mut self, _: &[Self::Member], _: &[f64]) -> Option<Vec<Self::Member>> {
-        None
+    fn update(&mut self, _: &mut Vec<Self::Member>, _: &[f64]) -> bool {
+        false
     }
 }
 
