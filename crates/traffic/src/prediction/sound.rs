@@ -4,11 +4,10 @@
 //! Each formula mirrors the point code of [`crate::Vehicle`] (`linear_steering`, the linear
 //! acceleration law, `step`) operation by operation (except the monotone heading bound, which
 //! bounds the point code's rounding explicitly, see [`heading_step`]), with [`Interval`]
-//! operands: every
-//! primitive is rounded outwards, `sin`/`cos` are the sound quadrant-scan versions, products
-//! are the tight interval product, `1/v` is only taken on speed boxes above `not_zero`'s
-//! threshold (otherwise the steering falls back to its saturation range, which bounds it
-//! anyway), and `wrap_to_pi` is enclosed by [`geometry::wrap`].
+//! operands: every primitive is rounded outwards, `sin`/`cos` are the sound quadrant-scan
+//! versions, products are the tight interval product, `1/v` is only taken on speed boxes above
+//! `not_zero`'s threshold (otherwise the steering falls back to its saturation range, which
+//! bounds it anyway), and `wrap_to_pi` is enclosed by [`geometry::wrap`].
 
 use interval::Interval;
 
