@@ -63,12 +63,19 @@ fn multiple_of_half_pi_may_meet(m: f64, lo: f64, hi: f64) -> bool {
 fn inside_one_quadrant(lo: f64, hi: f64) -> bool {
     const PAD: f64 = 1.0 / 1_099_511_627_776.0; // 2^-40
     let (ql, qh) = (lo * std::f64::consts::FRAC_2_PI, hi * std::f64::consts::FRAC_2_PI);
-    let (kl, kh) =
-        ((ql - (ql.abs() * PAD + 1e-300)).floor(), (qh + (qh.abs() * PAD + 1e-300)).floor());
-    // Both are integers of magnitude below 2^49: compare them as integers.
-    #[expect(clippy::cast_possible_truncation, reason = "|k| < 2^49 fits in i64")]
-    let same = kl as i64 == kh as i64;
-    same
+    floor_int(ql - (ql.abs() * PAD + 1e-300)) == floor_int(qh + (qh.abs() * PAD + 1e-300))
+}
+
+/// `⌊x⌋` as an integer for `|x| < 2⁶²` (exact: the truncation, one less for negative
+/// non-integers), without a call to libm's `floor` (baseline x86-64 has no rounding
+/// instruction).
+#[inline]
+fn floor_int(x: f64) -> i64 {
+    #[expect(clippy::cast_possible_truncation, reason = "|x| < 2^62 fits in i64")]
+    let t = x as i64;
+    #[expect(clippy::cast_precision_loss, reason = "the comparison only asks whether x < t")]
+    let below = x < t as f64;
+    t - i64::from(below)
 }
 
 /// For `m·π/2` with `m ≡ parity (mod 2)` inside `[lo, hi]` (finite, `|·| ≤ REDUCTION_LIMIT`),
@@ -177,13 +184,18 @@ impl Interval {
     /// ```
     #[must_use]
     pub fn sin_cos(self) -> (Self, Self) {
-        let r = self.rad();
-        // (Unbounded intervals have an infinite radius; NaN never occurs. Points take the
-        // one-evaluation point path.)
-        if r > SIN_COS_TAYLOR_RADIUS || self.mag() > REDUCTION_LIMIT || self.is_point() {
+        // (Points take the one-evaluation point path.)
+        if !self.is_bounded() || self.mag() > REDUCTION_LIMIT || self.is_point() {
             return (self.sin(), self.cos());
         }
-        let m = self.mid();
+        let (lo, hi) = self.bounds();
+        let m = 0.5 * (lo + hi);
+        // Every x is within (hi − lo)/2 of the exact centre, which the rounded m misses by at
+        // most a quarter ulp of lo + hi, below |m|·2⁻⁵².
+        let r = ru(ru(ru(hi - lo) * 0.5) + ru(m.abs() * f64::EPSILON));
+        if r > SIN_COS_TAYLOR_RADIUS {
+            return (self.sin(), self.cos());
+        }
         let widen = |v: f64| Self::new_unchecked(down_by(v, LIBM_ULPS), up_by(v, LIBM_ULPS));
         let (s0, c0) = (widen(m.sin()), widen(m.cos()));
         let q = ru(ru(r * r) * 0.5);
@@ -449,6 +461,22 @@ mod tests {
             if inside_one_quadrant(lo, hi) {
                 proptest::prop_assert_eq!(scan_extrema(lo, hi, 0), (false, false), "{} {}", lo, hi);
                 proptest::prop_assert_eq!(scan_extrema(lo, hi, 1), (false, false), "{} {}", lo, hi);
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20_000))]
+        /// `floor_int` is `floor` on the range the quadrant test uses (and beyond), integers
+        /// and their neighbours included.
+        #[test]
+        fn floor_int_is_floor(k in -(1i64 << 52)..(1i64 << 52), d in -3i64..=3, f in -1.0..1.0f64) {
+            #[expect(clippy::cast_precision_loss, reason = "|k| < 2^52 is exact")]
+            let base = k as f64;
+            for x in [base, nudge(base, d), base + f] {
+                #[expect(clippy::cast_possible_truncation, reason = "|x| < 2^53")]
+                let want = x.floor() as i64;
+                proptest::prop_assert_eq!(floor_int(x), want, "{}", x);
             }
         }
     }

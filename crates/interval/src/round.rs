@@ -42,7 +42,7 @@ pub(crate) fn ru(x: f64) -> f64 {
 #[inline]
 pub(crate) fn down_by(mut x: f64, n: u32) -> f64 {
     for _ in 0..n {
-        x = x.next_down();
+        x = rd(x);
     }
     x
 }
@@ -51,7 +51,7 @@ pub(crate) fn down_by(mut x: f64, n: u32) -> f64 {
 #[inline]
 pub(crate) fn up_by(mut x: f64, n: u32) -> f64 {
     for _ in 0..n {
-        x = x.next_up();
+        x = ru(x);
     }
     x
 }
