@@ -489,9 +489,11 @@ impl RoadNetwork {
     }
 
     /// The lanes that may lie within `cap` (in the lanes' pruning metric) of some point of the
-    /// box `[lo, hi]`, in scan order, with their pruning boxes (`Lane::prune_box`): a superset
-    /// of the lanes whose pruning box is within `cap²·factor` of the box (every lane when the
-    /// spatial index cannot answer).
+    /// box `[lo, hi]`, in scan order, with their pruning boxes (`Lane::prune_box`). When
+    /// `cap` is at most the index's reach and the box lies in one cell, this is the cell's list:
+    /// every lane whose pruning box is within `reach²·factor·(1 + 1e-9) + 1e-9` (squared) of
+    /// the cell, so a superset of the lanes a pruning test with any threshold up to that keeps
+    /// for the box; otherwise every lane.
     pub(crate) fn candidates_near_box(
         &self,
         lo: DVec2,
@@ -729,6 +731,39 @@ mod tests {
         // Beyond the index's reach, or over several cells: every lane.
         assert_eq!(net.candidates_near_box(lo, hi, 10.0).count(), net.len());
         assert_eq!(net.candidates_near_box(lo, lo + DVec2::splat(40.0), 1.0).count(), net.len());
+    }
+
+    /// Boxes with bounds within a few ulps of cell boundaries, caps up to the index's reach:
+    /// the cell lists still keep every lane the pruning test keeps (the build's cell corners
+    /// and the query's cell coordinates round differently).
+    #[test]
+    fn box_candidates_hold_at_cell_boundaries() {
+        let net = crate::roundabout_network(crate::Profile::V1_12);
+        let grid = net.grid.get_or_init(|| LaneGrid::build(&net.scan_boxes, &net.scan));
+        let mut checked = 0;
+        for i in 0..grid.nx.min(40) {
+            for j in 0..grid.ny.min(40) {
+                let corner = grid.origin + DVec2::new(i as f64, j as f64) * grid.cell;
+                for d in [-3i64, -1, 0, 1, 3] {
+                    let nudge = |x: f64| f64::from_bits((x.to_bits() as i64 + d) as u64);
+                    let lo = DVec2::new(nudge(corner.x), nudge(corner.y));
+                    let hi = lo + DVec2::splat(0.25);
+                    for cap in [0.5, 2.9, grid.reach] {
+                        let listed: Vec<LaneIndex> =
+                            net.candidates_near_box(lo, hi, cap).map(|c| c.0).collect();
+                        for (&l, b) in net.scan.iter().zip(&net.scan_boxes) {
+                            let dx = (b[0] - hi.x).max(lo.x - b[2]).max(0.0);
+                            let dy = (b[1] - hi.y).max(lo.y - b[3]).max(0.0);
+                            if dx * dx + dy * dy <= cap * cap * b[4] * (1.0 + 1e-9) + 1e-9 {
+                                assert!(listed.contains(&l), "{l:?} at {lo} {hi} {cap}");
+                                checked += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 1000, "{checked}");
     }
 
     proptest::proptest! {
