@@ -22,9 +22,8 @@ fn scalar_ops(c: &mut Criterion) {
     g.bench_function("sin", |bch| bch.iter(|| black_box(angle).sin()));
     g.bench_function("cos", |bch| bch.iter(|| black_box(angle).cos()));
     g.bench_function("cos_straddling_0", |bch| bch.iter(|| black_box(iv(-0.2, 0.3)).cos()));
-    // Both at once: the Taylor form (radius ≤ 1/16) and the separate functions (wider).
-    g.bench_function("sin_cos_narrow", |bch| bch.iter(|| black_box(iv(0.50, 0.56)).sin_cos()));
-    g.bench_function("sin_cos_wide", |bch| bch.iter(|| black_box(iv(0.2, 0.9)).sin_cos()));
+    // Both at once, one quadrant test.
+    g.bench_function("sin_cos", |bch| bch.iter(|| black_box(angle).sin_cos()));
     g.finish();
 }
 

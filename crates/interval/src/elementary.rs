@@ -15,9 +15,6 @@ use crate::{Interval, IntervalError};
 /// How many floating-point numbers libm endpoint values are widened by, in each direction.
 pub const LIBM_ULPS: u32 = 2;
 
-/// The largest radius [`Interval::sin_cos`] takes the Taylor form for (`2⁻⁴` rad).
-pub const SIN_COS_TAYLOR_RADIUS: f64 = 0.0625;
-
 /// Above this magnitude, non-point `sin`/`cos` give `[−1, 1]` and non-point `tan` an error.
 pub const REDUCTION_LIMIT: f64 = 281_474_976_710_656.0; // 2^48
 
@@ -162,49 +159,37 @@ impl Interval {
         sin_cos(self, 0, f64::cos)
     }
 
-    /// `(sin, cos)` of `self` at once: for narrow intervals (radius ≤ [`SIN_COS_TAYLOR_RADIUS`])
-    /// by the second-order Taylor form around the midpoint, which takes one `sin` and one `cos`
-    /// evaluation instead of four; otherwise `(self.sin(), self.cos())`.
+    /// `(self.sin(), self.cos())`, bound for bound, with one quadrant test for both: inside
+    /// one quadrant both are monotone and the four widened endpoint values bound them.
     ///
-    /// With `m` the midpoint and `ρ ≥ |x − m|` over the interval, Taylor's theorem gives
-    /// `sin x = sin m + (x − m)·cos m − (x − m)²/2·sin ξ`, so
-    /// `sin x ∈ sin m ± (ρ·|cos m| + ρ²/2)`, and `cos x ∈ cos m ± (ρ·|sin m| + ρ²/2)`; the libm
-    /// values of `sin m`, `cos m` are widened by [`LIBM_ULPS`] and every operation rounds
-    /// outwards. The result is at most `ρ² + ρ³` (plus a few ulps) wider than the tight range,
-    /// so `≤ 0.0042` for the largest radius taken.
+    /// (A second-order Taylor form around the midpoint, two libm calls instead of four, was
+    /// measured slower here, its outward steps forming a longer dependency chain, and it is
+    /// looser; it was dropped.)
     ///
     /// ```
     /// use interval::Interval;
-    /// let (s, c) = Interval::new(0.50, 0.52)?.sin_cos();
-    /// for x in [0.50, 0.51, 0.52] {
-    ///     assert!(s.contains(f64::sin(x)) && c.contains(f64::cos(x)));
-    /// }
-    /// assert!(s.width() < 0.02 * 0.88 + 1e-4 && c.width() < 0.02 * 0.5 + 1e-4);
+    /// let x = Interval::new(0.50, 0.56)?;
+    /// assert_eq!(x.sin_cos(), (x.sin(), x.cos()));
     /// # Ok::<(), interval::IntervalError>(())
     /// ```
     #[must_use]
     pub fn sin_cos(self) -> (Self, Self) {
-        // (Points take the one-evaluation point path.)
-        if !self.is_bounded() || self.mag() > REDUCTION_LIMIT || self.is_point() {
-            return (self.sin(), self.cos());
-        }
         let (lo, hi) = self.bounds();
-        let m = 0.5 * (lo + hi);
-        // Every x is within (hi − lo)/2 of the exact centre, which the rounded m misses by at
-        // most a quarter ulp of lo + hi, below |m|·2⁻⁵².
-        let r = ru(ru(ru(hi - lo) * 0.5) + ru(m.abs() * f64::EPSILON));
-        if r > SIN_COS_TAYLOR_RADIUS {
+        if !self.is_bounded()
+            || self.is_point()
+            || hi - lo >= std::f64::consts::TAU
+            || self.mag() > REDUCTION_LIMIT
+            || !inside_one_quadrant(lo, hi)
+        {
             return (self.sin(), self.cos());
         }
-        let widen = |v: f64| Self::new_unchecked(down_by(v, LIBM_ULPS), up_by(v, LIBM_ULPS));
-        let (s0, c0) = (widen(m.sin()), widen(m.cos()));
-        let q = ru(ru(r * r) * 0.5);
-        let spread = |d: Self| {
-            let e = ru(ru(d.mag() * r) + q);
-            Self::new_unchecked(-e, e)
+        let monotone = |a: f64, b: f64| {
+            Self::new_unchecked(
+                down_by(a.min(b), LIBM_ULPS).max(-1.0),
+                up_by(a.max(b), LIBM_ULPS).min(1.0),
+            )
         };
-        let clamp = |x: Self| x.clamp(Self::UNIT);
-        (clamp(s0 + spread(c0)), clamp(c0 + spread(s0)))
+        (monotone(lo.sin(), hi.sin()), monotone(lo.cos(), hi.cos()))
     }
 
     /// `{tan x : x ∈ self}` for an interval between two consecutive poles.

@@ -143,7 +143,7 @@ mod paper;
 mod round;
 mod vector;
 
-pub use elementary::{LIBM_ULPS, REDUCTION_LIMIT, SIN_COS_TAYLOR_RADIUS};
+pub use elementary::{LIBM_ULPS, REDUCTION_LIMIT};
 pub use error::IntervalError;
 pub use interval::Interval;
 pub use paper::{n, p};

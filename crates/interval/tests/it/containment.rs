@@ -141,17 +141,11 @@ proptest! {
     }
 
     #[test]
-    fn sin_cos_contains_and_is_nearly_tight((a, x) in interval_and_point()) {
+    fn sin_cos_is_sin_and_cos((a, x) in interval_and_point()) {
         let (s, c) = a.sin_cos();
+        prop_assert_eq!((s, c), (a.sin(), a.cos()), "{}", a);
         prop_assert!(contains_neighbourhood(s, x.sin(), -1.0, 1.0), "sin_cos {a}: {s} misses sin {x}");
         prop_assert!(contains_neighbourhood(c, x.cos(), -1.0, 1.0), "sin_cos {a}: {c} misses cos {x}");
-        prop_assert!(s.is_subset(Interval::UNIT) && c.is_subset(Interval::UNIT));
-        // At most ρ² + ρ³ wider than the separate functions, plus rounding (of the midpoint,
-        // a few ulps of the magnitude, and of the values).
-        let r = a.rad();
-        let slack = r * r * (1.0 + r) + 1e-14 + 4.0 * f64::EPSILON * a.mag();
-        prop_assert!(s.width() <= a.sin().width() + slack, "{a}: {s} vs {}", a.sin());
-        prop_assert!(c.width() <= a.cos().width() + slack, "{a}: {c} vs {}", a.cos());
     }
 
     #[test]

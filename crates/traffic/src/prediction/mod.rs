@@ -191,10 +191,10 @@ use crate::vehicle::Vehicle;
 ///
 /// | step | point | sound interval | ratio | compat observer | ratio |
 /// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.55 µs | 4.84 µs | 8.8× (6.1×) | 2.01 µs | 3.6× (3.4×) |
-/// | decision (15 frames), 2018 | 7.3 µs | 79.5 µs | 10.9× (7.6×) | 29.2 µs | 4.0× (3.7×) |
-/// | frame, 1.12.1 | 0.68 µs | 6.47 µs | 9.5× (6.7×) | 2.36 µs | 3.5× (3.1×) |
-/// | decision (15 frames), 1.12.1 | 8.9 µs | 93.7 µs | 10.5× (7.2×) | 34.5 µs | 3.9× (3.4×) |
+/// | frame, 2018 | 0.55 µs | 5.09 µs | 9.3× (6.4×) | 2.01 µs | 3.6× (3.4×) |
+/// | decision (15 frames), 2018 | 7.3 µs | 78.4 µs | 10.7× (7.8×) | 29.2 µs | 4.0× (3.7×) |
+/// | frame, 1.12.1 | 0.68 µs | 6.44 µs | 9.5× (6.7×) | 2.36 µs | 3.5× (3.1×) |
+/// | decision (15 frames), 1.12.1 | 8.9 µs | 93.9 µs | 10.6× (7.3×) | 34.5 µs | 3.9× (3.4×) |
 ///
 /// The interval step includes the nominal point step. The target of at most 3× is missed.
 /// Where the instructions go (2018 frame): the heading step's endpoint evaluations
