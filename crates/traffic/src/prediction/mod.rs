@@ -197,11 +197,11 @@ use crate::vehicle::Vehicle;
 /// | decision (15 frames), 1.12.1 | 8.9 µs | 93.9 µs | 10.6× (7.3×) | 34.5 µs | 3.9× (3.4×) |
 ///
 /// The interval step includes the nominal point step. The target of at most 3× is missed.
-/// Where the instructions go (2018 frame): the heading step's endpoint evaluations
-/// (`heading_step`, ≈ 17 %), the carried polar coordinates and their position box (≈ 17 %),
-/// the nominal scene (≈ 16 %), the kinematics (≈ 8 %), the steering law (≈ 8 %), the
-/// closest-lane sets (≈ 7 %), the interval local coordinates of boxes on lanes (≈ 5 %,
-/// memoised per decision phase). Before the decision sets the same step cost 4.60 / 67.4 /
+/// Where the instructions go (2018 frame): the carried polar coordinates and their position
+/// box (≈ 20 %), the heading step's endpoint evaluations (`heading_step`, ≈ 16 %), the nominal
+/// scene (≈ 16 %), the steering law (≈ 8 %), the kinematics (≈ 7 %), the closest-lane sets
+/// (≈ 6 %), the interval local coordinates of boxes on lanes (≈ 5 %, memoised per decision
+/// phase). Before the decision sets the same step cost 4.60 / 67.4 /
 /// 5.83 / 84.9 µs, and the first, looser version (no heading or polar tightening, not sound
 /// over the discrete decisions) 2.13 / 34.3 / 2.80 / 43.5 µs (2.8× / 4.3× / 3.7× / 4.1×).
 /// `docs/benchmarks.md` lists what was optimised and what was tried and dropped.
