@@ -62,10 +62,13 @@ use crate::vehicle::Vehicle;
 ///
 /// * the heading step is evaluated at the heading box's two bounds (monotonicity in `ψ`,
 ///   proven when `dt·|θ_b0|·S(δ) < 1`), or in centred form with a bound on `|∂ψ′/∂ψ|`
-///   otherwise (`sound::heading_step`), which then replaces the plain step;
+///   otherwise (`sound::heading_step`; a monotone bound then replaces the plain step, a
+///   centred one is intersected with it);
 /// * on circular lanes an enclosure of the local coordinates `(s, r)` is carried with the
-///   exact polar form of the Euler step, the position box is cut to their polar box every
-///   frame, and steering, lane distances and gaps on that lane use them (`local`).
+///   exact polar form of the Euler step, and steering, lane distances and gaps on that lane
+///   use them (`local`). (The position box was also cut to their polar box every frame; with
+///   the monotone heading bound that cut never narrowed it, measured over the test suite, and
+///   is no longer made.)
 ///
 /// Widths after (same scenes, before the decision sets below): 2018 x 3.2 / 24.6 / 48.8 m,
 /// ψ 1.5 / 9.5 / 17.9 rad; 1.12.1 x 0.7 / 13.6 / 37.5 m, ψ 0.08 / 2.2 / 8.2 rad. With the

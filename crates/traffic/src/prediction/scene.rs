@@ -478,8 +478,7 @@ impl IntervalScene {
             None if gs.is_bounded() && gr.is_bounded() => (gs, gr),
             None => return None,
         };
-        // (The position box was cut to the polar box of these coordinates at the end of the
-        // previous frame; a transfer re-expresses the same positions.)
+        // (A transfer re-expresses the same positions on the next lane of the circle.)
         Some(Local { lane: lane_ix, s, r })
     }
 
@@ -629,18 +628,11 @@ impl IntervalScene {
                 t.local = None;
                 t.maybe_crashed = true;
             }
-            // The carried local coordinates, one step on; the position box is cut to their
-            // polar box (both enclose the position).
-            let stepped = t.local.and_then(|l| {
-                let lane = net.lane(l.lane);
-                let (s, r, p) = local::step(lane, l.s, l.r, alpha, old.speed, dt)?;
-                Some((Local { lane: l.lane, s, r }, p))
+            // The carried local coordinates, one step on.
+            t.local = t.local.and_then(|l| {
+                let (s, r) = local::step(net.lane(l.lane), l.s, l.r, alpha, old.speed, dt)?;
+                Some(Local { lane: l.lane, s, r })
             });
-            t.local = stepped.map(|(l, _)| l);
-            if let Some((_, Some(p))) = stepped {
-                b.x = b.x.intersect(p.x).unwrap_or(b.x);
-                b.y = b.y.intersect(p.y).unwrap_or(b.y);
-            }
             if std::mem::take(&mut t.crash_step) {
                 b.speed = b.speed.hull(crashed_speed(old.speed, dt));
             }
