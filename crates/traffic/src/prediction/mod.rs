@@ -194,17 +194,16 @@ use crate::vehicle::Vehicle;
 ///
 /// | step | point | sound interval | ratio | compat observer | ratio |
 /// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.55 µs | 5.09 µs | 9.3× (6.4×) | 2.01 µs | 3.6× (3.4×) |
-/// | decision (15 frames), 2018 | 7.3 µs | 78.4 µs | 10.7× (7.8×) | 29.2 µs | 4.0× (3.7×) |
-/// | frame, 1.12.1 | 0.68 µs | 6.44 µs | 9.5× (6.7×) | 2.36 µs | 3.5× (3.1×) |
-/// | decision (15 frames), 1.12.1 | 8.9 µs | 93.9 µs | 10.6× (7.3×) | 34.5 µs | 3.9× (3.4×) |
+/// | frame, 2018 | 0.55 µs | 4.76 µs | 8.7× (6.0×) | 2.04 µs | 3.7× (3.4×) |
+/// | decision (15 frames), 2018 | 7.2 µs | 74.4 µs | 10.3× (7.4×) | 29.7 µs | 4.1× (3.7×) |
+/// | frame, 1.12.1 | 0.68 µs | 6.16 µs | 9.0× (6.4×) | 2.34 µs | 3.4× (3.1×) |
+/// | decision (15 frames), 1.12.1 | 8.8 µs | 89.6 µs | 10.1× (7.0×) | 35.1 µs | 4.0× (3.4×) |
 ///
 /// The interval step includes the nominal point step. The target of at most 3× is missed.
-/// Where the instructions go (2018 frame): the carried polar coordinates and their position
-/// box (≈ 20 %), the heading step's endpoint evaluations (`heading_step`, ≈ 16 %), the nominal
-/// scene (≈ 16 %), the steering law (≈ 8 %), the kinematics (≈ 7 %), the closest-lane sets
-/// (≈ 6 %), the interval local coordinates of boxes on lanes (≈ 5 %, memoised per decision
-/// phase). Before the decision sets the same step cost 4.60 / 67.4 /
+/// Where the instructions go (2018 frame): the heading step's endpoint evaluations
+/// (`heading_step`, ≈ 17 %), the carried polar coordinates (≈ 16 %), the nominal scene
+/// (≈ 17 %), the steering law (≈ 8 %), the kinematics (≈ 7 %), the closest-lane sets (≈ 7 %),
+/// the interval local coordinates of boxes on lanes (≈ 5 %, memoised per decision phase). Before the decision sets the same step cost 4.60 / 67.4 /
 /// 5.83 / 84.9 µs, and the first, looser version (no heading or polar tightening, not sound
 /// over the discrete decisions) 2.13 / 34.3 / 2.80 / 43.5 µs (2.8× / 4.3× / 3.7× / 4.1×).
 /// `docs/benchmarks.md` lists what was optimised and what was tried and dropped.
