@@ -89,7 +89,8 @@ impl Div for Interval {
 }
 
 impl Interval {
-    /// `s · self` for a finite scalar, rounded outwards (exactly `[0, 0]` for `s = 0`).
+    /// `s · self` for a finite scalar, rounded outwards (exactly `[0, 0]` for `s = 0` or
+    /// `self = [0, 0]`).
     ///
     /// A NaN or infinite `s` gives [`Interval::ENTIRE`] (see the crate docs).
     #[inline]
@@ -98,7 +99,8 @@ impl Interval {
         if !s.is_finite() {
             return Self::ENTIRE;
         }
-        if s == 0.0 {
+        // A zero factor (the scalar or the point interval [0, 0]) gives exactly 0.
+        if s == 0.0 || (self.lo() == 0.0 && self.hi() == 0.0) {
             return Self::ZERO;
         }
         let (a, b) = (mul0(s, self.lo()), mul0(s, self.hi()));

@@ -36,8 +36,8 @@
 //! underflow. Compound formulas are widened after **every** primitive. Results are therefore at
 //! most one ulp per primitive looser than the tightest possible enclosure. Operations that only
 //! select or negate bounds (negation, `abs`, `min`, `max`, hull, intersection, clamp, positive
-//! and negative parts) are exact and are not widened; so are multiplication by the scalar 0 and
-//! addition of the scalar 0, and the lower bounds of `sqr`, `sqrt` and products of
+//! and negative parts) are exact and are not widened; so are multiplication by the scalar 0 (or
+//! of `[0, 0]` by a scalar) and addition of the scalar 0, and the lower bounds of `sqr`, `sqrt` and products of
 //! non-negative terms are clamped at 0.
 //!
 //! Elementary functions use the platform libm, which is not correctly rounded: endpoint values

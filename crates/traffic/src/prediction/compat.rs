@@ -81,7 +81,7 @@ fn corners(b: &StateBounds) -> [DVec2; 4] {
 }
 
 /// `interval_absolute_to_local`: min/max of the corners' local coordinates.
-fn absolute_to_local(b: &StateBounds, lane: &Lane) -> (Pair, Pair) {
+pub(crate) fn absolute_to_local(b: &StateBounds, lane: &Lane) -> (Pair, Pair) {
     let mut s = [f64::INFINITY, f64::NEG_INFINITY];
     let mut r = s;
     for c in corners(b) {

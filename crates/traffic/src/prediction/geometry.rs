@@ -145,12 +145,8 @@ pub(crate) fn wrap_turns(a: Interval) -> Option<(Interval, Interval)> {
     }
     // m = t − q·2π must lie in [0, 2π) for every point: then the point code's remainder is
     // exactly t − q·2π (or its rounding, for negative t), which this enclosure contains.
-    // (q = 0 gives exactly 0, not the subnormal bounds an outward product of 0 would.)
-    let k = if q.abs() < 0.5 {
-        Interval::ZERO
-    } else {
-        Interval::new(q, q).map_or(Interval::ENTIRE, |q| q * TAU)
-    };
+    // (`scale` keeps q = 0 an exact 0, without subnormal bounds.)
+    let k = Interval::new(q, q).map_or(Interval::ENTIRE, |q| q * TAU);
     let m = t - k;
     (m.lo() >= 0.0 && m.hi() < TAU).then_some((m, k))
 }
@@ -182,19 +178,7 @@ mod tests {
                 false,
                 [LineType::Continuous; 2],
             ),
-            Lane::new(
-                Shape::Circular {
-                    center: DVec2::ZERO,
-                    radius: 20.0,
-                    start_phase: 66f64.to_radians(),
-                    end_phase: 24f64.to_radians(),
-                    direction: -1.0,
-                },
-                4.0,
-                None,
-                false,
-                [LineType::Continuous, LineType::Striped],
-            ),
+            crate::prediction::test_ring(DVec2::ZERO, -1.0),
         ]
     }
 

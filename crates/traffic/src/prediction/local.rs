@@ -160,23 +160,10 @@ mod tests {
     use proptest::prelude::*;
 
     use super::*;
-    use crate::lane::LineType;
     use crate::profile::Profile;
 
     fn ring(direction: f64) -> Lane {
-        Lane::new(
-            Shape::Circular {
-                center: DVec2::new(3.0, -2.0),
-                radius: 20.0,
-                start_phase: 66f64.to_radians(),
-                end_phase: 24f64.to_radians(),
-                direction,
-            },
-            4.0,
-            None,
-            false,
-            [LineType::Continuous, LineType::Striped],
-        )
+        crate::prediction::test_ring(DVec2::new(3.0, -2.0), direction)
     }
 
     fn iv(c: f64, h: f64) -> Interval {

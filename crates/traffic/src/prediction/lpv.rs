@@ -15,6 +15,7 @@
 use interval::{n, p};
 
 use super::StateBounds;
+use super::compat::absolute_to_local;
 use crate::lane::Lane;
 use crate::profile::ParamBox;
 use crate::vehicle::Vehicle;
@@ -192,17 +193,6 @@ pub(crate) struct LpvPair {
     longitudinal: Lpv<4>,
     lateral: Lpv<2>,
     target: crate::network::LaneIndex,
-}
-
-fn absolute_to_local(b: &StateBounds, lane: &Lane) -> ([f64; 2], [f64; 2]) {
-    let mut s = [f64::INFINITY, f64::NEG_INFINITY];
-    let mut r = s;
-    for (x, y) in [(b.x[0], b.y[0]), (b.x[0], b.y[1]), (b.x[1], b.y[0]), (b.x[1], b.y[1])] {
-        let (cs, cr) = lane.local_coordinates(glam::DVec2::new(x, y));
-        s = [s[0].min(cs), s[1].max(cs)];
-        r = [r[0].min(cr), r[1].max(cr)];
-    }
-    (s, r)
 }
 
 /// What `predictor_init` reads.

@@ -15,6 +15,26 @@ mod lpv;
 mod scene;
 mod sound;
 
+/// The arc the prediction modules' unit tests share: radius 20 from 66° to 24°, around
+/// `center`, in `direction` (±1).
+#[cfg(test)]
+fn test_ring(center: glam::DVec2, direction: f64) -> crate::Lane {
+    use crate::lane::{LineType, Shape};
+    crate::Lane::new(
+        Shape::Circular {
+            center,
+            radius: 20.0,
+            start_phase: 66f64.to_radians(),
+            end_phase: 24f64.to_radians(),
+            direction,
+        },
+        4.0,
+        None,
+        false,
+        [LineType::Continuous, LineType::Striped],
+    )
+}
+
 pub use collision::{CollisionTest, possible_collision, worst_case_collision};
 pub use decide::{LaneSet, SET_CAPACITY};
 pub use scene::{IntervalRoundabout, IntervalScene};

@@ -457,19 +457,7 @@ mod tests {
     }
 
     fn ring() -> Lane {
-        Lane::new(
-            crate::lane::Shape::Circular {
-                center: glam::DVec2::ZERO,
-                radius: 20.0,
-                start_phase: 66f64.to_radians(),
-                end_phase: 24f64.to_radians(),
-                direction: -1.0,
-            },
-            4.0,
-            None,
-            false,
-            [crate::lane::LineType::Continuous, crate::lane::LineType::Striped],
-        )
+        crate::prediction::test_ring(glam::DVec2::ZERO, -1.0)
     }
 
     proptest::proptest! {

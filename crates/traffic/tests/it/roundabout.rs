@@ -326,7 +326,7 @@ fn collisions_follow_each_profile() {
 #[test]
 fn the_normalised_reward_keeps_1_12_crashes_during_lane_changes_in_the_unit_interval() {
     use traffic::{RewardModel, RewardScale};
-    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).unwrap();
+    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).expect("paper config");
     assert_eq!(env.config().reward, RewardScale::Normalised);
     let mut scene = env.reset(1);
     let reference = RewardModel::new(Profile::V1_12, RewardScale::Reference);
