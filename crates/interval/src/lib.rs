@@ -136,6 +136,7 @@
 //! ≈ 58 ns, and one LPV-like Euler step `x ← x + dt·(A x)` with a point 4×4 matrix ≈ 120 ns.
 
 mod arith;
+mod dual;
 mod elementary;
 mod error;
 mod interval;
@@ -143,6 +144,7 @@ mod paper;
 mod round;
 mod vector;
 
+pub use dual::{Dual, centred};
 pub use elementary::{LIBM_ULPS, REDUCTION_LIMIT};
 pub use error::IntervalError;
 pub use interval::Interval;

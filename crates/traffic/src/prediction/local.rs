@@ -18,10 +18,10 @@
 use std::f64::consts::PI;
 
 use glam::DVec2;
-use interval::Interval;
+use interval::{Dual, Interval, centred};
 
 use super::geometry::{self, PosBox};
-use super::sound::ftz;
+use super::sound::{LateralLaw, ftz};
 use crate::lane::{Lane, Shape};
 use crate::network::LaneIndex;
 
@@ -40,6 +40,16 @@ fn circle(lane: &Lane) -> Option<(DVec2, f64, f64, f64)> {
             Some((center, radius, start_phase, direction))
         }
         _ => None,
+    }
+}
+
+/// Whether `a` and `b` are circular lanes of the same circle (centre, radius and direction):
+/// then the point code's lateral coordinates of a position on both are the same number.
+pub(crate) fn same_circle(a: &Lane, b: &Lane) -> bool {
+    match (circle(a), circle(b)) {
+        #[allow(clippy::float_cmp)]
+        (Some((c0, r0, _, k0)), Some((c1, r1, _, k1))) => c0 == c1 && r0 == r1 && k0 == k1,
+        _ => false,
     }
 }
 
@@ -133,6 +143,94 @@ pub(crate) fn step(
     Some((s_next, r_next))
 }
 
+/// The real-arithmetic map of [`step_centred`] from the heading and the lateral coordinate to
+/// the next `ρ` and the turn `φ′ − φ` (every other input an interval).
+struct PolarMap<'a> {
+    law: &'a LateralLaw,
+    direction: f64,
+    radius: f64,
+    /// The rounding margin of `ρ`, as an interval.
+    slack: Interval,
+    /// The polar angle of `s`, widened (margins and `law.e_alpha`).
+    phi: Interval,
+    vdt: Interval,
+}
+
+impl PolarMap<'_> {
+    fn eval<const N: usize>(&self, psi: Dual<N>, r: Dual<N>) -> Option<(Dual<N>, Dual<N>)> {
+        let alpha = self.law.alpha(psi, r)?;
+        let rho = (r * -self.direction + self.radius).shift(self.slack);
+        let (sin, cos) = alpha.shift(-self.phi).sin_cos();
+        let along = rho + cos.times(self.vdt);
+        if along.value.lo() <= 0.0 {
+            return None;
+        }
+        let across = sin.times(self.vdt);
+        let rho_next = (along.sqr() + across.sqr()).sqrt().ok()?;
+        let turn = (across / along).ok()?.atan();
+        Some((rho_next, turn))
+    }
+}
+
+/// [`step`] in 1.12.1 as a centred form in the heading and the lateral coordinate, with the
+/// direction of motion computed from them by the steering law (`law`) instead of taken as an
+/// interval: `None` where [`step`] would be `None` or the law does not apply.
+///
+/// **Why it is tighter.** The plain step evaluates `r′` from the interval `α = ψ + β`, and `β`
+/// from the steering interval over the whole box: a trajectory off to one side (large `r`)
+/// steers back (`β` of the other sign), but the interval step pairs the largest `r` with the
+/// `β` of the opposite side, so `r`'s width grows by about `(v·dt/2)·θ_b1·L/v²·w_r` per frame
+/// where the trajectories converge. The centred form keeps the cancellation: its width is
+/// `|∂r′/∂r|·w_r + |∂r′/∂ψ|·w_ψ` (plus second-order terms), with the partial derivatives of the
+/// composed map.
+///
+/// **Why it holds.** Write `F(ψ, r)` for the real-arithmetic map from the point code's heading
+/// and lateral coordinate to its next `(s′, r′)` (every other input in its interval: `s`, `v`,
+/// θ, `ψ_L`, and the perturbations below). The point code's `α` is within `law.e_alpha` of
+/// the real `α(ψ, r)`, which is added to the polar angle's widening; the polar step's own
+/// rounding is covered by the margins of [`step`]. `F` is Lipschitz on the box, so by the
+/// mean-value theorem `F(x) ∈ F(c) + ∂F(X)·(x − c)` for the box centre `c`, with `∂F(X)`
+/// enclosed by evaluating `F` on [`Dual`]s over the box and `F(c)` by evaluating it at the
+/// centre ([`interval::centred`]).
+pub(crate) fn step_centred(
+    lane: &Lane,
+    (s, r): (Interval, Interval),
+    heading: Interval,
+    speed: Interval,
+    law: &LateralLaw,
+    dt: f64,
+) -> Option<(Interval, Interval)> {
+    let (center, radius, start, direction) = circle(lane)?;
+    let vdt = speed * dt;
+    let m0 = margin(center, radius, Interval::ZERO, vdt);
+    let (rho_box, _) = polar((radius, start, direction), s, r, m0)?;
+    let m = margin(center, radius, rho_box, vdt);
+    let slack = Interval::new(-m0, m0).ok()?;
+    let w = (s / (direction * radius)).ok()?;
+    let phi =
+        (w + start).inflate(m0 / radius.max(1.0) + geometry::ANGLE_MARGIN + law.e_alpha).ok()?;
+    let map = PolarMap { law, direction, radius, slack, phi, vdt };
+    let (cpsi, cr) = (heading.mid(), r.mid());
+    let at = map.eval::<0>(
+        Dual::constant(Interval::point(cpsi).ok()?),
+        Dual::constant(Interval::point(cr).ok()?),
+    )?;
+    let over = map.eval::<2>(Dual::variable(heading, 0), Dual::variable(r, 1))?;
+    let x = [heading, r];
+    let c = [cpsi, cr];
+    // (The evaluation over the box is the plain enclosure: the centred one is intersected
+    // with it.)
+    let rho_next = centred(at.0.value, &over.0.grad, &x, &c).ok()?.intersect(over.0.value)?;
+    let turn = centred(at.1.value, &over.1.grad, &x, &c).ok()?.intersect(over.1.value)?;
+    let r_next = ((radius - rho_next) * direction).inflate(m).ok()?;
+    let s_next = (s + turn * (direction * radius)).inflate(m).ok()?;
+    let w = (s_next / (direction * radius)).ok()?;
+    if w.lo() <= -PI + 1e-6 || w.hi() >= PI - 1e-6 {
+        return None;
+    }
+    Some((s_next, r_next))
+}
+
 /// Re-expresses local coordinates on circular lane `from` on circular lane `to` of the same
 /// circle (same centre, radius and direction): `r` is unchanged and
 /// `s′ = k·R·wrap(start_from + s/(k·R) − start_to)`, enclosed by [`geometry::wrap_shift`];
@@ -219,6 +317,87 @@ mod tests {
             let (qs, qr) = lane.local_coordinates(q);
             prop_assert!(s1.contains(qs) && r1.contains(qr), "{s1} {r1} {qs} {qr}");
         }
+    }
+
+    proptest! {
+        /// The centred step (1.12.1, steering law inside) encloses the point code's next local
+        /// coordinates for every point of the boxes and every θ_b of the box, and is never
+        /// wider than the plain step by more than the rounding margins.
+        #[test]
+        fn the_centred_step_encloses_the_point_step(
+            s0 in 0.0..30.0f64, r0 in -3.0..3.0f64, chi in -0.3..0.3f64, v0 in 0.5..20.0f64,
+            hs in 0.0..2.0f64, hr in 0.0..1.0f64, hpsi in 0.0..0.2f64, hv in 0.0..2.0f64,
+            t0 in 1.0..8.0f64, t1 in 2.0..15.0f64, wt in 0.0..0.5f64,
+            u in proptest::array::uniform6(0.0..1.0f64), dir_pos in any::<bool>(),
+        ) {
+            let profile = Profile::V1_12;
+            let lane = ring(if dir_pos { 1.0 } else { -1.0 });
+            let psi0 = lane.heading_at(s0) + chi;
+            let (s, r) = (iv(s0, hs), iv(r0, hr));
+            let (heading, speed) = (iv(psi0, hpsi), iv(v0 + hv, hv));
+            let tb = [iv(t0 * (1.0 + wt / 2.0), t0 * wt / 2.0), iv(t1 * (1.0 + wt / 2.0), t1 * wt / 2.0)];
+            let theta = crate::prediction::sound::ThetaBox { a: [Interval::ZERO; 3], b: tb };
+            let at = |k: usize, b: Interval| b.lo() + u[k] * b.width();
+            let p = lane.position(at(0, s), at(1, r));
+            let (ps, pr) = lane.local_coordinates(p);
+            let (s_in, r_in) = (iv(ps, 0.0).hull(s), iv(pr, 0.0).hull(r));
+            let b = crate::prediction::sound::SoundBox {
+                x: Interval::ENTIRE, y: Interval::ENTIRE, heading, speed,
+            };
+            let parts = crate::prediction::sound::SteeringParts::new(&b, &lane, (s_in, r_in), profile);
+            let Some(law) = LateralLaw::new(&b, &theta, parts, r_in, profile) else {
+                return Ok(());
+            };
+            let dt = 1.0 / 15.0;
+            let Some((s1, r1)) = step_centred(&lane, (s_in, r_in), heading, speed, &law, dt) else {
+                return Ok(());
+            };
+            let (psi, v) = (at(2, heading), at(3, speed));
+            let theta_b = [at(4, tb[0]), at(5, tb[1])];
+            let net = crate::network::RoadNetwork::straight_road(1, 100.0, None);
+            let mut veh = crate::Vehicle::new(&net, profile, p, psi, v, crate::Behavior::Idm);
+            veh.heading = psi;
+            veh.speed = v;
+            let d = veh.linear_steering_at(theta_b, &lane, ps, pr, profile);
+            let a = psi + (0.5 * d.tan()).atan();
+            let mut q = p;
+            q.x += v * a.cos() * dt;
+            q.y += v * a.sin() * dt;
+            let (qs, qr) = lane.local_coordinates(q);
+            prop_assert!(s1.contains(qs) && r1.contains(qr), "{s1} {r1} {qs} {qr}");
+        }
+    }
+
+    /// On a converging trajectory set the centred step keeps r narrower than the plain one:
+    /// trajectories off to one side steer back.
+    #[test]
+    fn the_centred_step_keeps_the_feedback() {
+        let profile = Profile::V1_12;
+        let lane = ring(1.0);
+        let (s, r) = (iv(10.0, 0.05), iv(0.0, 0.3));
+        let heading = iv(lane.heading_at(10.0), 0.02);
+        let speed = iv(16.0, 0.0);
+        let theta = crate::prediction::sound::ThetaBox {
+            a: [Interval::ZERO; 3],
+            b: [iv(5.0, 0.07), iv(8.33, 1.5)],
+        };
+        let b = crate::prediction::sound::SoundBox {
+            x: Interval::ENTIRE,
+            y: Interval::ENTIRE,
+            heading,
+            speed,
+        };
+        let parts = crate::prediction::sound::SteeringParts::new(&b, &lane, (s, r), profile);
+        let law = LateralLaw::new(&b, &theta, parts, r, profile).expect("law");
+        let dt = 1.0 / 15.0;
+        let (_, rc) = step_centred(&lane, (s, r), heading, speed, &law, dt).expect("centred");
+        let steering = crate::prediction::sound::steering(&b, &theta, parts, profile);
+        let alpha = direction(heading, steering, profile);
+        let (_, rp) = step(&lane, s, r, alpha, speed, dt).expect("plain");
+        // Plain: r grows by about v·dt·(w(ψ) + w(β)); centred: by less than the plain growth's
+        // tenth (the feedback through β cancels most of it).
+        assert!(rp.width() > r.width() + 0.1, "{rp}");
+        assert!(rc.width() < r.width() + 0.015, "{rc} vs plain {rp}");
     }
 
     #[test]

@@ -54,6 +54,9 @@ struct Tracked {
     heading_monotone: bool,
     /// Local coordinates on the nominal's current lane, when it is circular (see `local`).
     local: Option<Local>,
+    /// 1.12.1: the steering law towards the carried lane, when it is the only target, for the
+    /// centred polar step (see `local::step_centred`).
+    lateral_law: Option<sound::LateralLaw>,
     /// The LPVs of the compatibility LPV predictor, once created.
     lpv: Option<Box<LpvPair>>,
     /// 2018: the lowest speed a crash within this frame may give before the step.
@@ -317,6 +320,7 @@ impl IntervalScene {
                     heading: None,
                     heading_monotone: false,
                     local: None,
+                    lateral_law: None,
                     lpv: None,
                     speed_floor: None,
                     crash_step: false,
@@ -559,6 +563,7 @@ impl IntervalScene {
             let mut steering: Option<Interval> = None;
             let mut heading: Option<Interval> = None;
             let mut monotone = true;
+            let mut lateral_law = None;
             if d.modes.complete {
                 // The steering law's parts towards each target, computed once for both uses.
                 let mut parts = [None; decide::SET_CAPACITY];
@@ -568,6 +573,15 @@ impl IntervalScene {
                     let s = sound::steering(&me, &theta, p, profile);
                     steering = Some(steering.map_or(s, |x| x.hull(s)));
                     *slot = Some((p, sr.1));
+                    let on_circle = |l: &Local| {
+                        l.lane == c || local::same_circle(net.lane(l.lane), net.lane(c))
+                    };
+                    if d.modes.iter().count() == 1
+                        && !t.maybe_crashed
+                        && t.local.is_some_and(|l| on_circle(&l))
+                    {
+                        lateral_law = sound::LateralLaw::new(&me, &theta, p, sr.1, profile);
+                    }
                 }
                 if let Some(st) = steering {
                     for &(p, r) in parts.iter().flatten() {
@@ -591,6 +605,7 @@ impl IntervalScene {
             }
             let tr = &mut self.tracked[k];
             tr.crash_step = tr.maybe_crashed;
+            tr.lateral_law = lateral_law;
             tr.decision = FrameDecision { lanes, targets, maybe_crashed: tr.maybe_crashed };
             tr.modes = d.modes;
             tr.timer = d.timer;
@@ -629,10 +644,35 @@ impl IntervalScene {
                 t.maybe_crashed = true;
             }
             // The carried local coordinates, one step on.
+            // 1.12.1 steps them by the centred form when the steering law towards the carried
+            // lane is known (it keeps the law's feedback on r, and it is intersected with the
+            // plain evaluation), else by the plain polar step.
+            let law = t.lateral_law.take();
+            let mut centred = false;
             t.local = t.local.and_then(|l| {
-                let (s, r) = local::step(net.lane(l.lane), l.s, l.r, alpha, old.speed, dt)?;
+                let lane = net.lane(l.lane);
+                let (s, r) = match law.and_then(|law| {
+                    local::step_centred(lane, (l.s, l.r), old.heading, old.speed, &law, dt)
+                }) {
+                    Some(next) => {
+                        centred = true;
+                        next
+                    }
+                    None => local::step(lane, l.s, l.r, alpha, old.speed, dt)?,
+                };
                 Some(Local { lane: l.lane, s, r })
             });
+            // Centred coordinates are tighter than the box: their position box cuts it. (The
+            // plain ones are not: measured over the test suite, that cut never narrowed a box
+            // by more than 1e-6 m.)
+            if let Some(pb) = t
+                .local
+                .filter(|_| centred)
+                .and_then(|l| local::position_box(net.lane(l.lane), l.s, l.r))
+            {
+                b.x = b.x.intersect(pb.x).unwrap_or(b.x);
+                b.y = b.y.intersect(pb.y).unwrap_or(b.y);
+            }
             if std::mem::take(&mut t.crash_step) {
                 b.speed = b.speed.hull(crashed_speed(old.speed, dt));
             }

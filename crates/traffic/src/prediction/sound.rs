@@ -9,7 +9,7 @@
 //! `not_zero`'s threshold (otherwise the steering falls back to its saturation range, which
 //! bounds it anyway), and `wrap_to_pi` is enclosed by [`geometry::wrap`].
 
-use interval::Interval;
+use interval::{Dual, Interval};
 
 use super::geometry::{self, PosBox};
 use crate::lane::Lane;
@@ -330,6 +330,20 @@ impl HeadingMap {
     }
 }
 
+/// A bound on how far the point code's floating-point steering `δ` (before the clip) may be
+/// from the real-arithmetic law at the same inputs, over the box (lateral coordinate `r`, lane
+/// heading ahead `psi_l`): the first-order sum of relative errors of [`heading_step`]'s
+/// documentation (the wrapped difference, the two features and their products and sum).
+fn steering_rounding(b: &SoundBox, theta: &ThetaBox, psi_l: Interval, r: Interval) -> f64 {
+    let eps = f64::EPSILON;
+    let theta0 = theta.b[0].mag();
+    let vz = b.speed.mig().max(NOT_ZERO_EPS);
+    let t1 = theta0 * std::f64::consts::PI * LENGTH / vz;
+    let t2 = theta.b[1].mag() * r.mag() * LENGTH / (vz * vz);
+    16.0 * eps * (t1 + t2)
+        + theta0 * LENGTH / vz * 16.0 * eps * (psi_l.mag() + b.heading.mag() + 8.0)
+}
+
 /// Encloses the next heading of every point of the box steering towards a lane (from its
 /// [`SteeringParts`] and the box's lateral coordinate `r` there), by monotonicity in the
 /// heading, or by the centred form when monotonicity cannot be established; `None` when
@@ -405,12 +419,8 @@ pub(crate) fn heading_step(
     };
     // The floating-point error bound `e` of the documentation.
     let eps = f64::EPSILON;
-    let vz = b.speed.mig().max(NOT_ZERO_EPS);
     let (vm, psi_m) = (b.speed.mag(), b.heading.mag());
-    let t1 = theta0 * std::f64::consts::PI * LENGTH / vz;
-    let t2 = theta.b[1].mag() * r.mag() * LENGTH / (vz * vz);
-    let e_delta =
-        16.0 * eps * (t1 + t2) + theta0 * LENGTH / vz * 16.0 * eps * (psi_l.mag() + psi_m + 8.0);
+    let e_delta = steering_rounding(b, theta, psi_l, r);
     let e_yaw = 2.0 * vm / LENGTH * (slope * e_delta + 32.0 * eps * (1.0 + tm));
     let e = 4.0 * (16.0 * eps * (psi_m + dt * 2.0 * vm / LENGTH * (1.0 + tm)) + dt * e_yaw);
     if !e.is_finite() {
@@ -562,5 +572,75 @@ mod tests {
                 assert!(h.width() < plain.width(), "{profile:?} {hr} {h} {plain}");
             }
         }
+    }
+}
+
+/// The 1.12.1 direction of motion `α = ψ + β`, `β = atan(tan δ / 2)`, with the steering law
+/// `δ(ψ, r) = clip(θ_b0·wrap(ψ_L − ψ)·L/v − θ_b1·r·L/v²)` towards the lane the lateral coordinate
+/// `r` is taken on, as a function of the two state variables it feeds back: the heading and `r`
+/// (every other input an interval over the box). Used by the centred polar step
+/// ([`super::local::step_centred`]), where the plain interval step loses that `α` and `r` move
+/// together (a trajectory off to one side steers back).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LateralLaw {
+    psi_l: Interval,
+    /// The multiple of 2π `wrap` subtracts over the whole box.
+    turns: Interval,
+    /// `θ_b0·L/v`.
+    heading_gain: Interval,
+    /// `−θ_b1·L/v²`.
+    lateral_gain: Interval,
+    clip: Interval,
+    /// A bound on the distance between the point code's floating-point `α` and the real `α` at
+    /// the same inputs.
+    pub(crate) e_alpha: f64,
+}
+
+impl LateralLaw {
+    /// The law of box `b` towards the lane of its [`SteeringParts`] `parts` (lateral coordinate
+    /// `r` there); `None` in 2018 (no slip: `α = ψ` does not depend on `r`), for the slow-box
+    /// fallback, or when `wrap(ψ_L − ψ)` may jump over the box.
+    pub(crate) fn new(
+        b: &SoundBox,
+        theta: &ThetaBox,
+        parts: SteeringParts,
+        r: Interval,
+        profile: Profile,
+    ) -> Option<Self> {
+        if profile != Profile::V1_12 {
+            return None;
+        }
+        // (`f1` is `None` exactly for the slow boxes, where `not_zero` may not be the identity.)
+        parts.f1?;
+        let (_, turns) = geometry::wrap_turns(parts.psi_l - b.heading)?;
+        let v = b.speed;
+        let heading_gain = theta.b[0] * (LENGTH / v).ok()?;
+        let lateral_gain = theta.b[1] * (-LENGTH / (v * v)).ok()?;
+        // The point code's δ is within `steering_rounding` of the real law (before the clip,
+        // which is exact and 1-Lipschitz); β has slope ≤ 2 in δ on |δ| ≤ π/3 (sec²δ/2 over
+        // 1 + tan²δ/4), and tan, atan (≤ 2 ulps each) and the sum ψ + β add relative errors of
+        // magnitudes ≤ 2 + |ψ|. Factors 2–4 to spare, as in `heading_step`.
+        let eps = f64::EPSILON;
+        let e_delta = steering_rounding(b, theta, parts.psi_l, r);
+        let e_alpha = 4.0 * (2.0 * e_delta + 64.0 * eps * (4.0 + b.heading.mag()));
+        e_alpha.is_finite().then_some(Self {
+            psi_l: parts.psi_l,
+            turns,
+            heading_gain,
+            lateral_gain,
+            clip: symmetric(profile.control().max_steering),
+            e_alpha,
+        })
+    }
+
+    /// The real-arithmetic `α(ψ, r)` on duals (`None` if `tan` may meet a pole, which the clip
+    /// to ±π/3 excludes).
+    pub(crate) fn alpha<const N: usize>(&self, psi: Dual<N>, r: Dual<N>) -> Option<Dual<N>> {
+        let w = (-psi).shift(self.psi_l - self.turns);
+        let delta = (w.times(self.heading_gain) + r.times(self.lateral_gain)).clamp(self.clip);
+        // |δ| ≤ π/3: `tan` is increasing there (its derivative 1 + tan²).
+        let t = tan_small(delta.value);
+        let half = delta.chain(t, t.sqr() + 1.0) * 0.5;
+        Some(psi + half.atan())
     }
 }

@@ -15,7 +15,7 @@ use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use traffic::{
     Behavior, CollisionTest, DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene,
-    LinearParams, MetaAction, ParamBox, Predictor, Profile, RewardModel, RoadNetwork, Roundabout,
+    LinearParams, MetaAction, ParamBox, Predictor, Profile, RoadNetwork, Roundabout,
     RoundaboutConfig, Scene, SpeedGrid, StateBounds, Vehicle,
 };
 
@@ -442,7 +442,8 @@ fn lower_bound_sums(profile: Profile, seed: u64, gamma: f64) -> (f64, f64, usize
         sample.vehicles_mut()[i].behavior = Behavior::Linear(draw_theta(&mut rng, &theta));
     }
     let actions = random_actions(&mut rng, 5);
-    let reward = RewardModel::of(profile);
+    // The point return under the reward the interval MDP bounds (the env's scale).
+    let reward = env.reward_model();
     let (mut lo_sum, mut point_sum, mut discount) = (0.0, 0.0, 1.0);
     let (mut interval_done, mut point_done) = (false, false);
     let mut compared = 0;
