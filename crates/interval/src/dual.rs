@@ -85,9 +85,9 @@ impl<const N: usize> Dual<N> {
     pub fn chain(self, value: Interval, slope: Interval) -> Self {
         let mut grad = self.grad;
         for g in &mut grad {
-            *g *= slope;
+            *g = (*g * slope).flush_tiny();
         }
-        Self { value, grad }
+        Self { value: value.flush_tiny(), grad }
     }
 
     /// `self²`.
@@ -261,7 +261,7 @@ pub fn centred<const N: usize>(
         if !xi.contains(ci) {
             return Err(IntervalError::InvalidBounds { lo: ci, hi: ci });
         }
-        sum += *g * (*xi - ci);
+        sum += (*g * (*xi - ci).flush_tiny()).flush_tiny();
     }
     Ok(sum)
 }

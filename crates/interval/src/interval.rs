@@ -249,6 +249,26 @@ impl Interval {
         }
     }
 
+    /// Replaces bounds of magnitude below `1e-300` by `±1e-300` outwards, or by `0` where that
+    /// is inwards of the sign (a sound widening, never a narrowing).
+    ///
+    /// Outward rounding turns an exact `0` into `±5e-324`, and products with subnormal
+    /// operands or results take microcode assists on x86 (tens of times slower, and invisible
+    /// in instruction counts); flushing keeps products with O(1)–O(100) factors normal.
+    #[inline]
+    #[must_use]
+    pub fn flush_tiny(self) -> Self {
+        const TINY: f64 = 1e-300;
+        let (mut lo, mut hi) = (self.lo, self.hi);
+        if lo.abs() < TINY {
+            lo = if lo < 0.0 { -TINY } else { 0.0 };
+        }
+        if hi.abs() < TINY {
+            hi = if hi > 0.0 { TINY } else { 0.0 };
+        }
+        Self::new_unchecked(lo, hi)
+    }
+
     /// Clamps every point into `bounds`: `{clamp(x, bounds.lo, bounds.hi) : x ∈ self}` (exact).
     ///
     /// Used for saturations such as `a ∈ [−a_max, a_max]`.
@@ -343,6 +363,25 @@ mod tests {
             Err(IntervalError::InvalidBounds { .. })
         ));
         assert_eq!(Interval::hull_of(&[3.0, -1.0, 2.0]), Interval::new(-1.0, 3.0));
+    }
+
+    proptest::proptest! {
+        /// Flushing only widens, and leaves no bound of magnitude in (0, 1e-300).
+        #[test]
+        fn flush_tiny_widens_and_leaves_no_subnormal(
+            a in proptest::num::f64::NORMAL | proptest::num::f64::SUBNORMAL | proptest::num::f64::ZERO,
+            b in proptest::num::f64::NORMAL | proptest::num::f64::SUBNORMAL | proptest::num::f64::ZERO,
+        ) {
+            let x = Interval::new(a.min(b), a.max(b)).expect("valid");
+            let f = x.flush_tiny();
+            proptest::prop_assert!(f.contains_interval(x));
+            for v in [f.lo(), f.hi()] {
+                proptest::prop_assert!(v == 0.0 || v.abs() >= 1e-300, "{f}");
+            }
+            if x.lo().abs() >= 1e-300 && x.hi().abs() >= 1e-300 {
+                proptest::prop_assert_eq!(f, x);
+            }
+        }
     }
 
     #[test]

@@ -4,16 +4,20 @@
 //! along the lane has a lateral extent `r` as wide as the box itself: the box's corners are
 //! off the lane, so the steering law (which feeds back `r`) sees a huge lateral error, the
 //! heading spreads, the box grows, and within 1–2 s it covers the ring. Carrying an enclosure
-//! of the point code's local coordinates `(s, r)` on the current circular lane, propagated
-//! with the exact polar form of the Euler step, keeps `r` as narrow as the true lateral
-//! spread; the steering, lane-distance and front-gap evaluations on that lane use `(s, r)`
-//! intersected with the ones derived from the box. (The position box was also intersected
-//! with the polar box of `(s, r)` every frame; measured over 455,000 polar steps of the test
-//! suite, that never narrowed it by more than 1e-6 m once the heading bound was monotone, so
-//! the cut is no longer made.)
+//! of the point code's local coordinates `(s, r)` on a circular lane, propagated with the
+//! exact polar form of the Euler step, keeps `r` as narrow as the true lateral spread; the
+//! steering, lane-distance and front-gap evaluations on that lane use `(s, r)` intersected
+//! with the ones derived from the box. Straight and sine lanes carry their segment-frame
+//! coordinates ([`super::frame`]). The carried lane is the vehicle's target lane when it has
+//! one (the lane its steering law looks at), else the nominal's current lane.
 //!
-//! Only circular lanes are carried (straight and sine lanes fall back to the box-derived
-//! coordinates: on the roundabout's entries and exits the box is nearly aligned with the lane).
+//! In 1.12.1 the direction of motion `α = ψ + β` depends, through the slip angle, on the
+//! steering law, which feeds back `r` and `ψ`: [`step_centred`] steps the coordinates as a
+//! centred form in `(ψ, r)` with the law inside, which keeps that feedback (the plain step
+//! pairs the largest `r` with the `β` of the other side, and `r` grew by ~25% per frame where
+//! the trajectories converge). Its coordinates then also cut the position box. (The plain
+//! coordinates do not: measured over 455,000 polar steps of the test suite, that cut never
+//! narrowed a box by more than 1e-6 m once the heading bound was monotone.)
 
 use std::f64::consts::PI;
 
@@ -25,12 +29,15 @@ use super::sound::{LateralLaw, ftz};
 use crate::lane::{Lane, Shape};
 use crate::network::LaneIndex;
 
-/// An enclosure of the point code's `lane.local_coordinates(position)` of a vehicle.
+/// An enclosure of the point code's `lane.local_coordinates(position)` of a vehicle, and on
+/// straight and sine lanes of its segment-frame lateral coordinate `q` (see
+/// [`super::frame`]; `q = r` on other lanes).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Local {
     pub(crate) lane: LaneIndex,
     pub(crate) s: Interval,
     pub(crate) r: Interval,
+    pub(crate) q: Interval,
 }
 
 /// A circular lane's centre, radius, start phase and direction.
@@ -250,7 +257,8 @@ pub(crate) fn transfer(from: &Lane, to: &Lane, s: Interval, r: Interval) -> Opti
         return None;
     }
     let s1 = (w * (k1 * r1)).inflate(m).ok()?;
-    Some(Local { lane: LaneIndex::default(), s: s1, r: r.inflate(m).ok()? })
+    let r = r.inflate(m).ok()?;
+    Some(Local { lane: LaneIndex::default(), s: s1, r, q: r })
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@
 mod collision;
 mod compat;
 mod decide;
+mod frame;
 mod geometry;
 mod local;
 mod lpv;
@@ -86,23 +87,39 @@ use crate::vehicle::Vehicle;
 ///   centred one is intersected with it);
 /// * on circular lanes an enclosure of the local coordinates `(s, r)` is carried with the
 ///   exact polar form of the Euler step, and steering, lane distances and gaps on that lane
-///   use them (`local`). (The position box was also cut to their polar box every frame; with
-///   the monotone heading bound that cut never narrowed it, measured over the test suite, and
-///   is no longer made.)
+///   use them (`local`; straight and sine lanes carry their segment-frame coordinates,
+///   `frame`). The carried lane is the target lane when there is one (the lane the steering
+///   law looks at), else the nominal's current lane;
+/// * in 1.12.1 the carried coordinates are stepped by a centred (mean-value) form in `(ψ, r)`
+///   with the steering law inside (`local::step_centred`, `frame::Frame::step_centred`, on
+///   [`interval::Dual`] gradients): the direction of motion `ψ + β` depends, through the slip
+///   angle, on the law, which feeds back `r` and `ψ`, and the plain step paired the largest
+///   `r` with the `β` of the other side (the carried `r` grew by ≈ 25% per frame where every
+///   trajectory converges). Those coordinates then cut the position box. (Plain carried
+///   coordinates do not narrow it: measured over the test suite, that cut never narrowed a
+///   box by more than 1e-6 m once the heading bound was monotone.)
 ///
-/// Widths after (same scenes, before the decision sets below): 2018 x 3.2 / 24.6 / 48.8 m,
-/// ψ 1.5 / 9.5 / 17.9 rad; 1.12.1 x 0.7 / 13.6 / 37.5 m, ψ 0.08 / 2.2 / 8.2 rad. With the
-/// decision sets and the crash model (test `sound_box_widths`, same scenes): 2018 x 3.3 /
-/// 26.4 / 59.4 m, ψ 1.5 / 10.2 / 21.6 rad; 1.12.1 x 0.7 / 25.0 / 161 m, ψ 0.08 / 2.8 / 11.6
-/// rad. The extra growth after 1 s is mostly the possible crashes between the other vehicles
-/// once their boxes can touch (1.12.1 pushes a crashed pair apart by an impact of up to
-/// 3.7 m per frame, so every frame in which a pair may touch widens both boxes by that much;
-/// without the crash model the 1.12.1 widths would be 14 / 44 m at 2 / 3 s, but they would not
-/// be sound). The remaining growth is the lateral loop itself: `(r, ψ − ψ_L)` is a
-/// non-cooperative pair (r′ grows with the relative heading, the relative heading's update
-/// falls with r) with complex eigenvalues, whose box image grows by ≈ 1.1× per frame whatever
-/// the bounds of each component; curbing it needs a rotated (Jordan-form or sheared) or
-/// zonotope representation of that pair.
+/// Widths after the first two (same scenes, before the decision sets below): 2018 x 3.2 /
+/// 24.6 / 48.8 m, ψ 1.5 / 9.5 / 17.9 rad; 1.12.1 x 0.7 / 13.6 / 37.5 m, ψ 0.08 / 2.2 / 8.2
+/// rad. With the decision sets and the crash model (test `sound_box_widths`, same scenes):
+/// 2018 x 3.3 / 26.4 / 59.4 m, ψ 1.5 / 10.2 / 21.6 rad; 1.12.1 x 0.7 / 25.0 / 161 m, ψ 0.08 /
+/// 2.8 / 11.6 rad. With the centred 1.12.1 step, the target lane carried and the frames:
+/// 1.12.1 x 0.15 / 1.0 / 18.5 m, ψ 0.03 / 0.13 / 1.8 rad (the hull of 200 sampled
+/// trajectories, test `sampled_hull_against_the_boxes`: x 0.08 / 0.12 / 0.12 m); 2018 is
+/// unchanged (x 3.3 / 26.3 / 59.4 m: there `α = ψ`, and its growth is the loop itself).
+///
+/// What remains: in 2018 the lateral loop `(r, ψ − ψ_L)`, a non-cooperative pair (r′ grows
+/// with the relative heading, the relative heading's update falls with r) with complex
+/// eigenvalues, whose box image grows by ≈ 1.1–1.2× per frame with the paper's ±50% steering
+/// gains whatever the bounds of each component (no sheared coordinate `χ + k·r` contracts
+/// for every θ of that box, and the best common quadratic norm a numerical search found
+/// contracts by only 0.993 per frame); and in
+/// both profiles the θ spread: every frame adds the spread of the trajectories' different θ
+/// (largest where the lateral error is, on turning into an exit lane), which a box cannot
+/// take back when those trajectories converge again. Both need the state's dependence on θ
+/// carried (affine or Taylor forms in θ, or splitting Θ), not a better box. The possible
+/// crashes between the other vehicles once their boxes can touch widen both boxes (1.12.1
+/// pushes a crashed pair apart by an impact of up to 3.7 m per frame).
 ///
 /// **Discrete decisions, as sets.** A vehicle's trajectory also depends on discrete choices
 /// that comparisons over its state make: its current (closest) lane, its target lane

@@ -8,6 +8,7 @@ use mdp::{DeterministicMdp, Outcome};
 use super::collision::{CollisionTest, possible_collision, worst_case_collision};
 use super::compat::{ObserverInputs, partial_step};
 use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
+use super::frame;
 use super::geometry;
 use super::local::{self, Local};
 use super::lpv::{LpvInputs, LpvPair};
@@ -459,13 +460,35 @@ impl IntervalScene {
     }
 
     /// The carried local coordinates of tracked vehicle `k` on its nominal's current lane
-    /// (transferred from the previous lane of the same circle, else derived from the box when
-    /// the lane is circular), intersected with the box-derived ones.
+    /// (transferred from the previous lane when it is on the same circle or both are segment
+    /// frames, else derived from the box), intersected with the box-derived ones.
     fn local_of(&self, k: usize, me: &SoundBox) -> Option<Local> {
         let t = &self.tracked[k];
         let net = self.nominal.network();
-        let lane_ix = self.nominal.vehicles()[t.index].lane;
+        // The lane the steering law looks at when there is one target (then the centred
+        // steps apply), else the nominal's current lane.
+        let mut targets = t.modes.iter().map(|&(c, _)| c);
+        let lane_ix = match (t.modes.complete, targets.next(), targets.next()) {
+            (true, Some(c), None) => c,
+            _ => self.nominal.vehicles()[t.index].lane,
+        };
         let lane = net.lane(lane_ix);
+        if let Some(f) = frame::frame(lane) {
+            let (gs, gq) = f.coordinates_of(me.position());
+            let carried = t.local.and_then(|l| {
+                if l.lane == lane_ix {
+                    Some((l.s, l.q))
+                } else {
+                    frame::frame(net.lane(l.lane)).map(|from| from.transfer(&f, l.s, l.q))
+                }
+            });
+            let (s, q) = match carried {
+                Some((s, q)) => (s.intersect(gs).unwrap_or(s), q.intersect(gq).unwrap_or(q)),
+                None if gs.is_bounded() && gq.is_bounded() => (gs, gq),
+                None => return None,
+            };
+            return Some(Local { lane: lane_ix, s, r: f.r_of(s, q), q });
+        }
         if !local::is_circular(lane) {
             return None;
         }
@@ -483,7 +506,7 @@ impl IntervalScene {
             None => return None,
         };
         // (A transfer re-expresses the same positions on the next lane of the circle.)
-        Some(Local { lane: lane_ix, s, r })
+        Some(Local { lane: lane_ix, s, r, q: r })
     }
 
     fn sound_frame(&mut self, dt: f64, agents: &mut [Agent]) {
@@ -573,6 +596,7 @@ impl IntervalScene {
                     let s = sound::steering(&me, &theta, p, profile);
                     steering = Some(steering.map_or(s, |x| x.hull(s)));
                     *slot = Some((p, sr.1));
+                    // (On a circle, r is the same number on every lane of the circle.)
                     let on_circle = |l: &Local| {
                         l.lane == c || local::same_circle(net.lane(l.lane), net.lane(c))
                     };
@@ -649,8 +673,24 @@ impl IntervalScene {
             // plain evaluation), else by the plain polar step.
             let law = t.lateral_law.take();
             let mut centred = false;
+            let mut cut = None;
             t.local = t.local.and_then(|l| {
                 let lane = net.lane(l.lane);
+                if let Some(f) = frame::frame(lane) {
+                    let (s, q) = match law.and_then(|law| {
+                        f.step_centred((l.s, l.q), old.heading, old.speed, &law, dt)
+                    }) {
+                        Some(next) => {
+                            centred = true;
+                            next
+                        }
+                        None => f.step(l.s, l.q, alpha, old.speed, dt)?,
+                    };
+                    if centred {
+                        cut = f.position_box(s, q);
+                    }
+                    return Some(Local { lane: l.lane, s, r: f.r_of(s, q), q });
+                }
                 let (s, r) = match law.and_then(|law| {
                     local::step_centred(lane, (l.s, l.r), old.heading, old.speed, &law, dt)
                 }) {
@@ -660,16 +700,15 @@ impl IntervalScene {
                     }
                     None => local::step(lane, l.s, l.r, alpha, old.speed, dt)?,
                 };
-                Some(Local { lane: l.lane, s, r })
+                if centred {
+                    cut = local::position_box(lane, s, r);
+                }
+                Some(Local { lane: l.lane, s, r, q: r })
             });
             // Centred coordinates are tighter than the box: their position box cuts it. (The
-            // plain ones are not: measured over the test suite, that cut never narrowed a box
-            // by more than 1e-6 m.)
-            if let Some(pb) = t
-                .local
-                .filter(|_| centred)
-                .and_then(|l| local::position_box(net.lane(l.lane), l.s, l.r))
-            {
+            // plain ones are not: measured over the test suite, the polar cut never narrowed a
+            // box by more than 1e-6 m.)
+            if let Some(pb) = cut.filter(|_| t.local.is_some()) {
                 b.x = b.x.intersect(pb.x).unwrap_or(b.x);
                 b.y = b.y.intersect(pb.y).unwrap_or(b.y);
             }

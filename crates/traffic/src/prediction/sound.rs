@@ -42,21 +42,11 @@ fn symmetric(m: f64) -> Interval {
     Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
 }
 
-/// Replaces bounds of magnitude below 1e-300 by ±1e-300 outwards (or 0 inwards of the sign): a
-/// sound widening. Outward rounding turns every exact 0 into ±5e-324, and products with
-/// subnormal operands or results are slow (microcode assists); 1e-300 keeps the products with
-/// the model's O(1)–O(100) factors normal.
+/// [`Interval::flush_tiny`]: outward rounding turns every exact 0 into ±5e-324, and products
+/// with subnormal operands or results are slow (microcode assists).
 #[inline]
 pub(crate) fn ftz(x: Interval) -> Interval {
-    const TINY: f64 = 1e-300;
-    let (mut lo, mut hi) = x.bounds();
-    if lo.abs() < TINY {
-        lo = if lo < 0.0 { -TINY } else { 0.0 };
-    }
-    if hi.abs() < TINY {
-        hi = if hi > 0.0 { TINY } else { 0.0 };
-    }
-    Interval::new(lo, hi).unwrap_or(x)
+    x.flush_tiny()
 }
 
 /// `(−1.5, 1.5)` rad: inside `(−π/2, π/2)`, where `sin` and `tan` are increasing.
