@@ -149,10 +149,17 @@ impl Frame {
             Dual::constant(Interval::point(cpsi).ok()?),
             Dual::constant(Interval::point(cq).ok()?),
         )?;
-        let over = eval(Dual::variable(heading, 0), Dual::variable(q, 1))?;
+        // The gradients over the box: with `u = α − θ`, `∂(L·cos u)/∂u = −L·sin u`,
+        // `∂(q + L·sin u)/∂u = L·cos u`, chained with `LateralLaw::alpha_slopes` (`∂r/∂q = 1`).
+        let r_box = if self.sine.is_some() { q - off } else { q };
+        let (alpha, da_psi, da_r) = law.alpha_slopes(heading, r_box)?;
+        let (sin, cos) = (alpha - angle).sin_cos();
+        let (dsin, dcos) = (-(vdt * sin), vdt * cos);
+        let g_s = [dsin * da_psi, dsin * da_r];
+        let g_q = [dcos * da_psi, dcos * da_r + 1.0];
         let (x, c) = ([heading, q], [cpsi, cq]);
-        let ds = centred(at.0.value, &over.0.grad, &x, &c).ok()?.intersect(over.0.value)?;
-        let q1 = centred(at.1.value, &over.1.grad, &x, &c).ok()?.intersect(over.1.value)?;
+        let ds = centred(at.0.value, &g_s, &x, &c).ok()?;
+        let q1 = centred(at.1.value, &g_q, &x, &c).ok()?;
         Some(((s + ds).inflate(m).ok()?, q1.inflate(m).ok()?))
     }
 }

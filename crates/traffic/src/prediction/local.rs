@@ -164,6 +164,33 @@ struct PolarMap<'a> {
 }
 
 impl PolarMap<'_> {
+    /// Enclosures of the gradients of `(ρ′, turn)` with respect to `(ψ, r)` over the box: with
+    /// `u = α − φ`, `A = ρ + L·cos u`, `C = L·sin u`, `ρ′ = √(A² + C²)`:
+    /// `∂ρ′/∂u = −L·ρ·sin u/ρ′`, `∂ρ′/∂ρ = A/ρ′`, `∂turn/∂u = L·(ρ·cos u + L)/ρ′²`,
+    /// `∂turn/∂ρ = −C/ρ′²`, chained with `∂ρ/∂r = −k` and [`LateralLaw::alpha_slopes`].
+    fn gradient(&self, heading: Interval, r: Interval) -> Option<([Interval; 2], [Interval; 2])> {
+        let (alpha, da_psi, da_r) = self.law.alpha_slopes(heading, r)?;
+        let rho = r * -self.direction + self.radius + self.slack;
+        let (sin, cos) = (alpha - self.phi).sin_cos();
+        let l = self.vdt;
+        let along = rho + l * cos;
+        if along.lo() <= 0.0 {
+            return None;
+        }
+        let across = l * sin;
+        let rho2 = along.sqr() + across.sqr();
+        let rho_next = rho2.sqrt().ok()?;
+        let drho_du = (-(l * rho * sin) / rho_next).ok()?;
+        let drho_drho = (along / rho_next).ok()?;
+        let dturn_du = ((l * (rho * cos + l)) / rho2).ok()?;
+        let dturn_drho = (-across / rho2).ok()?;
+        let k = -self.direction;
+        Some((
+            [drho_du * da_psi, drho_drho * k + drho_du * da_r],
+            [dturn_du * da_psi, dturn_drho * k + dturn_du * da_r],
+        ))
+    }
+
     fn eval<const N: usize>(&self, psi: Dual<N>, r: Dual<N>) -> Option<(Dual<N>, Dual<N>)> {
         let alpha = self.law.alpha(psi, r)?;
         let rho = (r * -self.direction + self.radius).shift(self.slack);
@@ -222,13 +249,11 @@ pub(crate) fn step_centred(
         Dual::constant(Interval::point(cpsi).ok()?),
         Dual::constant(Interval::point(cr).ok()?),
     )?;
-    let over = map.eval::<2>(Dual::variable(heading, 0), Dual::variable(r, 1))?;
+    let (g_rho, g_turn) = map.gradient(heading, r)?;
     let x = [heading, r];
     let c = [cpsi, cr];
-    // (The evaluation over the box is the plain enclosure: the centred one is intersected
-    // with it.)
-    let rho_next = centred(at.0.value, &over.0.grad, &x, &c).ok()?.intersect(over.0.value)?;
-    let turn = centred(at.1.value, &over.1.grad, &x, &c).ok()?.intersect(over.1.value)?;
+    let rho_next = centred(at.0.value, &g_rho, &x, &c).ok()?;
+    let turn = centred(at.1.value, &g_turn, &x, &c).ok()?;
     let r_next = ((radius - rho_next) * direction).inflate(m).ok()?;
     let s_next = (s + turn * (direction * radius)).inflate(m).ok()?;
     let w = (s_next / (direction * radius)).ok()?;
@@ -373,6 +398,47 @@ mod tests {
             q.y += v * a.sin() * dt;
             let (qs, qr) = lane.local_coordinates(q);
             prop_assert!(s1.contains(qs) && r1.contains(qr), "{s1} {r1} {qs} {qr}");
+        }
+    }
+
+    proptest! {
+        /// The hand-derived gradients of the polar map agree with forward-mode
+        /// differentiation (`Dual`) of the same map: both enclose the gradient over the box, so
+        /// every component pair overlaps.
+        #[test]
+        fn the_polar_gradients_agree_with_forward_mode(
+            s0 in 0.0..30.0f64, r0 in -3.0..3.0f64, chi in -0.3..0.3f64, v0 in 0.5..20.0f64,
+            hs in 0.0..2.0f64, hr in 0.0..1.0f64, hpsi in 0.0..0.2f64, hv in 0.0..2.0f64,
+            dir_pos in any::<bool>(),
+        ) {
+            let profile = Profile::V1_12;
+            let lane = ring(if dir_pos { 1.0 } else { -1.0 });
+            let (s, r) = (iv(s0, hs), iv(r0, hr));
+            let (heading, speed) = (iv(lane.heading_at(s0) + chi, hpsi), iv(v0 + hv, hv));
+            let theta = crate::prediction::sound::ThetaBox {
+                a: [Interval::ZERO; 3],
+                b: [iv(5.0, 0.07), iv(8.33, 1.5)],
+            };
+            let b = crate::prediction::sound::SoundBox {
+                x: Interval::ENTIRE, y: Interval::ENTIRE, heading, speed,
+            };
+            let parts = crate::prediction::sound::SteeringParts::new(&b, &lane, (s, r), profile);
+            let Some(law) = LateralLaw::new(&b, &theta, parts, r, profile) else { return Ok(()) };
+            let (_, radius, start, direction) = circle(&lane).expect("circle");
+            let vdt = speed * 0.1;
+            let w = (s / (direction * radius)).expect("radius");
+            let map = PolarMap {
+                law: &law, direction, radius, slack: iv(0.0, 1e-9), phi: w + start, vdt,
+            };
+            let (Some((g_rho, g_turn)), Some((d_rho, d_turn))) = (
+                map.gradient(heading, r),
+                map.eval::<2>(Dual::variable(heading, 0), Dual::variable(r, 1)),
+            ) else {
+                return Ok(());
+            };
+            for (a, d) in g_rho.iter().zip(d_rho.grad).chain(g_turn.iter().zip(d_turn.grad)) {
+                prop_assert!(a.overlaps(d), "{a} vs {d}");
+            }
         }
     }
 

@@ -623,6 +623,32 @@ impl LateralLaw {
         })
     }
 
+    /// Over the box `ψ ∈ psi`, `r ∈ r`: the range of the real `α(ψ, r)` and enclosures of
+    /// `∂α/∂ψ = 1 − β′·c·θ_b0·L/v` and `∂α/∂r = −β′·c·θ_b1·L/v²`, where
+    /// `β′ = dβ/dδ = (1 + t²)/(2·(1 + t²/4))` (`t = tan δ`) and `c` is the clip's slope (1
+    /// inside, 0 outside, Clarke's `[0, 1]` when the range reaches a bound). `None` as
+    /// [`LateralLaw::alpha`].
+    pub(crate) fn alpha_slopes(
+        &self,
+        psi: Interval,
+        r: Interval,
+    ) -> Option<(Interval, Interval, Interval)> {
+        let raw = (self.psi_l - self.turns - psi) * self.heading_gain + r * self.lateral_gain;
+        let clip = self.clip;
+        let c = if raw.hi() < clip.lo() || raw.lo() > clip.hi() {
+            Interval::ZERO
+        } else if clip.lo() < raw.lo() && raw.hi() < clip.hi() {
+            Interval::ONE
+        } else {
+            Interval::new(0.0, 1.0).ok()?
+        };
+        let t = tan_small(raw.clamp(clip));
+        let t2 = t.sqr();
+        let slope = (((t2 + 1.0) * 0.5) / (t2 * 0.25 + 1.0)).ok()? * c;
+        let alpha = psi + (t * 0.5).atan();
+        Some((alpha, 1.0 - slope * self.heading_gain, slope * self.lateral_gain))
+    }
+
     /// The real-arithmetic `α(ψ, r)` on duals (`None` if `tan` may meet a pole, which the clip
     /// to ±π/3 excludes).
     pub(crate) fn alpha<const N: usize>(&self, psi: Dual<N>, r: Dual<N>) -> Option<Dual<N>> {
