@@ -1,42 +1,4 @@
-//! Interval forward-mode derivatives, for centred (mean-value) forms.
-//!
-//! A [`Dual<N>`] carries an enclosure of a function's value and of its gradient with respect to
-//! `N` chosen variables, over a box. Evaluating a formula on duals built with
-//! [`Dual::variable`] (the variables' intervals) and [`Dual::constant`] (every other input)
-//! gives, for the function `f` the formula computes in real arithmetic:
-//!
-//! * `value ⊇ f(X)`, exactly as plain interval evaluation;
-//! * `grad ⊇ ∂f(ξ)` for every `ξ` in the box, where `∂f` is the gradient where `f` is
-//!   differentiable and Clarke's generalized gradient at the kinks of [`Dual::clamp`] (every
-//!   operation here is locally Lipschitz on its domain, and the chain rule holds for Clarke
-//!   gradients as an inclusion, which the interval products enclose).
-//!
-//! By the mean-value theorem (Lebourg's, for Lipschitz functions, on the segment from `c` to
-//! `x`, which stays in the box), `f(x) ∈ f(c) + grad · (x − c)` for every `x`, `c` in the box:
-//! [`centred`] evaluates that bound. Unlike the plain interval evaluation, whose width grows
-//! with every repeated occurrence of a variable (the dependency problem), the centred form's
-//! width is `Σ |∂f/∂xᵢ|·wᵢ` plus second-order terms: a formula in which a variable appears
-//! several times with cancelling effects (a feedback law and the state it feeds back) keeps
-//! that cancellation.
-//!
-//! ```
-//! use interval::{Dual, Interval, centred};
-//!
-//! // f(x) = x − x²/4 on [0.9, 1.1]: the plain evaluation forgets that both terms are the
-//! // same x.
-//! let x = Interval::new(0.9, 1.1)?;
-//! let f = |x: Dual<1>| x - x.sqr() * 0.25;
-//! let plain = f(Dual::variable(x, 0)).value;
-//! let c = 1.0;
-//! let at_c = f(Dual::constant(Interval::point(c)?)).value;
-//! let tight = centred(at_c, &f(Dual::variable(x, 0)).grad, &[x], &[c])?;
-//! assert!(tight.width() < plain.width() / 2.0);
-//! for k in 0..=10 {
-//!     let p = 0.9 + 0.02 * f64::from(k);
-//!     assert!(tight.contains(p - p * p / 4.0));
-//! }
-//! # Ok::<(), interval::IntervalError>(())
-//! ```
+//! Interval forward-mode derivatives, for centred (mean-value) forms: see [`Dual`].
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -48,8 +10,45 @@ const ZERO_TO_ONE: Interval = match Interval::new(0.0, 1.0) {
     Err(_) => Interval::UNIT,
 };
 
-/// An enclosure of a function's value and gradient (with respect to `N` variables) over a box;
-/// see the [module docs](self).
+/// An enclosure of a function's value and gradient (with respect to `N` variables) over a box,
+/// for centred (mean-value) forms.
+///
+/// Evaluating a formula on duals built with [`Dual::variable`] (the variables' intervals) and
+/// [`Dual::constant`] (every other input) gives, for the function `f` the formula computes in
+/// real arithmetic:
+///
+/// * `value ⊇ f(X)`, exactly as plain interval evaluation;
+/// * `grad ⊇ ∂f(ξ)` for every `ξ` in the box, where `∂f` is the gradient where `f` is
+///   differentiable and Clarke's generalized gradient at the kinks of [`Dual::clamp`] (every
+///   operation here is locally Lipschitz on its domain, and the chain rule holds for Clarke
+///   gradients as an inclusion, which the interval products enclose).
+///
+/// By the mean-value theorem (Lebourg's, for Lipschitz functions, on the segment from `c` to
+/// `x`, which stays in the box), `f(x) ∈ f(c) + grad · (x − c)` for every `x`, `c` in the box:
+/// [`centred`] evaluates that bound. Unlike the plain interval evaluation, whose width grows
+/// with every repeated occurrence of a variable (the dependency problem), the centred form's
+/// width is `Σ |∂f/∂xᵢ|·wᵢ` plus second-order terms: a formula in which a variable appears
+/// several times with cancelling effects (a feedback law and the state it feeds back) keeps
+/// that cancellation.
+///
+/// ```
+/// use interval::{Dual, Interval, centred};
+///
+/// // f(x) = x − x²/4 on [0.9, 1.1]: the plain evaluation forgets that both terms are the
+/// // same x.
+/// let x = Interval::new(0.9, 1.1)?;
+/// let f = |x: Dual<1>| x - x.sqr() * 0.25;
+/// let plain = f(Dual::variable(x, 0)).value;
+/// let c = 1.0;
+/// let at_c = f(Dual::constant(Interval::point(c)?)).value;
+/// let tight = centred(at_c, &f(Dual::variable(x, 0)).grad, &[x], &[c])?;
+/// assert!(tight.width() < plain.width() / 2.0);
+/// for k in 0..=10 {
+///     let p = 0.9 + 0.02 * f64::from(k);
+///     assert!(tight.contains(p - p * p / 4.0));
+/// }
+/// # Ok::<(), interval::IntervalError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dual<const N: usize> {
     /// Encloses the function's values over the box.
@@ -246,7 +245,7 @@ impl<const N: usize> Mul<f64> for Dual<N> {
 
 /// The centred form `f(c) + Σ gradᵢ · (Xᵢ − cᵢ)`: with `at_centre ⊇ f(c)` and `grad` the
 /// gradient enclosure of `f` over the box `x` (which must contain the centre `c`), it encloses
-/// `f` over the box (see the [module docs](self)).
+/// `f` over the box (see [`Dual`]).
 ///
 /// # Errors
 /// [`IntervalError::InvalidBounds`] if a centre is NaN or outside its interval.

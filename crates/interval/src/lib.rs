@@ -91,6 +91,15 @@
 //! ([`IntervalVec2::from_corners`] from a `DVec2` pair and back); [`PointMatrix`] times an
 //! interval vector uses the exact per-row p/n form `A⁺x̲ − A⁻x̄ ≤ Ax ≤ A⁺x̄ − A⁻x̲`.
 //!
+//! # Centred forms
+//!
+//! Plain interval evaluation forgets that two occurrences of a variable are the same number (a
+//! feedback law and the state it feeds back, say), so its width adds up where the real values
+//! cancel. [`Dual<N>`] carries an enclosure of a formula's gradient with respect to `N` chosen
+//! variables over a box (forward mode, Clarke's gradient at a clamp's kinks), and [`centred`]
+//! evaluates the mean-value form `f(c) + ∇f(X)·(X − c)`, whose width keeps the cancellation
+//! (see the [`Dual`] docs for an example).
+//!
 //! # Verification
 //!
 //! * proptest containment properties for every operation (10 000 cases per operator, inputs

@@ -231,18 +231,22 @@ use crate::vehicle::Vehicle;
 ///
 /// | step | point | sound interval | ratio | compat observer | ratio |
 /// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.55 µs | 4.76 µs | 8.7× (6.0×) | 2.04 µs | 3.7× (3.4×) |
-/// | decision (15 frames), 2018 | 7.2 µs | 74.4 µs | 10.3× (7.4×) | 29.7 µs | 4.1× (3.7×) |
-/// | frame, 1.12.1 | 0.68 µs | 6.16 µs | 9.0× (6.4×) | 2.34 µs | 3.4× (3.1×) |
-/// | decision (15 frames), 1.12.1 | 8.8 µs | 89.6 µs | 10.1× (7.0×) | 35.1 µs | 4.0× (3.4×) |
+/// | frame, 2018 | 0.56 µs | 5.39 µs | 9.6× (6.1×) | 2.02 µs | 3.6× (3.4×) |
+/// | decision (15 frames), 2018 | 7.4 µs | 76.1 µs | 10.3× (7.6×) | 29.1 µs | 3.9× (3.7×) |
+/// | frame, 1.12.1 | 0.67 µs | 9.32 µs | 13.9× (9.5×) | 2.32 µs | 3.5× (3.1×) |
+/// | decision (15 frames), 1.12.1 | 8.8 µs | 133 µs | 15.1× (10.3×) | 34.9 µs | 4.0× (3.4×) |
 ///
 /// The interval step includes the nominal point step. The target of at most 3× is missed.
 /// Where the instructions go (2018 frame): the heading step's endpoint evaluations
 /// (`heading_step`, ≈ 17 %), the carried polar coordinates (≈ 16 %), the nominal scene
 /// (≈ 17 %), the steering law (≈ 8 %), the kinematics (≈ 7 %), the closest-lane sets (≈ 7 %),
-/// the interval local coordinates of boxes on lanes (≈ 5 %, memoised per decision phase). Before the decision sets the same step cost 4.60 / 67.4 /
-/// 5.83 / 84.9 µs, and the first, looser version (no heading or polar tightening, not sound
-/// over the discrete decisions) 2.13 / 34.3 / 2.80 / 43.5 µs (2.8× / 4.3× / 3.7× / 4.1×).
+/// the interval local coordinates of boxes on lanes (≈ 5 %, memoised per decision phase). In
+/// 1.12.1 the centred steps of the carried coordinates cost ≈ 7,500 instructions per vehicle
+/// and frame (32 % of the frame): the price of boxes 25× narrower at 2 s (see above). Before
+/// the centred step (commit `57802cf`) the 1.12.1 figures were 6.16 µs / 89.6 µs (9.0× /
+/// 10.1×); before the decision sets the step cost 4.60 / 67.4 / 5.83 / 84.9 µs, and the
+/// first, looser version (no heading or polar tightening, not sound over the discrete
+/// decisions) 2.13 / 34.3 / 2.80 / 43.5 µs (2.8× / 4.3× / 3.7× / 4.1×).
 /// `docs/benchmarks.md` lists what was optimised and what was tried and dropped.
 ///
 /// # Example
