@@ -138,7 +138,8 @@ impl Frame {
         let e_r = 4.0 * f64::EPSILON * (q.mag() + off.mag());
         let off = off.inflate(e_r).ok()?;
         let angle = Interval::point(self.heading).ok()?.inflate(law.e_alpha + m).ok()?;
-        let eval = |psi: Dual<2>, q: Dual<2>| -> Option<(Dual<2>, Dual<2>)> {
+        // The map at the centre (every other input an interval).
+        let eval = |psi: Dual<0>, q: Dual<0>| -> Option<(Dual<0>, Dual<0>)> {
             let r = if self.sine.is_some() { q.shift(-off) } else { q };
             let alpha = law.alpha(psi, r)?;
             let (sin, cos) = alpha.shift(-angle).sin_cos();
@@ -220,22 +221,11 @@ mod tests {
             // One step.
             let psi0 = lane.heading_at(ps) + chi;
             let (heading, speed) = (iv(psi0, hpsi), iv(v0 + hv, hv));
-            let (psi, v) = (at(2, heading), at(3, speed));
             let tb = [iv(t0 * (1.0 + wt / 2.0), t0 * wt / 2.0), iv(t1 * (1.0 + wt / 2.0), t1 * wt / 2.0)];
             let theta_b = [at(4, tb[0]), at(5, tb[1])];
-            let net = crate::network::RoadNetwork::straight_road(1, 100.0, None);
-            let mut veh = crate::Vehicle::new(&net, profile, p, psi, v, crate::Behavior::Idm);
-            veh.heading = psi;
-            veh.speed = v;
-            let d = veh.linear_steering_at(theta_b, &lane, ps, pr, profile);
-            let a = match profile {
-                Profile::V2018 => psi,
-                Profile::V1_12 => psi + (0.5 * d.tan()).atan(),
-            };
             let dt = 1.0 / 15.0;
-            let mut q = p;
-            q.x += v * a.cos() * dt;
-            q.y += v * a.sin() * dt;
+            let psi_v = (at(2, heading), at(3, speed));
+            let q = crate::prediction::test_steered_step(&lane, p, psi_v, theta_b, profile, dt);
             let (qs, qr) = lane.local_coordinates(q);
             let b = SoundBox { x: Interval::ENTIRE, y: Interval::ENTIRE, heading, speed };
             let theta = ThetaBox { a: [Interval::ZERO; 3], b: tb };

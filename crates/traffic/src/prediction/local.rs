@@ -224,8 +224,9 @@ impl PolarMap<'_> {
 /// the real `α(ψ, r)`, which is added to the polar angle's widening; the polar step's own
 /// rounding is covered by the margins of [`step`]. `F` is Lipschitz on the box, so by the
 /// mean-value theorem `F(x) ∈ F(c) + ∂F(X)·(x − c)` for the box centre `c`, with `∂F(X)`
-/// enclosed by evaluating `F` on [`Dual`]s over the box and `F(c)` by evaluating it at the
-/// centre ([`interval::centred`]).
+/// enclosed by the interval evaluation of its hand-derived partials over the box
+/// (`PolarMap::gradient`; a test checks them against forward-mode [`Dual`] differentiation)
+/// and `F(c)` by evaluating `F` at the centre ([`interval::centred`]).
 pub(crate) fn step_centred(
     lane: &Lane,
     (s, r): (Interval, Interval),
@@ -354,8 +355,7 @@ mod tests {
 
     proptest! {
         /// The centred step (1.12.1, steering law inside) encloses the point code's next local
-        /// coordinates for every point of the boxes and every θ_b of the box, and is never
-        /// wider than the plain step by more than the rounding margins.
+        /// coordinates for every point of the boxes and every θ_b of the box.
         #[test]
         fn the_centred_step_encloses_the_point_step(
             s0 in 0.0..30.0f64, r0 in -3.0..3.0f64, chi in -0.3..0.3f64, v0 in 0.5..20.0f64,
@@ -385,17 +385,9 @@ mod tests {
             let Some((s1, r1)) = step_centred(&lane, (s_in, r_in), heading, speed, &law, dt) else {
                 return Ok(());
             };
-            let (psi, v) = (at(2, heading), at(3, speed));
             let theta_b = [at(4, tb[0]), at(5, tb[1])];
-            let net = crate::network::RoadNetwork::straight_road(1, 100.0, None);
-            let mut veh = crate::Vehicle::new(&net, profile, p, psi, v, crate::Behavior::Idm);
-            veh.heading = psi;
-            veh.speed = v;
-            let d = veh.linear_steering_at(theta_b, &lane, ps, pr, profile);
-            let a = psi + (0.5 * d.tan()).atan();
-            let mut q = p;
-            q.x += v * a.cos() * dt;
-            q.y += v * a.sin() * dt;
+            let psi_v = (at(2, heading), at(3, speed));
+            let q = crate::prediction::test_steered_step(&lane, p, psi_v, theta_b, profile, dt);
             let (qs, qr) = lane.local_coordinates(q);
             prop_assert!(s1.contains(qs) && r1.contains(qr), "{s1} {r1} {qs} {qr}");
         }

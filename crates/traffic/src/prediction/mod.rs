@@ -16,6 +16,29 @@ mod lpv;
 mod scene;
 mod sound;
 
+/// The point code's next position of a linear vehicle at `p` (heading `psi`, speed `v`) that
+/// steers towards `lane` with gains `theta_b`: its steering law and kinematics
+/// (`Vehicle::integrate`), one step of `dt`; the prediction modules' unit tests compare their
+/// enclosures with it.
+#[cfg(test)]
+fn test_steered_step(
+    lane: &crate::Lane,
+    p: glam::DVec2,
+    (psi, v): (f64, f64),
+    theta_b: [f64; 2],
+    profile: crate::Profile,
+    dt: f64,
+) -> glam::DVec2 {
+    let net = crate::network::RoadNetwork::straight_road(1, 100.0, None);
+    let mut veh = crate::Vehicle::new(&net, profile, p, psi, v, crate::Behavior::Idm);
+    (veh.position, veh.heading, veh.speed) = (p, psi, v);
+    let (s, r) = lane.local_coordinates(p);
+    veh.steering = veh.linear_steering_at(theta_b, lane, s, r, profile);
+    veh.acceleration = 0.0;
+    veh.integrate(dt, profile);
+    veh.position
+}
+
 /// The arc the prediction modules' unit tests share: radius 20 from 66° to 24°, around
 /// `center`, in `direction` (±1).
 #[cfg(test)]
@@ -91,8 +114,8 @@ use crate::vehicle::Vehicle;
 ///   `frame`). The carried lane is the target lane when there is one (the lane the steering
 ///   law looks at), else the nominal's current lane;
 /// * in 1.12.1 the carried coordinates are stepped by a centred (mean-value) form in `(ψ, r)`
-///   with the steering law inside (`local::step_centred`, `frame::Frame::step_centred`, on
-///   [`interval::Dual`] gradients): the direction of motion `ψ + β` depends, through the slip
+///   with the steering law inside (`local::step_centred`, `frame::Frame::step_centred`, see
+///   [`interval::centred`]): the direction of motion `ψ + β` depends, through the slip
 ///   angle, on the law, which feeds back `r` and `ψ`, and the plain step paired the largest
 ///   `r` with the `β` of the other side (the carried `r` grew by ≈ 25% per frame where every
 ///   trajectory converges). Those coordinates then cut the position box. (Plain carried
