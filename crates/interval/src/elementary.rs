@@ -79,12 +79,7 @@ fn floor_int(x: f64) -> i64 {
 /// reports whether one with `m − parity ≡ 0 (mod 4)` (a maximum) and one with
 /// `m − parity ≡ 2 (mod 4)` (a minimum) may be inside.
 fn scan_extrema(lo: f64, hi: f64, parity: i64) -> (bool, bool) {
-    // |lo·2/π| < 2^48, so the rounded quotient is off by < 0.1: one unit of padding suffices.
-    #[expect(clippy::cast_possible_truncation, reason = "|x·2/π| < 2^48 fits in i64")]
-    let (m0, m1) = (
-        (lo * std::f64::consts::FRAC_2_PI).floor() as i64 - 1,
-        (hi * std::f64::consts::FRAC_2_PI).ceil() as i64 + 1,
-    );
+    let (m0, m1) = candidates(lo, hi);
     let (mut has_max, mut has_min) = (false, false);
     for m in m0..=m1 {
         let k = (m - parity).rem_euclid(4);
@@ -101,6 +96,34 @@ fn scan_extrema(lo: f64, hi: f64, parity: i64) -> (bool, bool) {
         }
     }
     (has_max, has_min)
+}
+
+/// The range of integers `m` whose `m·π/2` may lie in `[lo, hi]` (finite,
+/// `|·| ≤ REDUCTION_LIMIT`): `|lo·2/π| < 2^48`, so the rounded quotient is off by < 0.1 and
+/// one unit of padding suffices (`⌈x⌉ = −⌊−x⌋`, without libm).
+fn candidates(lo: f64, hi: f64) -> (i64, i64) {
+    (
+        floor_int(lo * std::f64::consts::FRAC_2_PI) - 1,
+        -floor_int(-(hi * std::f64::consts::FRAC_2_PI)) + 1,
+    )
+}
+
+/// For `[lo, hi]` (finite, `|·| ≤ REDUCTION_LIMIT`): whether some `m·π/2` with `m ≡ k (mod 4)`
+/// may lie inside, for `k = 0..4` (`cos` has its maxima at `k = 0` and minima at `k = 2`,
+/// `sin` at `k = 1` and `k = 3`). The same exact tests as [`scan_extrema`], for both
+/// functions in one pass.
+fn scan_quadrants(lo: f64, hi: f64) -> [bool; 4] {
+    let (m0, m1) = candidates(lo, hi);
+    let mut hit = [false; 4];
+    for m in m0..=m1 {
+        #[expect(clippy::cast_precision_loss, reason = "|m| < 2^53 is exact")]
+        if multiple_of_half_pi_may_meet(m as f64, lo, hi) {
+            #[expect(clippy::cast_possible_truncation, reason = "in 0..4")]
+            let k = m.rem_euclid(4) as usize;
+            hit[k] = true;
+        }
+    }
+    hit
 }
 
 /// Shared body of `sin` (parity 1) and `cos` (parity 0).
@@ -179,17 +202,16 @@ impl Interval {
             || self.is_point()
             || hi - lo >= std::f64::consts::TAU
             || self.mag() > REDUCTION_LIMIT
-            || !inside_one_quadrant(lo, hi)
         {
             return (self.sin(), self.cos());
         }
-        let monotone = |a: f64, b: f64| {
-            Self::new_unchecked(
-                down_by(a.min(b), LIBM_ULPS).max(-1.0),
-                up_by(a.max(b), LIBM_ULPS).min(1.0),
-            )
+        let bounded = |a: f64, b: f64, max: bool, min: bool| {
+            let lo = if min { -1.0 } else { down_by(a.min(b), LIBM_ULPS).max(-1.0) };
+            let hi = if max { 1.0 } else { up_by(a.max(b), LIBM_ULPS).min(1.0) };
+            Self::new_unchecked(lo, hi)
         };
-        (monotone(lo.sin(), hi.sin()), monotone(lo.cos(), hi.cos()))
+        let hit = if inside_one_quadrant(lo, hi) { [false; 4] } else { scan_quadrants(lo, hi) };
+        (bounded(lo.sin(), hi.sin(), hit[1], hit[3]), bounded(lo.cos(), hi.cos(), hit[0], hit[2]))
     }
 
     /// `{tan x : x ∈ self}` for an interval between two consecutive poles.
@@ -447,6 +469,36 @@ mod tests {
                 proptest::prop_assert_eq!(scan_extrema(lo, hi, 0), (false, false), "{} {}", lo, hi);
                 proptest::prop_assert_eq!(scan_extrema(lo, hi, 1), (false, false), "{} {}", lo, hi);
             }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20_000))]
+        /// The one-pass scan of `sin_cos` finds exactly the extrema of the two per-function
+        /// scans, its candidate range is the `floor`/`ceil` one, and `sin_cos` is bound for
+        /// bound `(sin, cos)`, on intervals that start or end within ±20,000 ulps of a multiple
+        /// of π/2 and span up to several of them.
+        #[test]
+        fn the_joint_scan_agrees_with_the_scans(
+            k in -100_000i64..100_000, d in -20_000i64..=20_000, w in 0.0..2.0f64,
+            e in -50i32..3, side in proptest::bool::ANY,
+            scale in proptest::sample::select(vec![1.0, 1e3, 1e9]),
+        ) {
+            #[expect(clippy::cast_precision_loss, reason = "the rounding only moves m")]
+            let m = nudge(k as f64 * scale * FRAC_PI_2_F64, d);
+            let width = w * 2f64.powi(e);
+            let (lo, hi) = if side { (m, m + width) } else { (m - width, m) };
+            let hit = scan_quadrants(lo, hi);
+            proptest::prop_assert_eq!(scan_extrema(lo, hi, 0), (hit[0], hit[2]), "{} {}", lo, hi);
+            proptest::prop_assert_eq!(scan_extrema(lo, hi, 1), (hit[1], hit[3]), "{} {}", lo, hi);
+            #[expect(clippy::cast_possible_truncation, reason = "|x·2/π| < 2^48")]
+            let want = (
+                (lo * std::f64::consts::FRAC_2_PI).floor() as i64 - 1,
+                (hi * std::f64::consts::FRAC_2_PI).ceil() as i64 + 1,
+            );
+            proptest::prop_assert_eq!(candidates(lo, hi), want);
+            let x = Interval::new(lo, hi).expect("ordered");
+            proptest::prop_assert_eq!(x.sin_cos(), (x.sin(), x.cos()), "{}", x);
         }
     }
 
