@@ -139,7 +139,16 @@ pub(crate) fn wrap_turns(a: Interval) -> Option<(Interval, Interval)> {
         return None;
     }
     let t = a + PI;
-    let q = (t.lo() / TAU).floor();
+    // ⌊x⌋, with the two common cases without libm's `floor` (no rounding instruction on
+    // baseline x86-64).
+    let x = t.lo() / TAU;
+    let q = if (0.0..1.0).contains(&x) {
+        0.0
+    } else if (-1.0..0.0).contains(&x) {
+        -1.0
+    } else {
+        x.floor()
+    };
     if !q.is_finite() {
         return None;
     }
