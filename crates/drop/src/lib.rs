@@ -137,5 +137,5 @@ mod tree;
 
 pub use config::{Budget, LeafSelection, PlannerConfig, TerminalLeaves};
 pub use error::PlanError;
-pub use planner::{Decision, Model, Planner, discount};
+pub use planner::{Decision, Model, Planner, PlannerFor, discount};
 pub use tree::{NodeRef, Tree};

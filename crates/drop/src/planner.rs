@@ -113,19 +113,26 @@ pub fn discount(gamma: f64, depth: usize) -> f64 {
 /// DROP (OPD when given one model), owning its tree so that buffers are reused across decisions.
 ///
 /// See the crate documentation for the algorithm, its values and its tie-breaking rules.
-pub struct Planner<P: DeterministicMdp> {
+///
+/// It is generic over the state and action types rather than over the MDP, so that one planner
+/// (and its buffers) serves every MDP with those types, including MDPs that borrow data and
+/// only live for one planning call.
+pub struct Planner<S, A> {
     config: PlannerConfig,
     budget: usize,
-    arena: Arena<P::State, P::Action>,
+    arena: Arena<S, A>,
     heap: BinaryHeap<Candidate>,
     leaves: Vec<u32>,
-    actions: Vec<P::Action>,
-    other_actions: Vec<P::Action>,
+    actions: Vec<A>,
+    other_actions: Vec<A>,
     expanded: usize,
     max_depth: usize,
 }
 
-impl<P: DeterministicMdp> Planner<P> {
+/// The planner for an MDP type's states and actions.
+pub type PlannerFor<P> = Planner<<P as DeterministicMdp>::State, <P as DeterministicMdp>::Action>;
+
+impl<S: Clone, A: Copy + Eq + std::fmt::Debug> Planner<S, A> {
     /// A planner with the given settings.
     ///
     /// # Errors
@@ -160,7 +167,7 @@ impl<P: DeterministicMdp> Planner<P> {
     /// The tree grown by the last planning call (empty before the first). After a call that
     /// returned an error, the tree is partial and only good for debugging.
     #[must_use]
-    pub fn tree(&self) -> Tree<'_, P::Action> {
+    pub fn tree(&self) -> Tree<'_, A> {
         self.arena.view()
     }
 
@@ -184,7 +191,10 @@ impl<P: DeterministicMdp> Planner<P> {
     /// models that are not terminal there); [`PlanError::NoActions`] for a non-terminal state
     /// without actions; [`PlanError::RewardOutOfRange`] for a reward outside \[0, 1\];
     /// [`PlanError::TreeTooLarge`] past 2³² − 1 nodes.
-    pub fn plan(&mut self, models: &[Model<'_, P>]) -> Result<Decision<P::Action>, PlanError> {
+    pub fn plan<P: DeterministicMdp<State = S, Action = A>>(
+        &mut self,
+        models: &[Model<'_, P>],
+    ) -> Result<Decision<A>, PlanError> {
         self.plan_observed(models, |_| {})
     }
 
@@ -193,13 +203,14 @@ impl<P: DeterministicMdp> Planner<P> {
     ///
     /// # Errors
     /// As [`Planner::plan`].
-    pub fn plan_observed<F>(
+    pub fn plan_observed<P, F>(
         &mut self,
         models: &[Model<'_, P>],
         mut observe: F,
-    ) -> Result<Decision<P::Action>, PlanError>
+    ) -> Result<Decision<A>, PlanError>
     where
-        F: FnMut(&Tree<'_, P::Action>),
+        P: DeterministicMdp<State = S, Action = A>,
+        F: FnMut(&Tree<'_, A>),
     {
         if models.is_empty() {
             return Err(PlanError::NoModels);
@@ -223,7 +234,7 @@ impl<P: DeterministicMdp> Planner<P> {
     /// the default rule (first in action order); a seeded random rule like the authors' is
     /// `|t| rng.random_range(0..t)` with the caller's generator. `None` before the first
     /// successful planning call.
-    pub fn decide_with(&self, mut pick: impl FnMut(usize) -> usize) -> Option<Decision<P::Action>> {
+    pub fn decide_with(&self, mut pick: impl FnMut(usize) -> usize) -> Option<Decision<A>> {
         let tree = self.arena.view();
         let root = tree.root()?;
         let mut sequence = Vec::with_capacity(self.max_depth + 1);
@@ -244,7 +255,7 @@ impl<P: DeterministicMdp> Planner<P> {
     }
 
     /// Clears the tree (keeping its buffers) and puts the root in it.
-    fn reset(&mut self, models: &[Model<'_, P>]) {
+    fn reset<P: DeterministicMdp<State = S, Action = A>>(&mut self, models: &[Model<'_, P>]) {
         self.arena.clear(models.len());
         self.heap.clear();
         self.leaves.clear();
@@ -302,7 +313,11 @@ impl<P: DeterministicMdp> Planner<P> {
 
     /// Expands `leaf` under every model and backs the values up to the root. Returns false if the
     /// leaf, terminal in every model, has no action and was closed instead.
-    fn expand(&mut self, leaf: usize, models: &[Model<'_, P>]) -> Result<bool, PlanError> {
+    fn expand<P: DeterministicMdp<State = S, Action = A>>(
+        &mut self,
+        leaf: usize,
+        models: &[Model<'_, P>],
+    ) -> Result<bool, PlanError> {
         let m_count = models.len();
         let depth = self.arena.nodes[leaf].depth as usize;
         let base = leaf * m_count;
@@ -477,7 +492,7 @@ mod tests {
         }
     }
 
-    fn planner(n: usize) -> Planner<Toy> {
+    fn planner(n: usize) -> PlannerFor<Toy> {
         Planner::new(PlannerConfig::new(0.5, Budget::Expansions(n))).expect("valid config")
     }
 

@@ -23,7 +23,7 @@
 
 use std::time::Instant;
 
-use drop::{Budget as DropBudget, Decision, Model, PlanError, Planner, PlannerConfig};
+use drop::{Budget as DropBudget, Decision, Model, PlanError, Planner, PlannerConfig, PlannerFor};
 use mdp::{MdpError, checked_step};
 use traffic::{
     CollisionTest, DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene, MetaAction,
@@ -113,8 +113,8 @@ impl EpisodeRunner for RoundaboutRunner {
 pub struct Agent {
     models_kind: ModelSet,
     env: Roundabout,
-    planner: Planner<Roundabout>,
-    interval: Option<(IntervalRoundabout, Planner<IntervalRoundabout>)>,
+    planner: PlannerFor<Roundabout>,
+    interval: Option<(IntervalRoundabout, PlannerFor<IntervalRoundabout>)>,
     behaviour_box: ParamBox,
     rng: SceneRng,
     models: Vec<Scene>,

@@ -50,13 +50,13 @@ where
 ///
 /// The returned policy is the planner's best action sequence (the max-u path), and its
 /// surrogate value is re-evaluated with [`evaluate`] so that it carries the downward rounding
-/// that makes Property 1 exact.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct OptimisticSearch {
-    config: PlannerConfig,
+/// that makes Property 1 exact. The search owns its planner (hull type `H`, action type `A`),
+/// so its tree's buffers are reused from one search to the next.
+pub struct OptimisticSearch<H, A> {
+    planner: Planner<H, A>,
 }
 
-impl OptimisticSearch {
+impl<H: Clone, A: Copy + Eq + std::fmt::Debug> OptimisticSearch<H, A> {
     /// Optimistic planning with discount `gamma` and `expansions` node expansions.
     ///
     /// # Errors
@@ -70,17 +70,22 @@ impl OptimisticSearch {
     /// # Errors
     /// [`IrcError::Planner`] if the configuration is invalid.
     pub fn with_config(config: PlannerConfig) -> Result<Self, IrcError> {
-        config.validate()?;
-        Ok(Self { config })
+        Ok(Self { planner: Planner::new(config)? })
     }
 
     /// The planner configuration.
     pub fn config(&self) -> &PlannerConfig {
-        &self.config
+        self.planner.config()
     }
 }
 
-impl<S> PolicySearch<S> for OptimisticSearch
+impl<H, A> std::fmt::Debug for OptimisticSearch<H, A> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("OptimisticSearch").finish_non_exhaustive()
+    }
+}
+
+impl<S> PolicySearch<S> for OptimisticSearch<S::Hull, S::Action>
 where
     S: FiniteActions,
     S::Action: Eq,
@@ -93,10 +98,10 @@ where
         initial: &S::Hull,
     ) -> Result<SearchOutcome<Self::Policy>, IrcError> {
         let mdp = IntervalMdp::new(system);
-        let mut planner = Planner::new(self.config)?;
-        let decision = planner.plan(&[Model::new(&mdp, initial)])?;
+        let decision = self.planner.plan(&[Model::new(&mdp, initial)])?;
         let policy = ActionSequence::new(decision.sequence).map_err(|_| IrcError::NoActions)?;
-        let config = SurrogateConfig::new(self.config.gamma, policy.actions().len())?;
+        let gamma = self.planner.config().gamma;
+        let config = SurrogateConfig::new(gamma, policy.actions().len())?;
         let surrogate = evaluate(system, initial, &policy, config)?.value;
         Ok(SearchOutcome { policy, surrogate, evaluations: decision.expansions })
     }

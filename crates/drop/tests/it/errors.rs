@@ -1,6 +1,6 @@
 //! Every error a caller can cause is reported as a value naming what was wrong.
 
-use drop::{Budget, Model, PlanError, Planner, PlannerConfig};
+use drop::{Budget, Model, PlanError, Planner, PlannerConfig, PlannerFor};
 use mdp::{DeterministicMdp, Outcome};
 
 /// Offers `shallow` actions above `switch` depth and `deep` ones from it on; pays `pay` on every
@@ -41,18 +41,18 @@ impl DeterministicMdp for Scripted {
     }
 }
 
-fn planner(n: usize) -> Planner<Scripted> {
+fn planner(n: usize) -> PlannerFor<Scripted> {
     Planner::new(PlannerConfig::new(0.8, Budget::Expansions(n))).expect("valid config")
 }
 
 #[test]
 fn no_model_is_an_error() {
-    assert_eq!(planner(5).plan(&[]), Err(PlanError::NoModels));
+    assert_eq!(planner(5).plan::<Scripted>(&[]), Err(PlanError::NoModels));
 }
 
 #[test]
 fn bad_configs_are_refused_with_the_value() {
-    let new = |gamma, budget| Planner::<Scripted>::new(PlannerConfig::new(gamma, budget)).err();
+    let new = |gamma, budget| PlannerFor::<Scripted>::new(PlannerConfig::new(gamma, budget)).err();
     assert_eq!(new(0.9, Budget::Expansions(0)), Some(PlanError::ZeroBudget { expansions: 0 }));
     assert_eq!(
         new(0.9, Budget::Authors { budget: 4, n_actions: 5 }),

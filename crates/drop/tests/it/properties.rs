@@ -1,12 +1,12 @@
 //! The paper's Lemma (robust values ordering), Theorem (regret bound) and consistency, checked
 //! against brute-force robust values on random finite deterministic MDPs.
 
-use drop::{Budget, LeafSelection, Planner, PlannerConfig, TerminalLeaves};
+use drop::{Budget, LeafSelection, Planner, PlannerConfig, PlannerFor, TerminalLeaves};
 use proptest::prelude::*;
 
 use crate::common::{Case, TOL, cases, exact_value, internal_size};
 
-fn planner(case: &Case, budget: usize) -> Planner<crate::common::TableMdp> {
+fn planner(case: &Case, budget: usize) -> PlannerFor<crate::common::TableMdp> {
     let config = PlannerConfig::new(case.gamma, Budget::Expansions(budget))
         .with_terminal_leaves(case.terminal_leaves);
     Planner::new(config).expect("valid config")
@@ -113,7 +113,7 @@ proptest! {
         let mut scan = Planner::new(config.with_leaf_selection(LeafSelection::Scan)).expect("valid");
         let (a, b) = (heap.plan(&case.models()).expect("plans"), scan.plan(&case.models()).expect("plans"));
         prop_assert_eq!(&a, &b);
-        let nodes = |p: &Planner<_>| p.tree().nodes().map(|n| (n.path(), n.u(), n.b(), n.is_leaf())).collect::<Vec<_>>();
+        let nodes = |p: &Planner<_, _>| p.tree().nodes().map(|n| (n.path(), n.u(), n.b(), n.is_leaf())).collect::<Vec<_>>();
         prop_assert_eq!(nodes(&heap), nodes(&scan));
     }
 }

@@ -1,7 +1,7 @@
 //! The planner against a naive reference of the authors' algorithm: M = 1 is OPD, M > 1 is DROP,
 //! and M copies of one model are OPD on that model.
 
-use drop::{Budget, Planner, PlannerConfig};
+use drop::{Budget, Planner, PlannerConfig, PlannerFor};
 use proptest::prelude::*;
 
 use crate::common::{Case, TableMdp, cases, reference_plan};
@@ -9,7 +9,7 @@ use crate::common::{Case, TableMdp, cases, reference_plan};
 fn plan(
     case: &Case,
     models: &[drop::Model<'_, TableMdp>],
-) -> (drop::Decision<usize>, Planner<TableMdp>) {
+) -> (drop::Decision<usize>, PlannerFor<TableMdp>) {
     let config = PlannerConfig::new(case.gamma, Budget::Expansions(case.budget))
         .with_terminal_leaves(case.terminal_leaves);
     let mut planner = Planner::new(config).expect("valid config");
@@ -52,7 +52,7 @@ proptest! {
         let (opd, opd_planner) = plan(&case, &one);
         let (drop, drop_planner) = plan(&case, &many);
         prop_assert_eq!(&opd, &drop);
-        let nodes = |p: &Planner<TableMdp>| p.tree().nodes().map(|n| (n.path(), n.u(), n.b())).collect::<Vec<_>>();
+        let nodes = |p: &PlannerFor<TableMdp>| p.tree().nodes().map(|n| (n.path(), n.u(), n.b())).collect::<Vec<_>>();
         prop_assert_eq!(nodes(&opd_planner), nodes(&drop_planner));
     }
 

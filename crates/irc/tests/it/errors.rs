@@ -62,9 +62,10 @@ fn surrogate_settings_are_validated() {
 
 #[test]
 fn optimistic_search_settings_are_validated() {
-    assert!(matches!(OptimisticSearch::new(1.5, 10), Err(IrcError::Planner(_))));
-    assert!(matches!(OptimisticSearch::new(0.9, 0), Err(IrcError::Planner(_))));
-    let msg = OptimisticSearch::new(1.5, 10).expect_err("invalid").to_string();
+    type Search = OptimisticSearch<(), ()>;
+    assert!(matches!(Search::new(1.5, 10), Err(IrcError::Planner(_))));
+    assert!(matches!(Search::new(0.9, 0), Err(IrcError::Planner(_))));
+    let msg = Search::new(1.5, 10).expect_err("invalid").to_string();
     assert!(msg.contains("1.5"), "{msg}");
 }
 

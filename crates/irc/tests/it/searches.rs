@@ -25,7 +25,7 @@ fn brute_force_best(system: &Finite, start: &(Interval, usize), gamma: f64) -> f
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-fn full_tree_search(horizon: usize, gamma: f64) -> OptimisticSearch {
+fn full_tree_search(horizon: usize, gamma: f64) -> OptimisticSearch<(Interval, usize), Push> {
     // Expanding every non-terminal node of a ternary tree of depth `horizon` takes
     // (3^h − 1) / 2 expansions.
     let expansions = (3_usize.pow(u32::try_from(horizon).expect("small")) - 1) / 2;
@@ -69,6 +69,23 @@ fn optimistic_search_on_the_doc_example_pushes_forward_then_holds() {
     // Three pushes reach [2.4, 3.6] ∋ 3; a fourth would overshoot the uncertain box.
     assert_eq!(&found.policy.actions()[..3], &[Push::Forward; 3]);
     assert_eq!(found.surrogate, brute_force_best(&system, &start, 0.9));
+}
+
+/// One search object reused across searches (its planner keeps its buffers) finds what fresh
+/// ones find, whatever the previous search was.
+#[test]
+fn a_reused_optimistic_search_matches_fresh_ones() {
+    let system =
+        Finite { inner: UncertainGain::new(0.8, 1.2, 3.0, 2.0).expect("valid"), horizon: 5 };
+    let mut reused = full_tree_search(5, 0.9);
+    for x in [0.0, 2.5, -1.0, 0.0, 4.0] {
+        let start = (Interval::point(x).expect("finite"), 0);
+        let a = reused.search(&system, &start).expect("plans");
+        let b = full_tree_search(5, 0.9).search(&system, &start).expect("plans");
+        assert_eq!(a.policy.actions(), b.policy.actions(), "from {x}");
+        assert_eq!(a.surrogate, b.surrogate);
+        assert_eq!(a.evaluations, b.evaluations);
+    }
 }
 
 fn cem(seed: u64) -> CrossEntropy<TowardsTarget> {
