@@ -248,7 +248,7 @@ impl<const N: usize> Mul<f64> for Dual<N> {
 /// `f` over the box (see [`Dual`]).
 ///
 /// # Errors
-/// [`IntervalError::InvalidBounds`] if a centre is NaN or outside its interval.
+/// [`IntervalError::CentreOutside`] if a centre is NaN or outside its interval.
 pub fn centred<const N: usize>(
     at_centre: Interval,
     grad: &[Interval; N],
@@ -256,9 +256,9 @@ pub fn centred<const N: usize>(
     c: &[f64; N],
 ) -> Result<Interval, IntervalError> {
     let mut sum = at_centre;
-    for ((g, xi), &ci) in grad.iter().zip(x).zip(c) {
+    for (index, ((g, xi), &ci)) in grad.iter().zip(x).zip(c).enumerate() {
         if !xi.contains(ci) {
-            return Err(IntervalError::InvalidBounds { lo: ci, hi: ci });
+            return Err(IntervalError::CentreOutside { index, centre: ci, interval: *xi });
         }
         sum += (*g * (*xi - ci).flush_tiny()).flush_tiny();
     }
@@ -367,8 +367,13 @@ mod tests {
     #[test]
     fn a_centre_outside_the_box_is_an_error() {
         let x = iv(0.0, 1.0);
-        assert!(centred(pt(0.0), &[Interval::ONE], &[x], &[2.0]).is_err());
-        assert!(centred(pt(0.0), &[Interval::ONE], &[x], &[f64::NAN]).is_err());
+        let e = centred(pt(0.0), &[Interval::ONE], &[x], &[2.0]).expect_err("outside");
+        assert_eq!(e, IntervalError::CentreOutside { index: 0, centre: 2.0, interval: x });
+        assert!(e.to_string().contains("centre 2") && e.to_string().contains("[0, 1]"), "{e}");
+        assert!(matches!(
+            centred(pt(0.0), &[Interval::ONE], &[x], &[f64::NAN]),
+            Err(IntervalError::CentreOutside { index: 0, .. })
+        ));
         assert_eq!(Dual::<1>::variable(x, 3).grad, [Interval::ZERO]);
     }
 }

@@ -32,6 +32,18 @@ pub enum IntervalError {
         /// Its upper bound.
         hi: f64,
     },
+    /// A centred form's centre is not a point of its box (or is NaN).
+    #[error(
+        "centre {centre} of variable {index} is outside its interval {interval}: expected a point of the interval"
+    )]
+    CentreOutside {
+        /// Index of the offending variable.
+        index: usize,
+        /// The offending centre.
+        centre: f64,
+        /// The variable's interval.
+        interval: Interval,
+    },
     /// A hull of no values was requested.
     #[error("the hull of an empty list of values is empty: expected at least one value")]
     EmptyHull,
