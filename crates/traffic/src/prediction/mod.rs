@@ -254,18 +254,18 @@ use crate::vehicle::Vehicle;
 ///
 /// | step | point | sound interval | ratio | compat observer | ratio |
 /// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.56 µs | 5.39 µs | 9.6× (6.1×) | 2.02 µs | 3.6× (3.4×) |
-/// | decision (15 frames), 2018 | 7.4 µs | 76.1 µs | 10.3× (7.6×) | 29.1 µs | 3.9× (3.7×) |
-/// | frame, 1.12.1 | 0.67 µs | 9.32 µs | 13.9× (9.5×) | 2.32 µs | 3.5× (3.1×) |
-/// | decision (15 frames), 1.12.1 | 8.8 µs | 133 µs | 15.1× (10.3×) | 34.9 µs | 4.0× (3.4×) |
+/// | frame, 2018 | 0.55 µs | 4.75 µs | 8.6× (5.9×) | 2.03 µs | 3.7× (3.4×) |
+/// | decision (15 frames), 2018 | 7.2 µs | 72.1 µs | 10.0× (7.2×) | 29.6 µs | 4.1× (3.7×) |
+/// | frame, 1.12.1 | 0.69 µs | 8.90 µs | 12.9× (9.2×) | 2.30 µs | 3.3× (3.1×) |
+/// | decision (15 frames), 1.12.1 | 9.1 µs | 125 µs | 13.7× (9.9×) | 35.1 µs | 3.9× (3.4×) |
 ///
 /// The interval step includes the nominal point step. The target of at most 3× is missed.
 /// Where the instructions go (2018 frame): the heading step's endpoint evaluations
 /// (`heading_step`, ≈ 17 %), the carried polar coordinates (≈ 16 %), the nominal scene
 /// (≈ 17 %), the steering law (≈ 8 %), the kinematics (≈ 7 %), the closest-lane sets (≈ 7 %),
 /// the interval local coordinates of boxes on lanes (≈ 5 %, memoised per decision phase). In
-/// 1.12.1 the centred steps of the carried coordinates cost ≈ 7,500 instructions per vehicle
-/// and frame (32 % of the frame): the price of boxes 25× narrower at 2 s (see above). Before
+/// 1.12.1 the centred steps of the carried coordinates cost ≈ 7,000 instructions per vehicle
+/// and frame (≈ 30 % of the frame): the price of boxes 25× narrower at 2 s (see above). Before
 /// the centred step (commit `57802cf`) the 1.12.1 figures were 6.16 µs / 89.6 µs (9.0× /
 /// 10.1×); before the decision sets the step cost 4.60 / 67.4 / 5.83 / 84.9 µs, and the
 /// first, looser version (no heading or polar tightening, not sound over the discrete
