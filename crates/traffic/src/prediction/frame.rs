@@ -17,7 +17,7 @@
 use glam::DVec2;
 use interval::{Dual, Interval, centred};
 
-use super::geometry::PosBox;
+use super::geometry::{self, PosBox};
 use super::sound::{LateralLaw, ftz};
 use crate::lane::{Lane, Shape};
 
@@ -137,7 +137,12 @@ impl Frame {
         let off = self.offset(s);
         let e_r = 4.0 * f64::EPSILON * (q.mag() + off.mag());
         let off = off.inflate(e_r).ok()?;
-        let angle = Interval::point(self.heading).ok()?.inflate(law.e_alpha + m).ok()?;
+        // (The float direction vector's angle is within a few ulps of the float heading; over
+        // v·dt that is far inside the margin `m` added to the results.)
+        let angle = Interval::point(self.heading)
+            .ok()?
+            .inflate(law.e_alpha + geometry::ANGLE_MARGIN)
+            .ok()?;
         // The map at the centre (every other input an interval).
         let eval = |psi: Dual<0>, q: Dual<0>| -> Option<(Dual<0>, Dual<0>)> {
             let r = if self.sine.is_some() { q.shift(-off) } else { q };

@@ -71,8 +71,17 @@ fn margin(center: DVec2, radius: f64, rho: Interval, vdt: Interval) -> f64 {
     1e-11 * (1.0 + center.x.abs() + center.y.abs() + radius + rho.mag() + vdt.mag())
 }
 
+/// The widening of the polar angle: the rounding `margin` (a length, which covers the point
+/// code's rounding of `p − c`, a few ulps of `|p| + |c|` sideways) seen from the centre at the
+/// box's smallest radius, plus [`geometry::ANGLE_MARGIN`] for `atan2`; the whole circle when
+/// the box may reach the centre.
+fn angle_slack(margin: f64, radius: f64, rho: Interval) -> f64 {
+    let near = rho.lo().min(radius.max(1.0));
+    if near > 0.0 { margin / near + geometry::ANGLE_MARGIN } else { f64::INFINITY }
+}
+
 /// `ρ = R − k·r` and the polar angle `φ = start + s/(k·R)` (up to 2π) of every point with local
-/// coordinates in `(s, r)`, widened by `margin` (the point code's rounding).
+/// coordinates in `(s, r)`, widened by `margin` and [`angle_slack`] (the point code's rounding).
 fn polar(
     (radius, start, direction): (f64, f64, f64),
     s: Interval,
@@ -81,7 +90,7 @@ fn polar(
 ) -> Option<(Interval, Interval)> {
     let rho = (radius - r * direction).inflate(margin).ok()?;
     let w = (s / (direction * radius)).ok()?;
-    let phi = (w + start).inflate(margin / radius.max(1.0) + geometry::ANGLE_MARGIN).ok()?;
+    let phi = (w + start).inflate(angle_slack(margin, radius, rho)).ok()?;
     Some((rho, phi))
 }
 
@@ -242,8 +251,7 @@ pub(crate) fn step_centred(
     let m = margin(center, radius, rho_box, vdt);
     let slack = Interval::new(-m0, m0).ok()?;
     let w = (s / (direction * radius)).ok()?;
-    let phi =
-        (w + start).inflate(m0 / radius.max(1.0) + geometry::ANGLE_MARGIN + law.e_alpha).ok()?;
+    let phi = (w + start).inflate(angle_slack(m0, radius, rho_box) + law.e_alpha).ok()?;
     let map = PolarMap { law, direction, radius, slack, phi, vdt };
     let (cpsi, cr) = (heading.mid(), r.mid());
     let at = map.eval::<0>(
