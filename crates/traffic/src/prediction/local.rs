@@ -300,6 +300,7 @@ mod tests {
     use proptest::prelude::*;
 
     use super::*;
+    use crate::prediction::sound::{SoundBox, SteeringParts, ThetaBox};
     use crate::profile::Profile;
 
     fn ring(direction: f64) -> Lane {
@@ -319,6 +320,23 @@ mod tests {
             speed: Interval::ZERO,
         };
         crate::prediction::sound::kinematics(&b, steering, Interval::ZERO, 0.1, profile, None).1
+    }
+
+    /// A 1.12.1 box (heading, speed; local coordinates `(s, r)` on `lane`; no position) with
+    /// steering gains in `tb`, its steering parts there, and its lateral law.
+    fn law_of(
+        lane: &Lane,
+        (s, r): (Interval, Interval),
+        heading: Interval,
+        speed: Interval,
+        tb: [Interval; 2],
+    ) -> (SoundBox, ThetaBox, SteeringParts, Option<LateralLaw>) {
+        let profile = Profile::V1_12;
+        let theta = ThetaBox { a: [Interval::ZERO; 3], b: tb };
+        let b = SoundBox { x: Interval::ENTIRE, y: Interval::ENTIRE, heading, speed };
+        let parts = SteeringParts::new(&b, lane, (s, r), profile);
+        let law = LateralLaw::new(&b, &theta, parts, r, profile);
+        (b, theta, parts, law)
     }
 
     proptest! {
@@ -377,16 +395,11 @@ mod tests {
             let (s, r) = (iv(s0, hs), iv(r0, hr));
             let (heading, speed) = (iv(psi0, hpsi), iv(v0 + hv, hv));
             let tb = [iv(t0 * (1.0 + wt / 2.0), t0 * wt / 2.0), iv(t1 * (1.0 + wt / 2.0), t1 * wt / 2.0)];
-            let theta = crate::prediction::sound::ThetaBox { a: [Interval::ZERO; 3], b: tb };
             let at = |k: usize, b: Interval| b.lo() + u[k] * b.width();
             let p = lane.position(at(0, s), at(1, r));
             let (ps, pr) = lane.local_coordinates(p);
             let (s_in, r_in) = (iv(ps, 0.0).hull(s), iv(pr, 0.0).hull(r));
-            let b = crate::prediction::sound::SoundBox {
-                x: Interval::ENTIRE, y: Interval::ENTIRE, heading, speed,
-            };
-            let parts = crate::prediction::sound::SteeringParts::new(&b, &lane, (s_in, r_in), profile);
-            let Some(law) = LateralLaw::new(&b, &theta, parts, r_in, profile) else {
+            let (_, _, _, Some(law)) = law_of(&lane, (s_in, r_in), heading, speed, tb) else {
                 return Ok(());
             };
             let dt = 1.0 / 15.0;
@@ -411,19 +424,13 @@ mod tests {
             hs in 0.0..2.0f64, hr in 0.0..1.0f64, hpsi in 0.0..0.2f64, hv in 0.0..2.0f64,
             dir_pos in any::<bool>(),
         ) {
-            let profile = Profile::V1_12;
             let lane = ring(if dir_pos { 1.0 } else { -1.0 });
             let (s, r) = (iv(s0, hs), iv(r0, hr));
             let (heading, speed) = (iv(lane.heading_at(s0) + chi, hpsi), iv(v0 + hv, hv));
-            let theta = crate::prediction::sound::ThetaBox {
-                a: [Interval::ZERO; 3],
-                b: [iv(5.0, 0.07), iv(8.33, 1.5)],
+            let tb = [iv(5.0, 0.07), iv(8.33, 1.5)];
+            let (_, _, _, Some(law)) = law_of(&lane, (s, r), heading, speed, tb) else {
+                return Ok(());
             };
-            let b = crate::prediction::sound::SoundBox {
-                x: Interval::ENTIRE, y: Interval::ENTIRE, heading, speed,
-            };
-            let parts = crate::prediction::sound::SteeringParts::new(&b, &lane, (s, r), profile);
-            let Some(law) = LateralLaw::new(&b, &theta, parts, r, profile) else { return Ok(()) };
             let (_, radius, start, direction) = circle(&lane).expect("circle");
             let vdt = speed * 0.1;
             let w = (s / (direction * radius)).expect("radius");
@@ -451,18 +458,9 @@ mod tests {
         let (s, r) = (iv(10.0, 0.05), iv(0.0, 0.3));
         let heading = iv(lane.heading_at(10.0), 0.02);
         let speed = iv(16.0, 0.0);
-        let theta = crate::prediction::sound::ThetaBox {
-            a: [Interval::ZERO; 3],
-            b: [iv(5.0, 0.07), iv(8.33, 1.5)],
-        };
-        let b = crate::prediction::sound::SoundBox {
-            x: Interval::ENTIRE,
-            y: Interval::ENTIRE,
-            heading,
-            speed,
-        };
-        let parts = crate::prediction::sound::SteeringParts::new(&b, &lane, (s, r), profile);
-        let law = LateralLaw::new(&b, &theta, parts, r, profile).expect("law");
+        let (b, theta, parts, law) =
+            law_of(&lane, (s, r), heading, speed, [iv(5.0, 0.07), iv(8.33, 1.5)]);
+        let law = law.expect("law");
         let dt = 1.0 / 15.0;
         let (_, rc) = step_centred(&lane, (s, r), heading, speed, &law, dt).expect("centred");
         let steering = crate::prediction::sound::steering(&b, &theta, parts, profile);
