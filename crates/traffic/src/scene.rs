@@ -722,7 +722,7 @@ fn mean(poly: &[DVec2; 4]) -> DVec2 {
 /// 1.12.1 `handle_collisions`: coarse circle test, then the separating-axis test with swept
 /// displacement; impacts are applied at the next step (which also sets `crashed`), current
 /// overlaps crash both at once.
-fn handle_collision_sat(a: &mut Vehicle, b: &mut Vehicle, dt: f64) {
+pub(crate) fn handle_collision_sat(a: &mut Vehicle, b: &mut Vehicle, dt: f64) {
     let diagonal = (LENGTH * LENGTH + WIDTH * WIDTH).sqrt();
     let d = b.position - a.position;
     if (d.x * d.x + d.y * d.y).sqrt() > diagonal + a.speed * dt {
@@ -779,7 +779,7 @@ fn handle_collision_sat(a: &mut Vehicle, b: &mut Vehicle, dt: f64) {
 
 /// 2018 `check_collision`: skip if `a` is crashed or farther than L; rectangles scaled to 0.9;
 /// on a hit both speeds become the minimum and both crash.
-fn check_collision_2018(a: &mut Vehicle, b: &mut Vehicle) {
+pub(crate) fn check_collision_2018(a: &mut Vehicle, b: &mut Vehicle) {
     if a.crashed {
         return;
     }

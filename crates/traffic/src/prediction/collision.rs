@@ -1,9 +1,12 @@
 //! Collision tests between the exact ego and an interval vehicle: highway-env's worst-case
-//! test (spec §12.4) and a sound, conservative disc test.
+//! test (spec §12.4) and a sound, conservative separating-axis test over the box.
 
 use glam::DVec2;
 
+use interval::Interval;
+
 use super::StateBounds;
+use super::sound::SoundBox;
 use crate::profile::Profile;
 use crate::scene::rotated_rectangles_intersect;
 use crate::vehicle::{LENGTH, Vehicle, WIDTH};
@@ -11,9 +14,10 @@ use crate::vehicle::{LENGTH, Vehicle, WIDTH};
 /// Which worst-case collision test an interval scene applies after each frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum CollisionTest {
-    /// Sound: flags a collision whenever *some* position of the box could make the point
-    /// simulator's collision test fire (centre distance within the rectangles' reach, plus the
-    /// swept displacement in 1.12.1). See [`possible_collision`].
+    /// Sound: flags a collision whenever *some* state of the box could make the point
+    /// simulator's collision test fire (a separating-axis test over the box's positions,
+    /// headings and speeds, with the swept displacement in 1.12.1). See
+    /// [`possible_collision`].
     Sound,
     /// highway-env's `IntervalVehicle` worst-case test (spec §12.4), see
     /// [`worst_case_collision`]. Not sound: it uses the nominal heading.
@@ -56,29 +60,95 @@ pub fn worst_case_collision(
     )
 }
 
-/// Sound worst-case test: `true` unless **no** position of the box can collide with the ego
-/// under the profile's point test.
+/// Sound worst-case test: `true` unless **no** state of the box can collide with the ego
+/// under the profile's point test (a separating-axis test over the box, see
+/// [`rectangles_may_touch`]).
 ///
-/// Two rectangles of half-diagonal ρ can only touch when their centres are within 2ρ; the
-/// 2018 test scales both to 0.9; the 1.12.1 separating-axis test also sweeps one rectangle by
-/// the relative displacement `(v_a − v_b)·dt`, at most `(|v_ego| + max |v|)·dt` long. The test
-/// compares the distance from the ego's centre to the box with that reach (plus 1e-9 m).
+/// The 2018 test needs a corner or an edge midpoint of one rectangle (scaled to 0.9) inside the
+/// other one *mirrored about its axis* (the reference's point-in-rectangle test rotates the
+/// wrong way), so one of the two mirrored pairs must overlap; 1.12.1's `handle_collisions`
+/// (a true separating-axis test) fires when the full-size
+/// rectangles overlap, or will within `dt` once one is swept by the relative displacement
+/// `(v_a − v_b)·dt`. Both are ruled out when some edge direction of either rectangle separates
+/// the projections for every state of the box. (Until this stop the test was a disc of the
+/// rectangles' reach around the ego, which flagged a vehicle in the next lane, 4 m aside, as a
+/// possible crash.)
 #[must_use]
 pub fn possible_collision(ego: &Vehicle, bounds: &StateBounds, profile: Profile, dt: f64) -> bool {
-    let p = ego.position;
-    let gap = |lo: f64, hi: f64, x: f64| (lo.min(hi) - x).max(x - lo.max(hi)).max(0.0);
-    let dx = gap(bounds.x[0], bounds.x[1], p.x);
-    let dy = gap(bounds.y[0], bounds.y[1], p.y);
-    let distance = (dx * dx + dy * dy).sqrt();
-    let diagonal = (LENGTH * LENGTH + WIDTH * WIDTH).sqrt();
-    let reach = match profile {
-        Profile::V2018 => 0.9 * diagonal,
-        Profile::V1_12 => {
-            let v = bounds.speed[0].abs().max(bounds.speed[1].abs());
-            diagonal + (ego.speed.abs() + v) * dt
-        }
+    let point = |x: f64| Interval::point(x).unwrap_or(Interval::ENTIRE);
+    let iv = |p: [f64; 2]| Interval::new(p[0], p[1]).unwrap_or(Interval::ENTIRE);
+    let e = SoundBox {
+        x: point(ego.position.x),
+        y: point(ego.position.y),
+        heading: point(ego.heading),
+        speed: point(ego.speed),
     };
-    distance <= reach + 1e-9
+    let o = SoundBox {
+        x: iv(bounds.x),
+        y: iv(bounds.y),
+        heading: iv(bounds.heading),
+        speed: iv(bounds.speed),
+    };
+    match profile {
+        // The point test's points of one rectangle are checked against the other rectangle
+        // mirrored about its own axis (`point_in_rotated_rectangle` rotates by +α): a hit means
+        // that one of the two mirrored pairs overlaps.
+        Profile::V2018 => {
+            let mirrored = |b: &SoundBox| SoundBox { heading: -b.heading, ..*b };
+            rectangles_may_touch(&e, &mirrored(&o), 0.9, 0.0).is_some()
+                || rectangles_may_touch(&mirrored(&e), &o, 0.9, 0.0).is_some()
+        }
+        Profile::V1_12 => rectangles_may_touch(&e, &o, 1.0, dt).is_some(),
+    }
+}
+
+/// Whether two vehicles' rectangles (`scale`·L × `scale`·W, centred anywhere in the boxes `a`
+/// and `b`, with headings and speeds in their intervals) may overlap, or, for `dt > 0`, may be
+/// about to within `dt` (1.12.1's swept test, `handle_collision_sat`'s `will_intersect`); if so
+/// a bound on the impact each may get, per position component (meaningful for 1.12.1's full
+/// scale).
+///
+/// Necessary conditions of a hit: the quick reject (centres within the diagonal plus the speed
+/// times dt), and, on each of the four edge directions `n` of the two rectangles that the
+/// separating-axis test projects on, `|Δc·n| ≤ e_a(n) + e_b(n) + |disp·n|`, with `e(n)` the
+/// projected half-extent `l/2·|u·n| + w/2·|w·n|` and `disp = (v_a − v_b)·dt` (evaluated over
+/// the heading and speed intervals; 1e-9 m of slack for the point code's rounding). The
+/// impact is half the smallest overlap on those axes (on each axis at most the longer of the
+/// two projections, `2·e_a(n) + |disp·n|` or `2·e_b(n)`), and at most half of
+/// `diagonal + |disp|`.
+pub(crate) fn rectangles_may_touch(a: &SoundBox, b: &SoundBox, scale: f64, dt: f64) -> Option<f64> {
+    let (length, width) = (scale * LENGTH, scale * WIDTH);
+    let diagonal = (length * length + width * width).sqrt() * (1.0 + 1e-12);
+    let gap = |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
+    let (gx, gy) = (gap(a.x, b.x), gap(a.y, b.y));
+    let speeds = (a.speed.mag() + b.speed.mag()) * dt;
+    let reach = diagonal + a.speed.mag().max(b.speed.mag()) * dt + 1e-9;
+    if (gx * gx + gy * gy).sqrt() > reach {
+        return None;
+    }
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let ((sa, ca), (sb, cb)) = (a.heading.sin_cos(), b.heading.sin_cos());
+    // (u, w) of each rectangle: u = (cos ψ, sin ψ), w = (−sin ψ, cos ψ).
+    let axes = [(ca, sa), (-sa, ca), (cb, sb), (-sb, cb)];
+    let mut overlap = diagonal + speeds;
+    for &(nx, ny) in &axes {
+        let proj = dx * nx + dy * ny;
+        let ext = |c: Interval, s: Interval| {
+            (c * nx + s * ny).abs() * (length / 2.0) + (-s * nx + c * ny).abs() * (width / 2.0)
+        };
+        let disp = ((a.speed * ca - b.speed * cb) * nx + (a.speed * sa - b.speed * sb) * ny) * dt;
+        let (ea, eb) = (ext(ca, sa), ext(cb, sb));
+        let room = ea + eb + disp.abs();
+        if proj.mig() > room.hi() + 1e-9 {
+            return None;
+        }
+        // The overlap of two overlapping intervals is at most the longer one: the swept
+        // projection of a (2·e_a + |disp·n|) or that of b (2·e_b).
+        let longer = (ea * 2.0 + disp.abs()).hi().max((eb * 2.0).hi());
+        overlap = overlap.min(longer);
+    }
+    // The impact is half the smallest overlap over the axes, along a unit axis.
+    Some(0.5 * overlap * (1.0 + 1e-9) + 1e-9)
 }
 
 #[cfg(test)]
@@ -99,29 +169,60 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
-        /// Whenever a position of the box makes the point rectangle test fire (2018 at 0.9
-        /// scale, 1.12.1 at full scale), the sound test fires too.
+        /// Whenever a state of the box (position, heading, speed) makes the point simulator's
+        /// collision code fire against the ego (2018's `check_collision`, in both orders;
+        /// 1.12.1's `handle_collisions` with the ego first: a crash or an impact), the sound
+        /// test fires too.
         #[test]
         fn sound_test_covers_every_point_collision(
-            ex in -6.0..6.0f64, ey in -6.0..6.0f64, eh in -3.2..3.2f64,
+            ex in -6.0..6.0f64, ey in -6.0..6.0f64, eh in -3.2..3.2f64, ev in 0.0..15.0f64,
             ox in -6.0..6.0f64, oy in -6.0..6.0f64, oh in -3.2..3.2f64,
-            w in 0.0..3.0f64, h in 0.0..3.0f64, u in 0.0..1.0f64, t in 0.0..1.0f64,
+            w in 0.0..3.0f64, h in 0.0..3.0f64, hw in 0.0..0.5f64, vw in 0.0..4.0f64,
+            u in proptest::array::uniform4(0.0..1.0f64),
         ) {
-            let ego = vehicle(ex, ey, eh, 10.0);
-            let bounds = StateBounds { x: [ox, ox + w], y: [oy, oy + h], heading: [oh, oh], speed: [8.0, 12.0] };
-            let p = DVec2::new(ox + u * w, oy + t * h);
-            for (profile, scale) in [(Profile::V2018, 0.9), (Profile::V1_12, 1.0)] {
-                let hit = rotated_rectangles_intersect(
-                    (p, scale * LENGTH, scale * WIDTH, oh),
-                    (ego.position, scale * LENGTH, scale * WIDTH, ego.heading),
-                    profile,
-                );
+            let dt = 1.0 / 15.0;
+            let bounds = StateBounds {
+                x: [ox, ox + w], y: [oy, oy + h], heading: [oh, oh + hw], speed: [8.0, 8.0 + vw],
+            };
+            for profile in [Profile::V2018, Profile::V1_12] {
+                let mut ego = vehicle(ex, ey, eh, ev);
+                let mut other = vehicle(ox + u[0] * w, oy + u[1] * h, oh + u[2] * hw, 8.0 + u[3] * vw);
+                let hit = match profile {
+                    Profile::V2018 => {
+                        let (mut e2, mut o2) = (ego, other);
+                        crate::scene::check_collision_2018(&mut ego, &mut other);
+                        crate::scene::check_collision_2018(&mut o2, &mut e2);
+                        ego.crashed || o2.crashed
+                    }
+                    Profile::V1_12 => {
+                        crate::scene::handle_collision_sat(&mut ego, &mut other, dt);
+                        ego.crashed || ego.impact.is_some()
+                    }
+                };
                 if hit {
-                    prop_assert!(possible_collision(&ego, &bounds, profile, 1.0 / 15.0));
+                    prop_assert!(possible_collision(&ego, &bounds, profile, dt), "{profile:?}");
                 }
             }
             // The reference test looks at the projection of the ego on the box only.
-            let _ = worst_case_collision(&ego, &bounds, oh, Profile::V1_12);
+            let _ = worst_case_collision(&vehicle(ex, ey, eh, ev), &bounds, oh, Profile::V1_12);
+        }
+    }
+
+    /// The separating-axis test tells apart a vehicle in the next lane (4 m aside, parallel),
+    /// which the former disc test flagged, from one that overlaps.
+    #[test]
+    fn a_vehicle_in_the_next_lane_is_not_a_possible_collision() {
+        let ego = vehicle(0.0, 0.0, 0.0, 10.0);
+        let beside = StateBounds {
+            x: [-1.0, 1.0],
+            y: [4.0, 4.1],
+            heading: [-0.05, 0.05],
+            speed: [9.0, 11.0],
+        };
+        let touching = StateBounds { y: [1.5, 1.6], ..beside };
+        for profile in [Profile::V2018, Profile::V1_12] {
+            assert!(!possible_collision(&ego, &beside, profile, 1.0 / 15.0), "{profile:?}");
+            assert!(possible_collision(&ego, &touching, profile, 1.0 / 15.0), "{profile:?}");
         }
     }
 

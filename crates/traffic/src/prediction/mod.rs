@@ -231,10 +231,10 @@ use crate::vehicle::Vehicle;
 /// [`worst_case_collision`] is highway-env's test (spec §12.4): the ego's position projected
 /// on the box, rectangles at the nominal heading. highway-env 1.12.1 never calls it (only
 /// pairs i < j are checked and the ego is first); the 2018 tree does. Here it is live in both
-/// profiles ([`CollisionTest::Reference`]). [`possible_collision`] is a sound disc test
-/// ([`CollisionTest::Sound`]): it fires whenever some position of the box could trigger the
-/// point simulator's collision test, so a crash of any sampled trajectory is flagged no later
-/// than it happens.
+/// profiles ([`CollisionTest::Reference`]). [`possible_collision`] is a sound separating-axis
+/// test over the box ([`CollisionTest::Sound`]): it fires whenever some state of the box could
+/// trigger the point simulator's collision test, so a crash of any sampled trajectory is
+/// flagged no later than it happens.
 ///
 /// # The interval MDP
 ///

@@ -5,7 +5,9 @@
 use interval::Interval;
 use mdp::{DeterministicMdp, Outcome};
 
-use super::collision::{CollisionTest, possible_collision, worst_case_collision};
+use super::collision::{
+    CollisionTest, possible_collision, rectangles_may_touch, worst_case_collision,
+};
 use super::compat::{ObserverInputs, partial_step};
 use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
 use super::frame;
@@ -19,7 +21,7 @@ use crate::network::{LaneIndex, Route};
 use crate::profile::{DriverParams, LinearParams, ParamBox, Profile};
 use crate::roundabout::{DT, FRAMES_PER_DECISION, Roundabout};
 use crate::scene::Scene;
-use crate::vehicle::{Behavior, LENGTH, MetaAction, Vehicle, WIDTH};
+use crate::vehicle::{Behavior, LENGTH, MetaAction, Vehicle};
 
 /// One interval vehicle: its index in the nominal scene, its bounds, the sets of discrete
 /// states its trajectories may be in, and what the last frame decided.
@@ -67,52 +69,6 @@ struct Tracked {
     crash_step: bool,
     /// 2018: the lowest speed a crash within this frame may give after the step.
     crash_floor: Option<Interval>,
-}
-
-/// Whether two 1.12.1 vehicles, anywhere in their (post-step) boxes, may make
-/// `handle_collision_sat` fire (`intersecting` or `will_intersect`), and if so a bound on the
-/// impact each may get, per position component.
-///
-/// Necessary conditions of a hit: the quick reject (centres within the diagonal plus the speed
-/// times dt), and, on each of the four edge directions `n` of the two rectangles that the
-/// separating-axis test projects on, `|Δc·n| ≤ e_a(n) + e_b(n) + |disp·n|`, with `e(n)` the
-/// projected half-extent `L/2·|u·n| + W/2·|w·n|` and `disp = (v_a − v_b)·dt` (evaluated over
-/// the heading and speed intervals; 1e-9 m of slack for the point code's rounding). The
-/// impact is half the smallest overlap on those axes (on each axis at most the longer of the
-/// two projections, `2·e_a(n) + |disp·n|` or `2·e_b(n)`), and at most half of
-/// `diagonal + |disp|`.
-fn may_touch_1_12(a: &SoundBox, b: &SoundBox, dt: f64) -> Option<f64> {
-    let diagonal = (LENGTH * LENGTH + WIDTH * WIDTH).sqrt();
-    let gap = |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
-    let (gx, gy) = (gap(a.x, b.x), gap(a.y, b.y));
-    let speeds = (a.speed.mag() + b.speed.mag()) * dt;
-    let reach = diagonal + a.speed.mag().max(b.speed.mag()) * dt + 1e-9;
-    if (gx * gx + gy * gy).sqrt() > reach {
-        return None;
-    }
-    let (dx, dy) = (b.x - a.x, b.y - a.y);
-    let ((sa, ca), (sb, cb)) = (a.heading.sin_cos(), b.heading.sin_cos());
-    // (u, w) of each rectangle: u = (cos ψ, sin ψ), w = (−sin ψ, cos ψ).
-    let axes = [(ca, sa), (-sa, ca), (cb, sb), (-sb, cb)];
-    let mut overlap = diagonal + speeds;
-    for &(nx, ny) in &axes {
-        let proj = dx * nx + dy * ny;
-        let ext = |c: Interval, s: Interval| {
-            (c * nx + s * ny).abs() * (LENGTH / 2.0) + (-s * nx + c * ny).abs() * (WIDTH / 2.0)
-        };
-        let disp = ((a.speed * ca - b.speed * cb) * nx + (a.speed * sa - b.speed * sb) * ny) * dt;
-        let (ea, eb) = (ext(ca, sa), ext(cb, sb));
-        let room = ea + eb + disp.abs();
-        if proj.mig() > room.hi() + 1e-9 {
-            return None;
-        }
-        // The overlap of two overlapping intervals is at most the longer one: the swept
-        // projection of a (2·e_a + |disp·n|) or that of b (2·e_b).
-        let longer = (ea * 2.0 + disp.abs()).hi().max((eb * 2.0).hi());
-        overlap = overlap.min(longer);
-    }
-    // The impact is half the smallest overlap over the axes, along a unit axis.
-    Some(0.5 * overlap * (1.0 + 1e-9) + 1e-9)
 }
 
 /// What [`IntervalScene::decide`] returns.
@@ -922,7 +878,7 @@ impl IntervalScene {
             for b in a + 1..n {
                 let (pa, pb) =
                     (sound_box(&self.tracked[a].bounds), sound_box(&self.tracked[b].bounds));
-                if let Some(m) = may_touch_1_12(&pa, &pb, dt) {
+                if let Some(m) = rectangles_may_touch(&pa, &pb, 1.0, dt) {
                     for k in [a, b] {
                         let t = &mut self.tracked[k];
                         t.maybe_crashed = true;
