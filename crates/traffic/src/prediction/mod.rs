@@ -254,10 +254,10 @@ use crate::vehicle::Vehicle;
 ///
 /// | step | point | sound interval | ratio | compat observer | ratio |
 /// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.55 µs | 4.75 µs | 8.6× (5.9×) | 2.03 µs | 3.7× (3.4×) |
-/// | decision (15 frames), 2018 | 7.2 µs | 72.1 µs | 10.0× (7.2×) | 29.6 µs | 4.1× (3.7×) |
-/// | frame, 1.12.1 | 0.69 µs | 8.90 µs | 12.9× (9.2×) | 2.30 µs | 3.3× (3.1×) |
-/// | decision (15 frames), 1.12.1 | 9.1 µs | 125 µs | 13.7× (9.9×) | 35.1 µs | 3.9× (3.4×) |
+/// | frame, 2018 | 0.55 µs | 4.91 µs | 8.9× (6.2×) | 2.04 µs | 3.7× (3.4×) |
+/// | decision (15 frames), 2018 | 7.2 µs | 74.9 µs | 10.4× (7.5×) | 30.3 µs | 4.2× (3.7×) |
+/// | frame, 1.12.1 | 0.69 µs | 8.90 µs | 12.9× (9.3×) | 2.36 µs | 3.4× (3.1×) |
+/// | decision (15 frames), 1.12.1 | 9.0 µs | 127 µs | 14.0× (10.1×) | 35.8 µs | 4.0× (3.5×) |
 ///
 /// The interval step includes the nominal point step. The target of at most 3× is missed.
 /// Where the instructions go (2018 frame): the heading step's endpoint evaluations
