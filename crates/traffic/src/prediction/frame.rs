@@ -52,6 +52,8 @@ fn margin(start: DVec2, s: Interval, q: Interval, vdt: Interval) -> f64 {
 impl Frame {
     /// Encloses the point code's `(s, q)` of every point of the box (the same operations).
     pub(crate) fn coordinates_of(&self, b: PosBox) -> (Interval, Interval) {
+        // (`ftz`: a box on the lane's start coordinate would otherwise carry subnormal bounds
+        // into every product.)
         let (dx, dy) = (ftz(b.x - self.start.x), ftz(b.y - self.start.y));
         (dx * self.dir.x + dy * self.dir.y, dx * self.lat.x + dy * self.lat.y)
     }

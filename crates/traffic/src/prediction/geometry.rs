@@ -36,20 +36,13 @@ pub(crate) struct PosBox {
 /// `s` when a circular lane's box contains the centre or straddles the angle cut.
 pub(crate) fn local_coordinates(lane: &Lane, b: PosBox) -> (Interval, Interval) {
     match *lane.shape() {
-        Shape::Straight { start, .. } => {
-            let (dir, lat, _) = lane.segment();
-            // (`ftz`: a box on the lane's start coordinate would otherwise carry subnormal
-            // bounds into every product.)
-            let (dx, dy) = (ftz(b.x - start.x), ftz(b.y - start.y));
-            (dx * dir.x + dy * dir.y, dx * lat.x + dy * lat.y)
-        }
-        Shape::Sine { start, amplitude, pulsation, phase, .. } => {
-            let (dir, lat, _) = lane.segment();
-            let (dx, dy) = (ftz(b.x - start.x), ftz(b.y - start.y));
-            let s = dx * dir.x + dy * dir.y;
-            let r = dx * lat.x + dy * lat.y;
-            (s, r - amplitude * (s * pulsation + phase).sin())
-        }
+        Shape::Straight { .. } | Shape::Sine { .. } => match super::frame::frame(lane) {
+            Some(f) => {
+                let (s, q) = f.coordinates_of(b);
+                (s, f.r_of(s, q))
+            }
+            None => (Interval::ENTIRE, Interval::ENTIRE),
+        },
         Shape::Circular { center, radius, start_phase, direction, .. } => {
             let (dx, dy) = (ftz(b.x - center.x), ftz(b.y - center.y));
             let rho = (dx.sqr() + dy.sqr()).sqrt().unwrap_or(Interval::ENTIRE);

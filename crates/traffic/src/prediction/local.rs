@@ -24,8 +24,9 @@ use std::f64::consts::PI;
 use glam::DVec2;
 use interval::{Dual, Interval, centred};
 
+use super::frame;
 use super::geometry::{self, PosBox};
-use super::sound::{LateralLaw, ftz};
+use super::sound::{LateralLaw, SoundBox, ftz};
 use crate::lane::{Lane, Shape};
 use crate::network::LaneIndex;
 
@@ -270,6 +271,37 @@ pub(crate) fn step_centred(
         return None;
     }
     Some((s_next, r_next))
+}
+
+/// One Euler step of carried coordinates `l` on their `lane` (polar on a circle, the segment
+/// frame on straight and sine lanes, [`super::frame`]): the centred step when `law` is given
+/// and applies, else the plain step with the direction of motion `alpha` (the box's heading
+/// and speed from `b`). After a centred step, also the position box of the new coordinates
+/// (tighter than the state box, which it then cuts). `None` where no step applies.
+pub(crate) fn step_carried(
+    lane: &Lane,
+    l: Local,
+    law: Option<&LateralLaw>,
+    b: &SoundBox,
+    alpha: Interval,
+    dt: f64,
+) -> Option<(Local, Option<PosBox>)> {
+    if let Some(f) = frame::frame(lane) {
+        let centred = law.and_then(|law| f.step_centred((l.s, l.q), b.heading, b.speed, law, dt));
+        let (s, q) = match centred {
+            Some(next) => next,
+            None => f.step(l.s, l.q, alpha, b.speed, dt)?,
+        };
+        let cut = centred.and_then(|_| f.position_box(s, q));
+        return Some((Local { lane: l.lane, s, r: f.r_of(s, q), q }, cut));
+    }
+    let centred = law.and_then(|law| step_centred(lane, (l.s, l.r), b.heading, b.speed, law, dt));
+    let (s, r) = match centred {
+        Some(next) => next,
+        None => step(lane, l.s, l.r, alpha, b.speed, dt)?,
+    };
+    let cut = centred.and_then(|_| position_box(lane, s, r));
+    Some((Local { lane: l.lane, s, r, q: r }, cut))
 }
 
 /// Re-expresses local coordinates on circular lane `from` on circular lane `to` of the same

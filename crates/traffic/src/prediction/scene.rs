@@ -628,43 +628,14 @@ impl IntervalScene {
             // lane is known (it keeps the law's feedback on r, and it is intersected with the
             // plain evaluation), else by the plain polar step.
             let law = t.lateral_law.take();
-            let mut centred = false;
-            let mut cut = None;
-            t.local = t.local.and_then(|l| {
-                let lane = net.lane(l.lane);
-                if let Some(f) = frame::frame(lane) {
-                    let (s, q) = match law.and_then(|law| {
-                        f.step_centred((l.s, l.q), old.heading, old.speed, &law, dt)
-                    }) {
-                        Some(next) => {
-                            centred = true;
-                            next
-                        }
-                        None => f.step(l.s, l.q, alpha, old.speed, dt)?,
-                    };
-                    if centred {
-                        cut = f.position_box(s, q);
-                    }
-                    return Some(Local { lane: l.lane, s, r: f.r_of(s, q), q });
-                }
-                let (s, r) = match law.and_then(|law| {
-                    local::step_centred(lane, (l.s, l.r), old.heading, old.speed, &law, dt)
-                }) {
-                    Some(next) => {
-                        centred = true;
-                        next
-                    }
-                    None => local::step(lane, l.s, l.r, alpha, old.speed, dt)?,
-                };
-                if centred {
-                    cut = local::position_box(lane, s, r);
-                }
-                Some(Local { lane: l.lane, s, r, q: r })
+            let stepped = t.local.and_then(|l| {
+                local::step_carried(net.lane(l.lane), l, law.as_ref(), &old, alpha, dt)
             });
+            t.local = stepped.map(|(l, _)| l);
             // Centred coordinates are tighter than the box: their position box cuts it. (The
             // plain ones are not: measured over the test suite, the polar cut never narrowed a
             // box by more than 1e-6 m.)
-            if let Some(pb) = cut.filter(|_| t.local.is_some()) {
+            if let Some(pb) = stepped.and_then(|(_, cut)| cut) {
                 b.x = b.x.intersect(pb.x).unwrap_or(b.x);
                 b.y = b.y.intersect(pb.y).unwrap_or(b.y);
             }
