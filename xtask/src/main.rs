@@ -42,7 +42,7 @@ enum Task {
         /// Simulator profile: `v2018` (the paper's, default) or `v1.12`.
         #[arg(long, value_parser = parse_harness_profile)]
         profile: Option<harness::Profile>,
-        /// Output folder (default: target/experiments/<name>-<fingerprint>).
+        /// Output folder (default: `target/experiments/<name>-<fingerprint>`).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Run only shard k of n (episodes with index % n == k), e.g. `0/2`.

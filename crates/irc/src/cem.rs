@@ -59,7 +59,13 @@ pub struct CemConfig {
     pub seed: u64,
 }
 
-/// The cross-entropy policy search. See the [module documentation](self).
+/// The cross-entropy policy search over a [`PolicyFamily`], as an Algorithm 2 policy search.
+///
+/// Each iteration samples a population of parameter vectors from a diagonal Gaussian, evaluates
+/// their surrogate values, and refits the Gaussian to the best `elites` of them (ties broken by
+/// sampling order). The standard deviation is kept above `min_std` so the search never collapses
+/// on an ε-wide region before the iterations run out. The generator is a seeded `ChaCha8Rng`, so
+/// a search is a pure function of its configuration and seed.
 #[derive(Clone, Debug)]
 pub struct CrossEntropy<F> {
     family: F,

@@ -61,8 +61,8 @@ pub fn worst_case_collision(
 }
 
 /// Sound worst-case test: `true` unless **no** state of the box can collide with the ego
-/// under the profile's point test (a separating-axis test over the box, see
-/// [`rectangles_may_touch`]).
+/// under the profile's point test (a separating-axis test over the box: `rectangles_may_touch`
+/// in this module's source).
 ///
 /// The 2018 test needs a corner or an edge midpoint of one rectangle (scaled to 0.9) inside the
 /// other one *mirrored about its axis* (the reference's point-in-rectangle test rotates the
