@@ -76,7 +76,8 @@ enum Task {
         #[arg(long, default_value_t = 1e-6)]
         tolerance: f64,
     },
-    /// Run the CI checks locally (fmt, clippy, tests, bench smoke run, layering).
+    /// Run the CI checks locally (`.ci/run`: fmt, clippy, layering, bench smoke run, rustdoc,
+    /// tests).
     Ci,
 }
 
@@ -106,18 +107,18 @@ fn run(cli: Cli) -> Result<ExitCode> {
     match cli.task {
         Task::Experiment { config, episodes, seed, threads, profile, out, shard, quiet } => {
             let cwd = std::env::current_dir()?;
-            // A config argument that is not a built-in name is a path, relative to where the
-            // command was typed (the run itself happens from the workspace root).
+            // A config argument that names a file where the command was typed, or looks like a
+            // path, is made absolute (the run itself happens from the workspace root); any other
+            // is a built-in name, which the harness checks (an unknown one lists the built-ins).
             let config = config.map(|c| {
-                if harness::BUILTIN_CONFIGS.iter().any(|(name, _)| *name == c)
-                    && !cwd.join(&c).is_file()
-                {
-                    c
-                } else {
+                let looks_like_path = c.contains(std::path::MAIN_SEPARATOR) || c.ends_with(".toml");
+                if cwd.join(&c).is_file() || looks_like_path {
                     cwd.join(&c).display().to_string()
+                } else {
+                    c
                 }
             });
-            let args = harness::ExperimentArgs {
+            let mut args = harness::ExperimentArgs {
                 config,
                 episodes,
                 seed,
@@ -127,9 +128,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 shard,
                 quiet,
             };
-            // Default outputs go under the workspace's target/, wherever the command is typed.
-            std::env::set_current_dir(workspace_root()?)?;
+            // Default outputs go under the workspace's target/, wherever the command is typed;
+            // the paths printed are absolute, so they are right from any folder.
+            let root = workspace_root()?;
+            std::env::set_current_dir(&root)?;
             let resolved = args.resolve()?;
+            if args.out.is_none() {
+                args.out = Some(root.join(&resolved.out_dir));
+            }
             let report = harness::experiment(&args, &harness::RoundaboutRunner)?;
             print_report(&report);
             if report.summary.is_some() && args.shard.is_none() {

@@ -14,7 +14,8 @@
 //! [[agent]]
 //! name = "Oracle"
 //! planner = "opd"       # "opd" | "drop" | "irc"
-//! models = "true"       # "true" | "random-routes" | "route-branches" | "random-behaviour" | "interval-behaviour"
+//! models = "true"       # "true" | "random-routes" | "route-branches" | "random-behaviour"
+//!                       # | "interval-behaviour" | "sound-interval-behaviour"
 //! budget = 75
 //! budget_unit = "authors" # optional: "authors" (default, expansions = budget / 5) | "expansions"
 //! gamma = 0.9
@@ -39,6 +40,16 @@ use crate::error::{ConfigError, HarnessError};
 /// Actions per expansion in the authors' budget convention: rl-agents' OPD turns a budget into
 /// `budget // n_actions` expansions, and the roundabout has 5 actions.
 pub const AUTHORS_ACTIONS: u64 = 5;
+
+/// The most episodes per agent a config may ask for.
+pub const MAX_EPISODES: u64 = 1_000_000;
+
+/// The most decisions per episode a config may ask for.
+pub const MAX_DECISIONS: u64 = 100_000;
+
+/// The most tree expansions per decision a config may ask for (the paper's budgets are 10 to
+/// 20; at this cap a tree of roundabout states holds about a gigabyte).
+pub const MAX_EXPANSIONS: u64 = 100_000;
 
 /// The config the paper's Table 1 was run with (budgets and discounts as the authors set them).
 pub const TABLE1_TOML: &str = include_str!("../experiments/table1.toml");
@@ -498,6 +509,25 @@ impl ExperimentConfig {
         if e.decisions == 0 {
             return Err(ConfigError::ZeroDecisions);
         }
+        let too_large = |key: String, value: u64, max: u64, why| {
+            (value > max).then_some(ConfigError::TooLarge { key, value, max, why })
+        };
+        if let Some(err) = too_large(
+            "experiment.episodes".into(),
+            e.episodes,
+            MAX_EPISODES,
+            "the records of every episode are held in memory",
+        )
+        .or_else(|| {
+            too_large(
+                "experiment.decisions".into(),
+                e.decisions as u64,
+                MAX_DECISIONS,
+                "each decision's record is held in memory",
+            )
+        }) {
+            return Err(err);
+        }
         if i64::try_from(e.seed).is_err() {
             return Err(ConfigError::SeedOutOfRange { seed: e.seed });
         }
@@ -526,6 +556,14 @@ impl ExperimentConfig {
                     budget: a.budget.value,
                     actions: AUTHORS_ACTIONS,
                 });
+            }
+            if let Some(err) = too_large(
+                format!("agent {:?}.budget", a.name),
+                a.budget.expansions(),
+                MAX_EXPANSIONS,
+                "expansions per decision; the tree keeps a state per action and model of each",
+            ) {
+                return Err(err);
             }
             if !(a.gamma > 0.0 && a.gamma < 1.0) {
                 return Err(ConfigError::GammaOutOfRange { agent: a.name.clone(), gamma: a.gamma });

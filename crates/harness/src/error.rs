@@ -29,6 +29,19 @@ pub enum ConfigError {
         /// The offending seed.
         seed: u64,
     },
+    /// A count above what one run can hold: episodes, decisions per episode, or a planner's
+    /// expansions per decision (each expansion stores one state per action and model).
+    #[error("{key} = {value}: expected at most {max} ({why})")]
+    TooLarge {
+        /// The key (`experiment.episodes`, `experiment.decisions` or `agent "A".budget`).
+        key: String,
+        /// The value given (for a budget, the expansions it converts to).
+        value: u64,
+        /// The largest accepted value.
+        max: u64,
+        /// What the limit protects.
+        why: &'static str,
+    },
     /// `experiment.decisions = 0`.
     #[error("experiment.decisions = 0: an episode needs at least one decision")]
     ZeroDecisions,
@@ -67,10 +80,11 @@ pub enum ConfigError {
         /// The offending value.
         value: String,
     },
-    /// A model set that is not one of the five known ones.
+    /// A model set that is not one of the known ones ([`crate::ModelSet::ALL`]).
     #[error(
         "agent {agent:?}.models = {value:?}: unknown model set, expected one of \"true\", \
-         \"random-routes\", \"route-branches\", \"random-behaviour\", \"interval-behaviour\""
+         \"random-routes\", \"route-branches\", \"random-behaviour\", \"interval-behaviour\", \
+         \"sound-interval-behaviour\""
     )]
     UnknownModelSet {
         /// The agent.

@@ -87,8 +87,8 @@ pub use args::{
 };
 pub use config::{
     AUTHORS_ACTIONS, AgentSpec, BUILTIN_CONFIGS, Budget, BudgetUnit, ExperimentConfig,
-    ExperimentSettings, ModelSet, Overrides, PaperReference, Planner, Profile, TABLE1_FAIR_TOML,
-    TABLE1_TOML,
+    ExperimentSettings, MAX_DECISIONS, MAX_EPISODES, MAX_EXPANSIONS, ModelSet, Overrides,
+    PaperReference, Planner, Profile, TABLE1_FAIR_TOML, TABLE1_TOML,
 };
 pub use episode::{Episode, EpisodeOutcome, EpisodeRunner, episode_seed, splitmix64};
 pub use error::{ConfigError, HarnessError};

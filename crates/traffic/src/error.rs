@@ -48,6 +48,26 @@ pub enum TrafficError {
         /// What was expected.
         reason: String,
     },
+    /// A vehicle of a scene does not fit the scene's network, grid or the laws' domains.
+    #[error("vehicle {index}: `{field}` = {value}: expected {expected}")]
+    InvalidVehicle {
+        /// The vehicle's index in the scene.
+        index: usize,
+        /// The field.
+        field: &'static str,
+        /// The value given, as text.
+        value: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// A vehicle index past the end of a scene.
+    #[error("no vehicle {index}: the scene has {count} vehicles")]
+    UnknownVehicle {
+        /// The index given.
+        index: usize,
+        /// Vehicles in the scene.
+        count: usize,
+    },
     /// A configuration value is out of its domain.
     #[error("bad config `{field}` = {value}: expected {expected}")]
     BadConfig {

@@ -267,6 +267,10 @@ impl RoadNetwork {
     }
 
     /// Name of a node.
+    ///
+    /// # Panics
+    /// If `node` is not a node of this network (ids come from [`RoadNetwork::node`] and
+    /// [`RoadNetwork::road_nodes`]).
     #[must_use]
     pub fn node_name(&self, node: NodeId) -> &str {
         &self.nodes[usize::from(node)]
@@ -354,26 +358,58 @@ impl RoadNetwork {
         )
     }
 
-    /// The lane at an index (indices come from this network, so this cannot fail).
+    /// The lane at an index.
+    ///
+    /// # Panics
+    /// If `index` is not a lane of this network. Indices from this network's own queries
+    /// (and a [`Scene`](crate::Scene)'s vehicles, which [`Scene::push`](crate::Scene::push)
+    /// checks) always are; [`RoadNetwork::get_lane`] is the checked form.
     #[must_use]
     pub fn lane(&self, index: LaneIndex) -> &Lane {
         &self.roads[usize::from(index.road)].lanes[usize::from(index.id)]
     }
 
+    /// The lane at an index, or `None` if the network has no such lane.
+    #[must_use]
+    pub fn get_lane(&self, index: LaneIndex) -> Option<&Lane> {
+        self.roads.get(usize::from(index.road))?.lanes.get(usize::from(index.id))
+    }
+
+    /// Number of roads (road ids are `0..road_count()`).
+    #[must_use]
+    pub fn road_count(&self) -> usize {
+        self.roads.len()
+    }
+
     /// Number of lanes on a road.
+    ///
+    /// # Panics
+    /// If `road` is not a road of this network (`road < road_count()`).
     #[must_use]
     pub fn lane_count(&self, road: u16) -> usize {
         self.roads[usize::from(road)].lanes.len()
     }
 
     /// From and to nodes of a road.
+    ///
+    /// # Panics
+    /// If `road` is not a road of this network (`road < road_count()`).
     #[must_use]
     pub fn road_nodes(&self, road: u16) -> (NodeId, NodeId) {
         let r = &self.roads[usize::from(road)];
         (r.from, r.to)
     }
 
+    /// The number of roads leaving the end node of `road`; `None` for a road not of this network.
+    fn branches_after(&self, road: u16) -> Option<usize> {
+        let r = self.roads.get(usize::from(road))?;
+        Some(self.out.get(usize::from(r.to))?.len())
+    }
+
     /// Outgoing roads of a node, in insertion order.
+    ///
+    /// # Panics
+    /// If `node` is not a node of this network.
     #[must_use]
     pub fn outgoing(&self, node: NodeId) -> &[u16] {
         &self.out[usize::from(node)]
@@ -397,11 +433,15 @@ impl RoadNetwork {
         self.lane_total == 0
     }
 
-    /// `(from, to, id)` names of a lane index.
+    /// `(from, to, id)` names of a lane index (for a road not of this network,
+    /// `("road N?", "?", id)`, so that error messages can always name an index).
     #[must_use]
     pub fn describe(&self, index: LaneIndex) -> (String, String, usize) {
-        let (f, t) = self.road_nodes(index.road);
-        (self.node_name(f).to_owned(), self.node_name(t).to_owned(), usize::from(index.id))
+        let id = usize::from(index.id);
+        match self.roads.get(usize::from(index.road)) {
+            Some(r) => (self.node_name(r.from).to_owned(), self.node_name(r.to).to_owned(), id),
+            None => (format!("road {}?", index.road), "?".to_owned(), id),
+        }
     }
 
     /// The closest lane to a point: the first minimum, in graph order, of the L1 lane distance
@@ -666,11 +706,12 @@ impl RoadNetwork {
     /// `set_route_at_intersection(k)`: in the first three route steps find the first whose end
     /// node has at least two outgoing roads; keep the route up to that step and append that
     /// node's outgoing road number `k mod count` (insertion order: in the roundabout 0 = stay in
-    /// the ring, 1 = take the exit). Returns whether the route changed.
+    /// the ring, 1 = take the exit). Returns whether the route changed. Steps on roads that are
+    /// not of this network count as ends of the road graph (no intersection).
     pub fn set_route_at_intersection(&self, route: &mut Route, branch: usize) -> bool {
         let steps = route.steps();
         let Some(index) =
-            steps.iter().take(3).position(|s| self.outgoing(self.road_nodes(s.road).1).len() >= 2)
+            steps.iter().take(3).position(|s| self.branches_after(s.road).is_some_and(|n| n >= 2))
         else {
             return false;
         };
@@ -688,7 +729,7 @@ impl RoadNetwork {
             .steps()
             .iter()
             .take(3)
-            .map(|s| self.outgoing(self.road_nodes(s.road).1).len())
+            .map(|s| self.branches_after(s.road).unwrap_or(0))
             .find(|&n| n >= 2)
             .unwrap_or(0)
     }

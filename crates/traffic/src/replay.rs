@@ -464,8 +464,17 @@ fn parse_initial(
                     let min = ctx.num(params, &ppath, "SPEED_MIN")?;
                     let max = ctx.num(params, &ppath, "SPEED_MAX")?;
                     let count = ctx.num(params, &ppath, "SPEED_COUNT")?;
+                    if !(min.is_finite() && max.is_finite() && min < max) {
+                        return Err(ctx.bad(
+                            &join(&ppath, "SPEED_MAX"),
+                            format!("{max}: expected a finite speed above SPEED_MIN = {min}"),
+                        ));
+                    }
                     SpeedGrid::uniform(min, max, count as usize).ok_or_else(|| {
-                        ctx.bad(&join(&ppath, "SPEED_COUNT"), "expected 2 to 8 speeds")
+                        ctx.bad(
+                            &join(&ppath, "SPEED_COUNT"),
+                            format!("{count}: expected 2 to 8 speeds"),
+                        )
                     })?
                 };
                 if idx as usize >= g.len() {
@@ -579,6 +588,9 @@ impl Recording {
             return Err(ctx.bad("dt", format!("expected a positive time step, found {dt}")));
         }
         let frames_v = ctx.array(ctx.get(&root, "", "frames")?, "frames")?;
+        if frames_v.is_empty() {
+            return Err(ctx.bad("frames", "expected at least one frame to compare, found none"));
+        }
         let is_roundabout = root.get("steps").is_some_and(Value::is_array);
         let kind = if is_roundabout {
             RecordingKind::Roundabout
@@ -704,8 +716,12 @@ impl Recording {
         }
         let grid = initial.grid.unwrap_or_default();
         let mut scene = Scene::new(net, profile, grid, 0);
-        for v in initial.vehicles {
-            scene.push(v);
+        for (i, v) in initial.vehicles.into_iter().enumerate() {
+            scene.push(v).map_err(|e| TrafficError::BadRecording {
+                file: file.to_owned(),
+                field: format!("initial[{i}]"),
+                reason: e.to_string(),
+            })?;
         }
         Ok(Self {
             file: file.to_owned(),

@@ -382,7 +382,7 @@ impl Roundabout {
         if let Some(goal) = net.node("nxs") {
             ego.route = Route::new(&net.plan_route(ego.lane, goal)).unwrap_or_default();
         }
-        scene.push(ego);
+        scene.push_trusted(ego);
         let spawns: [(LaneIndex, f64, bool); 4] = [
             (self.lane("we", "sx", 1), 5.0, true),
             (self.lane("we", "sx", 0), 20.0, false),
@@ -418,7 +418,7 @@ impl Roundabout {
                 v.route = Route::new(&net.plan_route(v.lane, goal)).unwrap_or_default();
             }
             randomize_behavior(&mut v, profile, draws);
-            scene.push(v);
+            scene.push_trusted(v);
         }
         *scene.rng_mut() = rng;
         scene

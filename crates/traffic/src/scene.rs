@@ -8,6 +8,7 @@ use glam::DVec2;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, SeedableRng};
 
+use crate::TrafficError;
 use crate::network::{LaneIndex, RoadNetwork};
 use crate::profile::{DriverParams, Profile};
 use crate::vehicle::{Behavior, LENGTH, MetaAction, SpeedGrid, Vehicle, WIDTH};
@@ -113,7 +114,9 @@ impl Scene {
         &self.vehicles
     }
 
-    /// Mutable vehicles (for hooks and tests).
+    /// Mutable vehicles (for hooks and tests). Changes are not checked: a lane, route or
+    /// parameter that [`Scene::validate`] would reject may make a later step panic, so call it
+    /// after changes that come from outside.
     pub fn vehicles_mut(&mut self) -> &mut [Vehicle] {
         &mut self.vehicles
     }
@@ -129,9 +132,125 @@ impl Scene {
         self.decisions
     }
 
-    /// Appends a vehicle (road.vehicles order).
-    pub fn push(&mut self, vehicle: Vehicle) {
+    /// Appends a vehicle (road.vehicles order), after checking it against the scene's network
+    /// and grid ([`Scene::validate`] lists the checks).
+    ///
+    /// # Errors
+    /// [`TrafficError::InvalidVehicle`] naming the vehicle's index, the field and the value.
+    pub fn push(&mut self, vehicle: Vehicle) -> Result<(), TrafficError> {
+        self.check_network()?;
+        self.check_vehicle(self.vehicles.len(), &vehicle)?;
         self.vehicles.push(vehicle);
+        Ok(())
+    }
+
+    /// Appends a vehicle built from this scene's network by the crate's own constructors.
+    pub(crate) fn push_trusted(&mut self, vehicle: Vehicle) {
+        debug_assert!(self.check_vehicle(self.vehicles.len(), &vehicle).is_ok());
+        self.vehicles.push(vehicle);
+    }
+
+    /// Checks what stepping the scene relies on (after changes through
+    /// [`Scene::vehicles_mut`], for instance): every lane's speed limit is finite and
+    /// non-negative, or none; and for every vehicle, its `lane`, `target_lane` and route steps are
+    /// of this network, its state (position, heading, speed, target speed, timer) and parameters
+    /// are finite, its acceleration bound is non-negative, and an ego's speed index is on the
+    /// grid. A scene that fails these may panic when stepped.
+    ///
+    /// # Errors
+    /// The first failure: [`TrafficError::InvalidVehicle`] or, for a lane's speed limit,
+    /// [`TrafficError::BadConfig`].
+    pub fn validate(&self) -> Result<(), TrafficError> {
+        self.check_network()?;
+        self.vehicles.iter().enumerate().try_for_each(|(i, v)| self.check_vehicle(i, v))
+    }
+
+    fn check_network(&self) -> Result<(), TrafficError> {
+        for &ix in self.network.lanes_in_order() {
+            if let Some(limit) = self.network.lane(ix).speed_limit()
+                && !(limit.is_finite() && limit >= 0.0)
+            {
+                let (from, to, id) = self.network.describe(ix);
+                return Err(TrafficError::BadConfig {
+                    field: "speed_limit",
+                    value: format!("{limit} on lane ({from}, {to}, {id})"),
+                    expected: "a finite speed limit of at least 0 m/s, or none",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn check_vehicle(&self, index: usize, v: &Vehicle) -> Result<(), TrafficError> {
+        let bad = |field: &'static str, value: String, expected: String| {
+            Err(TrafficError::InvalidVehicle { index, field, value, expected })
+        };
+        let net = &self.network;
+        let roads = net.road_count();
+        for (field, lane) in [("lane", v.lane), ("target_lane", v.target_lane)] {
+            if net.get_lane(lane).is_none() {
+                return bad(
+                    field,
+                    format!("(road {}, lane {})", lane.road, lane.id),
+                    format!("a lane of the scene's network ({roads} roads)"),
+                );
+            }
+        }
+        for (k, step) in v.route.steps().iter().enumerate() {
+            let lanes = (usize::from(step.road) < roads).then(|| net.lane_count(step.road));
+            let ok = lanes.is_some_and(|n| step.lane.is_none_or(|l| usize::from(l) < n));
+            if !ok {
+                return bad(
+                    "route",
+                    format!("step {k}: (road {}, lane {:?})", step.road, step.lane),
+                    format!("roads and lanes of the scene's network ({roads} roads)"),
+                );
+            }
+        }
+        let state = [
+            ("position.x", v.position.x),
+            ("position.y", v.position.y),
+            ("heading", v.heading),
+            ("speed", v.speed),
+            ("target_speed", v.target_speed),
+            ("timer", v.timer),
+        ];
+        let p = &v.params;
+        let params = [
+            ("params.delta", p.delta),
+            ("params.comfort_acc_max", p.comfort_acc_max),
+            ("params.comfort_acc_min", p.comfort_acc_min),
+            ("params.acc_max", p.acc_max),
+            ("params.distance_wanted", p.distance_wanted),
+            ("params.time_wanted", p.time_wanted),
+            ("params.politeness", p.politeness),
+            ("params.lane_change_min_acc_gain", p.lane_change_min_acc_gain),
+            ("params.lane_change_max_braking_imposed", p.lane_change_max_braking_imposed),
+            ("params.lane_change_delay", p.lane_change_delay),
+        ];
+        for (field, x) in state.into_iter().chain(params) {
+            if !x.is_finite() {
+                return bad(field, x.to_string(), "a finite number".to_owned());
+            }
+        }
+        if p.acc_max < 0.0 {
+            return bad("params.acc_max", p.acc_max.to_string(), "at least 0 m/s²".to_owned());
+        }
+        match v.behavior {
+            Behavior::Ego { speed_index } if usize::from(speed_index) >= self.grid.len() => bad(
+                "behavior.speed_index",
+                speed_index.to_string(),
+                format!("an index on the scene's {}-speed grid", self.grid.len()),
+            ),
+            Behavior::Linear(l) if !l.theta_a.iter().chain(&l.theta_b).all(|x| x.is_finite()) => {
+                bad(
+                    "behavior.theta",
+                    format!("{:?} {:?}", l.theta_a, l.theta_b),
+                    "finite parameters".to_owned(),
+                )
+            }
+            _ => Ok(()),
+        }
     }
 
     /// The ego: the first vehicle whose behaviour is [`Behavior::Ego`].
@@ -240,12 +359,39 @@ impl Scene {
 
     /// Front and rear neighbours of vehicle `me` on `lane` (default: its current lane), as
     /// indices into [`Scene::vehicles`].
-    #[must_use]
-    pub fn neighbours(&self, me: usize, lane: Option<LaneIndex>) -> (Option<usize>, Option<usize>) {
-        let v = &self.vehicles[me];
+    ///
+    /// # Errors
+    /// [`TrafficError::UnknownVehicle`] if there is no vehicle `me`;
+    /// [`TrafficError::UnknownLane`] if `lane` is not a lane of the network.
+    pub fn neighbours(
+        &self,
+        me: usize,
+        lane: Option<LaneIndex>,
+    ) -> Result<(Option<usize>, Option<usize>), TrafficError> {
+        let count = self.vehicles.len();
+        let v = self.vehicles.get(me).ok_or(TrafficError::UnknownVehicle { index: me, count })?;
+        let lane = lane.unwrap_or(v.lane);
+        if self.network.get_lane(lane).is_none() {
+            let (from, to, id) = self.network.describe(lane);
+            return Err(TrafficError::UnknownLane {
+                from,
+                to,
+                id: id.to_string(),
+                reason: format!("the network has no lane {} on road {}", lane.id, lane.road),
+            });
+        }
+        Ok(self.neighbours_unchecked(me, lane))
+    }
+
+    /// [`Scene::neighbours`] for a vehicle index and lane known to be valid.
+    pub(crate) fn neighbours_unchecked(
+        &self,
+        me: usize,
+        lane: LaneIndex,
+    ) -> (Option<usize>, Option<usize>) {
         let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
         let others = Others { before: &self.vehicles[..me], after: &self.vehicles[me + 1..] };
-        world.neighbours(v, lane.unwrap_or(v.lane), others)
+        world.neighbours(&self.vehicles[me], lane, others)
     }
 }
 

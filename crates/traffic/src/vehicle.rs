@@ -69,12 +69,14 @@ impl Default for SpeedGrid {
 }
 
 impl SpeedGrid {
-    /// A grid from explicit speeds (1.12.1's `target_speeds`). At most 8, at least 2, increasing.
+    /// A grid from explicit speeds (1.12.1's `target_speeds`). At most 8, at least 2, finite and
+    /// increasing.
     #[must_use]
     pub fn new(speeds: &[f64]) -> Option<Self> {
         if speeds.len() < 2
             || speeds.len() > 8
-            || speeds.windows(2).any(|w| w[0] >= w[1] || w[0].is_nan())
+            || speeds.iter().any(|s| !s.is_finite())
+            || speeds.windows(2).any(|w| w[0] >= w[1])
         {
             return None;
         }

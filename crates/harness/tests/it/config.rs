@@ -2,7 +2,8 @@
 //! error variant and that the message names the offending key or value (and the file).
 
 use harness::{
-    BudgetUnit, ConfigError, ExperimentConfig, HarnessError, ModelSet, Overrides, Planner, Profile,
+    BudgetUnit, ConfigError, ExperimentConfig, HarnessError, MAX_DECISIONS, MAX_EPISODES,
+    MAX_EXPANSIONS, ModelSet, Overrides, Planner, Profile,
 };
 use proptest::prelude::*;
 
@@ -207,6 +208,38 @@ fn zero_budget() {
 }
 
 #[test]
+fn counts_above_the_caps_are_errors() {
+    let big = |key: &str| match config_error(&replaced(
+        key,
+        &format!("{} = 1000000000000", &key[..key.find(" =").expect("key")]),
+    )) {
+        (ConfigError::TooLarge { key, value, max, .. }, message) => (key, value, max, message),
+        other => panic!("expected TooLarge, got {other:?}"),
+    };
+    let (key, value, max, message) = big("episodes = 3");
+    assert_eq!(
+        (key.as_str(), value, max),
+        ("experiment.episodes", 1_000_000_000_000, MAX_EPISODES)
+    );
+    assert!(
+        message.contains("experiment.episodes = 1000000000000: expected at most 1000000"),
+        "{message}"
+    );
+    let (key, _, max, _) = big("decisions = 11");
+    assert_eq!((key.as_str(), max), ("experiment.decisions", MAX_DECISIONS));
+    // The budget's cap is on the expansions it converts to.
+    let (key, value, max, _) = big("budget = 75");
+    assert_eq!((key.as_str(), value, max), ("agent \"A\".budget", 200_000_000_000, MAX_EXPANSIONS));
+    let at_cap = format!("budget = {}\nbudget_unit = \"expansions\"", MAX_EXPANSIONS);
+    assert!(parse(&replaced("budget = 75", &at_cap)).is_ok());
+    let over = format!("budget = {}\nbudget_unit = \"expansions\"", MAX_EXPANSIONS + 1);
+    assert!(matches!(
+        config_error(&replaced("budget = 75", &over)).0,
+        ConfigError::TooLarge { .. }
+    ));
+}
+
+#[test]
 fn authors_budget_below_one_expansion() {
     let (e, message) = config_error(&replaced("budget = 75", "budget = 4"));
     assert_eq!(e, ConfigError::BudgetTooSmall { agent: "A".into(), budget: 4, actions: 5 });
@@ -284,6 +317,14 @@ fn unknown_planner_model_set_and_budget_unit() {
     let (e, message) = config_error(&replaced("models = \"true\"", "models = \"oracle\""));
     assert_eq!(e, ConfigError::UnknownModelSet { agent: "A".into(), value: "oracle".into() });
     assert!(message.contains("models = \"oracle\""), "{message}");
+    // The message lists every accepted name.
+    for m in ModelSet::ALL {
+        assert!(message.contains(&format!("\"{}\"", m.name())), "{m} missing from: {message}");
+    }
+    let (_, message) = config_error(&replaced("planner = \"opd\"", "planner = \"mcts\""));
+    for p in Planner::ALL {
+        assert!(message.contains(&format!("\"{}\"", p.name())), "{p} missing from: {message}");
+    }
     let (e, message) =
         config_error(&replaced("budget = 75", "budget = 75\nbudget_unit = \"nodes\""));
     assert_eq!(e, ConfigError::UnknownBudgetUnit { agent: "A".into(), value: "nodes".into() });

@@ -435,6 +435,9 @@ pub enum PredictionError {
         /// The first non-ego vehicle not listed.
         index: usize,
     },
+    /// The scene itself is not valid ([`Scene::validate`](crate::Scene::validate)).
+    #[error("invalid scene: {0}")]
+    Scene(#[from] crate::TrafficError),
     /// An interval vehicle that is not a linear vehicle.
     #[error("vehicle {index} is {found}: only linear vehicles can be interval vehicles")]
     NotLinear {

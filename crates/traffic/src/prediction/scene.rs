@@ -189,6 +189,7 @@ impl IntervalScene {
         collision: CollisionTest,
     ) -> Result<Self, PredictionError> {
         check_box(&theta)?;
+        scene.validate()?;
         let profile = scene.profile();
         let mut nominal = scene.clone();
         let mut indices = Vec::with_capacity(nominal.vehicles().len());
@@ -221,6 +222,7 @@ impl IntervalScene {
         collision: CollisionTest,
     ) -> Result<Self, PredictionError> {
         check_box(&theta)?;
+        scene.validate()?;
         let count = scene.vehicles().len();
         for &index in indices {
             let v = scene
@@ -870,7 +872,7 @@ impl IntervalScene {
             if let Some(k) = self.tracked.iter().position(|t| t.index == i) {
                 let v = view.vehicles()[i];
                 let (t_bounds, t_theta) = (self.tracked[k].bounds, self.tracked[k].theta);
-                let front = view.neighbours(i, Some(v.lane)).0;
+                let front = view.neighbours_unchecked(i, v.lane).0;
                 let front_bounds = front.map(|j| {
                     self.tracked_bounds(j)
                         .unwrap_or_else(|| StateBounds::point(&view.vehicles()[j]))

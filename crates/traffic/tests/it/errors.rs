@@ -51,3 +51,174 @@ fn unknown_lanes_and_bad_configs_are_errors() {
     let long = vec![traffic::RouteStep::default(); traffic::ROUTE_CAPACITY + 1];
     assert!(matches!(traffic::Route::new(&long), Err(TrafficError::RouteTooLong { .. })));
 }
+
+mod scene_checks {
+    use std::sync::Arc;
+
+    use glam::DVec2;
+    use traffic::{
+        Behavior, CollisionTest, IntervalScene, LaneIndex, ParamBox, PredictionError, Predictor,
+        Profile, RoadNetwork, Route, RouteStep, Scene, SpeedGrid, TrafficError, Vehicle,
+    };
+
+    fn road(limit: Option<f64>) -> Arc<RoadNetwork> {
+        Arc::new(RoadNetwork::straight_road(2, 500.0, limit))
+    }
+
+    fn car(net: &RoadNetwork, x: f64) -> Vehicle {
+        Vehicle::new(net, Profile::V1_12, DVec2::new(x, 0.0), 0.0, 10.0, Behavior::Idm)
+    }
+
+    fn invalid(e: Result<(), TrafficError>) -> (usize, &'static str, String) {
+        match e {
+            Err(TrafficError::InvalidVehicle { index, field, value, .. }) => (index, field, value),
+            other => panic!("expected an invalid-vehicle error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn push_rejects_vehicles_the_network_cannot_step() {
+        let net = road(None);
+        let mut scene = Scene::new(net.clone(), Profile::V1_12, SpeedGrid::default(), 0);
+        scene.push(car(&net, 10.0)).expect("a vehicle of the network");
+        // A lane the network does not have, named with the vehicle's index.
+        let mut v = car(&net, 40.0);
+        v.lane = LaneIndex { road: 0, id: 5 };
+        let (index, field, value) = invalid(scene.push(v));
+        assert_eq!((index, field, value.as_str()), (1, "lane", "(road 0, lane 5)"));
+        let mut v = car(&net, 40.0);
+        v.target_lane = LaneIndex { road: 3, id: 0 };
+        assert_eq!(invalid(scene.push(v)).1, "target_lane");
+        // A route through a road of another network.
+        let mut v = car(&net, 40.0);
+        v.route = Route::new(&[RouteStep { road: 7, lane: None }]).expect("short route");
+        let (_, field, value) = invalid(scene.push(v));
+        assert_eq!(field, "route");
+        assert!(value.contains("road 7"), "{value}");
+        // Parameters outside the laws' domains.
+        let mut v = car(&net, 40.0);
+        v.params.acc_max = -1.0;
+        let e = scene.push(v).expect_err("negative acceleration bound");
+        assert!(e.to_string().contains("params.acc_max") && e.to_string().contains("-1"), "{e}");
+        let mut v = car(&net, 40.0);
+        v.speed = f64::NAN;
+        assert_eq!(invalid(scene.push(v)).1, "speed");
+        let mut v = car(&net, 40.0);
+        v.behavior = Behavior::Ego { speed_index: 9 };
+        assert_eq!(invalid(scene.push(v)).1, "behavior.speed_index");
+        // Nothing invalid was added, and the scene still steps.
+        assert_eq!(scene.vehicles().len(), 1);
+        scene.validate().expect("valid scene");
+        scene.step(1.0 / 15.0);
+    }
+
+    #[test]
+    fn a_vehicle_on_an_empty_network_is_rejected() {
+        let net = Arc::new(RoadNetwork::new());
+        let mut scene = Scene::new(net.clone(), Profile::V2018, SpeedGrid::default(), 0);
+        assert_eq!(invalid(scene.push(car(&net, 0.0))).1, "lane");
+    }
+
+    #[test]
+    fn bad_speed_limits_are_reported_with_their_lane() {
+        for limit in [-5.0, f64::NAN] {
+            let net = road(Some(limit));
+            let mut scene = Scene::new(net.clone(), Profile::V1_12, SpeedGrid::default(), 0);
+            match scene.push(car(&net, 10.0)) {
+                Err(TrafficError::BadConfig { field: "speed_limit", value, .. }) => {
+                    assert!(value.contains("on lane (0, 1, 0)"), "{value}");
+                }
+                other => panic!("expected a speed-limit error, got {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn changes_through_vehicles_mut_are_caught_by_validate_and_the_predictor() {
+        let net = road(None);
+        let mut scene = Scene::new(net.clone(), Profile::V1_12, SpeedGrid::default(), 0);
+        scene.push(car(&net, 10.0)).expect("valid");
+        scene.vehicles_mut()[0].lane = LaneIndex { road: 0, id: 5 };
+        assert_eq!(invalid(scene.validate()).1, "lane");
+        let e = IntervalScene::new(
+            &scene,
+            ParamBox::nominal(Profile::V1_12),
+            Predictor::Sound,
+            CollisionTest::Sound,
+        )
+        .expect_err("invalid scene");
+        assert!(matches!(e, PredictionError::Scene(TrafficError::InvalidVehicle { .. })), "{e}");
+        assert!(e.to_string().starts_with("invalid scene: vehicle 0: `lane`"), "{e}");
+    }
+
+    #[test]
+    fn queries_with_foreign_indices_return_errors_or_nothing() {
+        let net = road(None);
+        let mut scene = Scene::new(net.clone(), Profile::V1_12, SpeedGrid::default(), 0);
+        scene.push(car(&net, 10.0)).expect("valid");
+        assert_eq!(
+            scene.neighbours(99, None),
+            Err(TrafficError::UnknownVehicle { index: 99, count: 1 })
+        );
+        let foreign = LaneIndex { road: 4, id: 0 };
+        assert!(matches!(
+            scene.neighbours(0, Some(foreign)),
+            Err(TrafficError::UnknownLane { .. })
+        ));
+        assert_eq!(scene.neighbours(0, None), Ok((None, None)));
+        assert!(net.get_lane(foreign).is_none());
+        assert!(net.get_lane(LaneIndex { road: 0, id: 1 }).is_some());
+        assert_eq!(net.road_count(), 1);
+        assert_eq!(net.describe(foreign), ("road 4?".to_owned(), "?".to_owned(), 0));
+        // A route of another network: no intersection on it, and nothing changes.
+        let mut route = Route::new(&[RouteStep { road: 7, lane: None }]).expect("short route");
+        let before = route;
+        assert!(!net.set_route_at_intersection(&mut route, 1));
+        assert_eq!(route, before);
+        assert_eq!(net.branches_at_next_intersection(&route), 0);
+    }
+}
+
+/// A copied 2018 recording, as JSON, for mutation.
+fn roundabout_recording() -> serde_json::Value {
+    let path = crate::data_dir().join("highway-env-2018/c_roundabout_idm_seed2.json");
+    let text = std::fs::read_to_string(path).expect("recording");
+    serde_json::from_str(&text).expect("json")
+}
+
+fn replay_error(v: &serde_json::Value) -> (String, String) {
+    match replay_text("f.json", &v.to_string(), None) {
+        Err(TrafficError::BadRecording { field, reason, .. }) => (field, reason),
+        other => panic!("expected a bad-recording error, got {:?}", other.map(|r| r.passes(1e-6))),
+    }
+}
+
+#[test]
+fn a_recording_without_frames_is_an_error_not_a_pass() {
+    let mut v = roundabout_recording();
+    v["frames"] = serde_json::json!([]);
+    let (field, reason) = replay_error(&v);
+    assert_eq!(field, "frames");
+    assert!(reason.contains("at least one frame"), "{reason}");
+}
+
+#[test]
+fn a_bad_speed_grid_names_the_bound_at_fault() {
+    let mut v = roundabout_recording();
+    v["initial"][0]["params"]["SPEED_MAX"] = serde_json::json!(-3.0);
+    let (field, reason) = replay_error(&v);
+    assert_eq!(field, "initial[0].params.SPEED_MAX");
+    assert!(reason.contains("-3") && reason.contains("above SPEED_MIN"), "{reason}");
+    let mut v = roundabout_recording();
+    v["initial"][0]["params"]["SPEED_COUNT"] = serde_json::json!(12);
+    let (field, reason) = replay_error(&v);
+    assert_eq!(field, "initial[0].params.SPEED_COUNT");
+    assert!(reason.starts_with("12"), "{reason}");
+}
+
+#[test]
+fn speed_grids_must_be_finite() {
+    assert!(traffic::SpeedGrid::new(&[1.0, f64::NAN]).is_none());
+    assert!(traffic::SpeedGrid::new(&[f64::NEG_INFINITY, 1.0]).is_none());
+    assert!(traffic::SpeedGrid::new(&[0.0, 8.0, 16.0]).is_some());
+}

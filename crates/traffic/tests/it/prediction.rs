@@ -56,7 +56,7 @@ fn straight(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
         Behavior::Ego { speed_index: 1 },
     );
     ego.target_speed = 25.0;
-    scene.push(ego);
+    scene.push(ego).expect("valid vehicle");
     let n = rng.random_range(2..=4usize);
     for k in 0..n {
         let l = net.lane(lane(rng.random_range(0..lanes)));
@@ -72,7 +72,7 @@ fn straight(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
         );
         v.target_speed = rng.random_range(18.0..30.0);
         v.enable_lane_change = rng.random_bool(0.5);
-        scene.push(v);
+        scene.push(v).expect("valid vehicle");
     }
     scene
 }
@@ -106,7 +106,7 @@ fn fork(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
         traffic::RouteStep { road: bc.road, lane: None },
     ])
     .expect("route");
-    scene.push(ego);
+    scene.push(ego).expect("valid vehicle");
     let n = rng.random_range(2..=4usize);
     for k in 0..n {
         let y = if rng.random_bool(0.5) { 0.0 } else { 4.0 };
@@ -121,7 +121,7 @@ fn fork(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
         );
         v.target_speed = rng.random_range(12.0..25.0);
         v.enable_lane_change = rng.random_bool(0.5);
-        scene.push(v);
+        scene.push(v).expect("valid vehicle");
     }
     scene
 }
@@ -142,7 +142,7 @@ fn dense(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
         Behavior::Ego { speed_index: 1 },
     );
     ego.target_speed = 10.0;
-    scene.push(ego);
+    scene.push(ego).expect("valid vehicle");
     let n = rng.random_range(3..=5usize);
     let mut s = 60.0;
     for k in 0..n {
@@ -157,7 +157,7 @@ fn dense(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
         );
         v.target_speed = rng.random_range(10.0..30.0);
         v.enable_lane_change = false;
-        scene.push(v);
+        scene.push(v).expect("valid vehicle");
         s += rng.random_range(6.0..10.0);
     }
     scene
@@ -799,7 +799,7 @@ fn an_ego_draw_after_the_interval_vehicles_may_have_drawn_is_flagged() {
             Behavior::Ego { speed_index: 1 },
         );
         ego.target_speed = 10.0;
-        scene.push(ego);
+        scene.push(ego).expect("valid vehicle");
         let mut v = Vehicle::new(
             &net,
             profile,
@@ -810,7 +810,7 @@ fn an_ego_draw_after_the_interval_vehicles_may_have_drawn_is_flagged() {
         );
         v.target_speed = 20.0;
         v.enable_lane_change = false;
-        scene.push(v);
+        scene.push(v).expect("valid vehicle");
         let theta = ParamBox::nominal(profile);
         let mut s =
             IntervalScene::new(&scene, theta, Predictor::Sound, CollisionTest::Off).expect("scene");

@@ -300,15 +300,15 @@ fn collisions_follow_each_profile() {
         };
         // Overlapping now: both crash within the step, in both profiles.
         let mut scene = Scene::new(net.clone(), profile, SpeedGrid::default(), 0);
-        scene.push(make(10.0, 10.0));
-        scene.push(make(13.0, 5.0));
+        scene.push(make(10.0, 10.0)).expect("valid vehicle");
+        scene.push(make(13.0, 5.0)).expect("valid vehicle");
         scene.step(1.0 / 15.0);
         assert!(scene.vehicles().iter().all(|v| v.crashed), "{profile:?}");
         // Closing in, 5.67 m apart after the step (beyond L, within the 1.12.1 sweep): 1.12.1
         // schedules impacts and marks the crash at the next step; 2018 sees no overlap.
         let mut scene = Scene::new(net.clone(), profile, SpeedGrid::default(), 0);
-        scene.push(make(10.0, 20.0));
-        scene.push(make(17.0, 0.0));
+        scene.push(make(10.0, 20.0)).expect("valid vehicle");
+        scene.push(make(17.0, 0.0)).expect("valid vehicle");
         scene.step(1.0 / 15.0);
         assert!(scene.vehicles().iter().all(|v| !v.crashed), "{profile:?}");
         match profile {
