@@ -303,7 +303,7 @@ impl Interval {
     ///
     /// # Errors
     /// [`IntervalError::NotInDomain`] unless `self ⊆ domain`; [`IntervalError::NanResult`] if `f`
-    /// returns NaN at an endpoint; [`IntervalError::InvalidBounds`] if `f(lo) > f(hi)` (so `f`
+    /// returns NaN at an endpoint; [`IntervalError::NotMonotone`] if `f(lo) > f(hi)` (so `f`
     /// is not non-decreasing after all).
     ///
     /// ```
@@ -326,14 +326,26 @@ impl Interval {
         f: impl Fn(f64) -> f64,
     ) -> Result<Self, IntervalError> {
         let (a, b) = self.eval_endpoints(op, domain, &f)?;
+        if a > b {
+            return Err(self.not_monotone(op, "non-decreasing", (a, b)));
+        }
         Self::new(down_by(a, ulps), up_by(b, ulps))
+    }
+
+    fn not_monotone(
+        self,
+        op: &'static str,
+        declared: &'static str,
+        (at_lo, at_hi): (f64, f64),
+    ) -> IntervalError {
+        IntervalError::NotMonotone { op, declared, input: self, at_lo, at_hi }
     }
 
     /// Like [`Interval::map_increasing`] for a non-increasing `f`: the result is
     /// `[f(hi), f(lo)]` widened by `ulps`.
     ///
     /// # Errors
-    /// As [`Interval::map_increasing`] (`InvalidBounds` if `f(hi) > f(lo)`).
+    /// As [`Interval::map_increasing`] ([`IntervalError::NotMonotone`] if `f(hi) > f(lo)`).
     pub fn map_decreasing(
         self,
         op: &'static str,
@@ -342,6 +354,9 @@ impl Interval {
         f: impl Fn(f64) -> f64,
     ) -> Result<Self, IntervalError> {
         let (a, b) = self.eval_endpoints(op, domain, &f)?;
+        if b > a {
+            return Err(self.not_monotone(op, "non-increasing", (a, b)));
+        }
         Self::new(down_by(b, ulps), up_by(a, ulps))
     }
 
@@ -373,6 +388,28 @@ mod tests {
 
     fn iv(lo: f64, hi: f64) -> Interval {
         Interval::new(lo, hi).expect("valid test interval")
+    }
+
+    #[test]
+    fn a_function_of_the_wrong_monotonicity_is_named() {
+        let x = iv(1.0, 2.0);
+        let e = x.map_increasing("neg", Interval::ENTIRE, 0, |v| -v).expect_err("decreasing");
+        assert_eq!(
+            e,
+            IntervalError::NotMonotone {
+                op: "neg",
+                declared: "non-decreasing",
+                input: x,
+                at_lo: -1.0,
+                at_hi: -2.0
+            }
+        );
+        assert!(e.to_string().starts_with("neg was declared non-decreasing but gives -1"), "{e}");
+        let e = x.map_decreasing("id", Interval::ENTIRE, 0, |v| v).expect_err("increasing");
+        assert!(matches!(e, IntervalError::NotMonotone { declared: "non-increasing", .. }), "{e}");
+        // Constant functions are both.
+        assert!(x.map_increasing("one", Interval::ENTIRE, 0, |_| 1.0).is_ok());
+        assert!(x.map_decreasing("one", Interval::ENTIRE, 0, |_| 1.0).is_ok());
     }
 
     #[test]
@@ -547,10 +584,10 @@ mod tests {
             x.map_increasing("nan", Interval::ENTIRE, 1, |_| f64::NAN),
             Err(IntervalError::NanResult { op: "nan", x: -1.0, domain: Interval::ENTIRE })
         );
-        // A function that is not increasing is caught by the bounds check.
+        // A function that is not increasing is caught by the order check.
         assert!(matches!(
             x.map_increasing("neg", Interval::ENTIRE, 0, |v| -v),
-            Err(IntervalError::InvalidBounds { .. })
+            Err(IntervalError::NotMonotone { .. })
         ));
         let r = x.map_decreasing("neg", Interval::ENTIRE, 0, |v| -v).expect("decreasing");
         assert_eq!(r, x);

@@ -98,6 +98,22 @@ pub enum IntervalError {
         /// The offending radius.
         eps: f64,
     },
+    /// A function declared monotone gave endpoint values in the wrong order.
+    #[error(
+        "{op} was declared {declared} but gives {at_lo} at {input}'s lower end and {at_hi} at its upper end"
+    )]
+    NotMonotone {
+        /// The operation's name.
+        op: &'static str,
+        /// `"non-decreasing"` or `"non-increasing"`.
+        declared: &'static str,
+        /// The argument.
+        input: Interval,
+        /// The value at the lower end.
+        at_lo: f64,
+        /// The value at the upper end.
+        at_hi: f64,
+    },
     /// A user-supplied function returned NaN at a point inside its declared domain.
     #[error("{op} returned NaN at {x}, which lies inside its declared domain {domain}")]
     NanResult {

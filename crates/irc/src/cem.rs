@@ -59,6 +59,24 @@ pub struct CemConfig {
     pub seed: u64,
 }
 
+impl CemConfig {
+    /// A config with the given initial mean and standard deviation (one entry per parameter)
+    /// and the defaults: 32 policies per iteration, the best 8 kept, 10 iterations, a floor of
+    /// 1e-3 on the standard deviations, seed 0. Change the public fields for other settings.
+    #[must_use]
+    pub fn new(initial_mean: Vec<f64>, initial_std: Vec<f64>) -> Self {
+        Self {
+            population: 32,
+            elites: 8,
+            iterations: 10,
+            initial_mean,
+            initial_std,
+            min_std: 1e-3,
+            seed: 0,
+        }
+    }
+}
+
 /// The cross-entropy policy search over a [`PolicyFamily`], as an Algorithm 2 policy search.
 ///
 /// Each iteration samples a population of parameter vectors from a diagonal Gaussian, evaluates
@@ -156,7 +174,7 @@ impl<S: IntervalSystem + ?Sized, F: PolicyFamily<S>> PolicySet<S> for CemRun<'_,
     }
 
     fn initial(&mut self) -> Vec<Vec<f64>> {
-        let mut members = Vec::with_capacity(self.config.population);
+        let mut members = Vec::with_capacity(self.config.population.min(crate::PREALLOCATED));
         self.sample(&mut members);
         members
     }
@@ -205,7 +223,7 @@ impl<S: IntervalSystem + ?Sized, F: PolicyFamily<S>> PolicySearch<S> for CrossEn
             mean: self.config.initial_mean.clone(),
             std: self.config.initial_std.clone(),
             iteration: 0,
-            order: Vec::with_capacity(self.config.population),
+            order: Vec::with_capacity(self.config.population.min(crate::PREALLOCATED)),
         };
         robust_control(system, initial, self.surrogate, &mut run)
     }

@@ -57,6 +57,10 @@
 
 #![cfg_attr(test, allow(clippy::float_cmp))]
 
+/// The most elements a buffer is given up front from a user's size (a horizon, a population):
+/// beyond it, buffers grow as they fill, so a huge setting costs only what it uses.
+const PREALLOCATED: usize = 1024;
+
 mod cem;
 mod error;
 mod optimistic;

@@ -98,7 +98,11 @@ where
         initial: &S::Hull,
     ) -> Result<SearchOutcome<Self::Policy>, IrcError> {
         let mdp = IntervalMdp::new(system);
-        let decision = self.planner.plan(&[Model::new(&mdp, initial)])?;
+        let decision = self.planner.plan(&[Model::new(&mdp, initial)]).map_err(|e| match e {
+            // (The planner's one model is the system.)
+            drop::PlanError::NoActions { depth: 0, .. } => IrcError::NoActions,
+            e => IrcError::Planner(e),
+        })?;
         let policy = ActionSequence::new(decision.sequence).map_err(|_| IrcError::NoActions)?;
         let gamma = self.planner.config().gamma;
         let config = SurrogateConfig::new(gamma, policy.actions().len())?;

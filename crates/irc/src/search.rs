@@ -74,7 +74,7 @@ where
     let mut best: Option<(Q::Member, f64)> = None;
     let mut evaluations = 0;
     let mut values = Vec::with_capacity(members.len());
-    let mut scratch = Vec::with_capacity(config.horizon());
+    let mut scratch = Vec::with_capacity(config.horizon().min(crate::PREALLOCATED));
     loop {
         values.clear();
         for member in &members {

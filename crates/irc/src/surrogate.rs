@@ -63,7 +63,7 @@ where
     S: IntervalSystem + ?Sized,
     P: HullPolicy<S> + ?Sized,
 {
-    let mut lower_bounds = Vec::with_capacity(config.horizon);
+    let mut lower_bounds = Vec::with_capacity(config.horizon.min(crate::PREALLOCATED));
     let value = evaluate_into(system, initial, policy, config, &mut lower_bounds)?;
     Ok(Evaluation { value, lower_bounds })
 }
@@ -85,9 +85,9 @@ where
 {
     lower_bounds.clear();
     let mut hull = initial.clone();
-    // Both the discount and the running sum are rounded downward (one ulp below each
-    // round-to-nearest result), so `value` never exceeds the exact Σ γ^t r_t: Property 1 holds
-    // bit for bit, not up to a tolerance.
+    // Both the discount and the running sum are rounded downward (to the largest double below
+    // the exact result), so `value` never exceeds the exact Σ γ^t r_t: Property 1 holds bit for
+    // bit, not up to a tolerance.
     let mut value = 0.0_f64;
     let mut discount = 1.0_f64;
     for t in 0..config.horizon {
@@ -106,15 +106,34 @@ where
     Ok(value)
 }
 
-/// A lower bound of `a · b` for non-negative `a`, `b` (exact zeros stay zero).
+/// The largest double ≤ `a · b` for non-negative `a`, `b` (exact products, like `1 · r`, stay
+/// exact): Dekker's error-free product tells whether the rounded product is above the exact one.
+/// Near the underflow range, where that test is not exact, one step down instead.
 fn mul_down(a: f64, b: f64) -> f64 {
     let p = a * b;
-    if p > 0.0 { p.next_down() } else { 0.0 }
+    if p <= 0.0 {
+        return 0.0;
+    }
+    if p < 1e-280 || !p.is_finite() {
+        return p.next_down();
+    }
+    let split = |x: f64| {
+        let c = 134_217_729.0 * x;
+        let hi = c - (c - x);
+        (hi, x - hi)
+    };
+    let ((ah, al), (bh, bl)) = (split(a), split(b));
+    let err = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
+    if err < 0.0 { p.next_down() } else { p }
 }
 
-/// A lower bound of `a + b` for non-negative `a`, `b` (never below the larger operand's floor 0).
+/// The largest double ≤ `a + b` for non-negative `a`, `b` (exact sums stay exact): Knuth's
+/// error-free sum tells whether the rounded sum is above the exact one.
 fn add_down(a: f64, b: f64) -> f64 {
-    if b > 0.0 { (a + b).next_down().max(a) } else { a }
+    let s = a + b;
+    let bb = s - a;
+    let err = (a - (s - bb)) + (b - bb);
+    if err < 0.0 { s.next_down().max(a) } else { s }
 }
 
 #[cfg(test)]
@@ -128,6 +147,47 @@ mod tests {
         assert_eq!(mul_down(0.5, 0.0), 0.0);
         assert!(add_down(0.1, 0.2) <= 0.1 + 0.2);
         assert_eq!(add_down(0.3, 0.0), 0.3);
+        // Exact results stay exact; inexact ones are the double just below.
+        assert_eq!(add_down(0.0, 0.5), 0.5);
+        assert_eq!(mul_down(1.0, 0.7), 0.7);
+        assert_eq!(mul_down(0.5, 0.5), 0.25);
+        assert!(add_down(0.1, 0.2) < 0.1 + 0.2);
+        // Near underflow: still below, and positive products stay positive.
+        let tiny = mul_down(1e-300, 1e-10);
+        assert!(tiny > 0.0 && tiny < 1e-310);
+    }
+
+    /// `x = m·2^e` for a positive finite double.
+    fn parts(x: f64) -> (u128, i32) {
+        let bits = x.to_bits();
+        let (exp, frac) = ((bits >> 52) & 0x7ff, bits & ((1 << 52) - 1));
+        let exp = i32::try_from(exp).expect("11 bits");
+        if exp == 0 { (u128::from(frac), -1074) } else { (u128::from(frac | 1 << 52), exp - 1075) }
+    }
+
+    /// The exact order of `m1·2^e1` and `m2·2^e2` (mantissas and exponent gaps small enough
+    /// not to overflow, as in the ranges below).
+    fn cmp((m1, e1): (u128, i32), (m2, e2): (u128, i32)) -> std::cmp::Ordering {
+        let e = e1.min(e2);
+        (m1 << (e1 - e)).cmp(&(m2 << (e2 - e)))
+    }
+
+    proptest::proptest! {
+        /// The helpers return the largest double at or below the exact product and sum.
+        #[test]
+        fn the_rounding_helpers_are_exact_lower_bounds(a in 1e-6..4.0f64, b in 1e-6..4.0f64) {
+            use std::cmp::Ordering::Greater;
+            let ((ma, ea), (mb, eb)) = (parts(a), parts(b));
+            let product = (ma * mb, ea + eb);
+            let d = mul_down(a, b);
+            proptest::prop_assert!(cmp(parts(d), product) != Greater, "{a} {b} {d}");
+            proptest::prop_assert!(cmp(parts(d.next_up()), product) == Greater, "{a} {b} {d}");
+            let e = ea.min(eb);
+            let sum = ((ma << (ea - e)) + (mb << (eb - e)), e);
+            let d = add_down(a, b);
+            proptest::prop_assert!(cmp(parts(d), sum) != Greater, "{a} {b} {d}");
+            proptest::prop_assert!(cmp(parts(d.next_up()), sum) == Greater, "{a} {b} {d}");
+        }
     }
 
     #[test]

@@ -140,3 +140,60 @@ fn an_empty_initial_policy_set_is_rejected() {
         Err(IrcError::InvalidSetting { field: "initial policy set", .. })
     ));
 }
+
+/// A system with no action at all.
+struct Stuck;
+
+impl IntervalSystem for Stuck {
+    type Hull = ();
+    type Action = ();
+
+    fn predict(&self, _hull: &mut (), _action: ()) -> StepBound {
+        StepBound { reward_lower: 0.0, maybe_terminal: false }
+    }
+}
+
+impl irc::FiniteActions for Stuck {
+    fn actions(&self, _hull: &(), _out: &mut Vec<()>) {}
+}
+
+#[test]
+fn a_system_without_actions_is_reported_as_such() {
+    let mut search = OptimisticSearch::new(0.9, 3).expect("valid");
+    let e = irc::PolicySearch::search(&mut search, &Stuck, &()).expect_err("no action");
+    assert_eq!(e, IrcError::NoActions);
+    assert_eq!(e.to_string(), "the system offers no action at the initial state");
+}
+
+#[test]
+fn a_huge_horizon_costs_only_what_it_uses() {
+    // A horizon far beyond memory: the evaluation stops at the first possibly terminal step
+    // (here the toy never is, so use a terminal system) without allocating the horizon.
+    struct EndsAtOnce;
+    impl IntervalSystem for EndsAtOnce {
+        type Hull = ();
+        type Action = ();
+        fn predict(&self, _hull: &mut (), _action: ()) -> StepBound {
+            StepBound { reward_lower: 0.5, maybe_terminal: true }
+        }
+    }
+    let policy = ActionSequence::new(vec![()]).expect("one action");
+    for horizon in [usize::MAX, 1 << 40] {
+        let config = SurrogateConfig::new(0.9, horizon).expect("valid");
+        let e = evaluate(&EndsAtOnce, &(), &policy, config).expect("evaluates");
+        assert_eq!(e.lower_bounds.len(), 1);
+    }
+}
+
+#[test]
+fn the_cem_constructor_gives_valid_defaults() {
+    let config = CemConfig::new(vec![0.0, 0.0], vec![1.0, 1.0]);
+    assert_eq!((config.population, config.elites, config.iterations), (32, 8, 10));
+    let surrogate = SurrogateConfig::new(0.9, 3).expect("valid");
+    let mut cem = CrossEntropy::new(TowardsTarget { target: 0.0 }, 2, config, surrogate)
+        .expect("the defaults are valid");
+    let system = UncertainGain::new(0.8, 1.2, 0.0, 0.1).expect("toy");
+    let out = irc::PolicySearch::search(&mut cem, &system, &Interval::point(1.0).expect("point"))
+        .expect("searches");
+    assert_eq!(out.evaluations, 32 * 10);
+}
