@@ -107,17 +107,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
     match cli.task {
         Task::Experiment { config, episodes, seed, threads, profile, out, shard, quiet } => {
             let cwd = std::env::current_dir()?;
-            // A config argument that names a file where the command was typed, or looks like a
-            // path, is made absolute (the run itself happens from the workspace root); any other
-            // is a built-in name, which the harness checks (an unknown one lists the built-ins).
-            let config = config.map(|c| {
-                let looks_like_path = c.contains(std::path::MAIN_SEPARATOR) || c.ends_with(".toml");
-                if cwd.join(&c).is_file() || looks_like_path {
-                    cwd.join(&c).display().to_string()
-                } else {
-                    c
-                }
-            });
+            // Paths are relative to where the command was typed; the run itself happens from
+            // the workspace root.
+            let config = config.map(|c| harness::config_argument(&c, &cwd));
             let mut args = harness::ExperimentArgs {
                 config,
                 episodes,

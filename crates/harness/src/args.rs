@@ -16,6 +16,21 @@ pub const DEFAULT_CONFIG: &str = "table1";
 /// Folder under which [`default_out_dir`] puts runs.
 pub const DEFAULT_OUT_ROOT: &str = "target/experiments";
 
+/// A `--config` argument as typed in folder `cwd`, for a run that happens elsewhere (the
+/// workspace root): one that names a file in `cwd`, or looks like a path (it contains a path
+/// separator or ends in `.toml`), becomes that absolute path; any other is a built-in name and
+/// is kept, so that [`ExperimentConfig::load_or_builtin`] reports an unknown one by listing the
+/// built-ins.
+#[must_use]
+pub fn config_argument(arg: &str, cwd: &Path) -> String {
+    let looks_like_path = arg.contains(std::path::MAIN_SEPARATOR) || arg.ends_with(".toml");
+    if cwd.join(arg).is_file() || looks_like_path {
+        cwd.join(arg).display().to_string()
+    } else {
+        arg.to_owned()
+    }
+}
+
 /// `experiment [--config C] [--episodes N] [--seed S] [--threads T] [--profile P] [--out DIR]
 /// [--shard k/n]`.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]

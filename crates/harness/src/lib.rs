@@ -83,7 +83,7 @@ pub mod svg;
 pub use agents::{Agent, AgentError, DecisionView, RoundaboutRunner, render_episode};
 pub use args::{
     DEFAULT_CONFIG, DEFAULT_OUT_ROOT, ExperimentArgs, MergeArgs, ResolvedExperiment,
-    default_out_dir, experiment, merge_shards,
+    config_argument, default_out_dir, experiment, merge_shards,
 };
 pub use config::{
     AUTHORS_ACTIONS, AgentSpec, BUILTIN_CONFIGS, Budget, BudgetUnit, ExperimentConfig,

@@ -91,3 +91,21 @@ fn experiment_and_merge_shards_run_end_to_end() {
     assert_eq!(sorted_records(&merged).len(), 12);
     std::fs::remove_dir_all(&root).ok();
 }
+
+#[test]
+fn config_arguments_are_paths_or_built_in_names() {
+    let cwd = temp_dir("config-argument");
+    std::fs::create_dir_all(&cwd).expect("mkdir");
+    let abs = |name: &str| cwd.join(name).display().to_string();
+    // Built-in and unknown names stay names (an unknown one then lists the built-ins).
+    assert_eq!(harness::config_argument("table1", &cwd), "table1");
+    assert_eq!(harness::config_argument("table2", &cwd), "table2");
+    let e = ExperimentConfig::load_or_builtin(&harness::config_argument("table2", &cwd))
+        .expect_err("unknown");
+    assert!(e.to_string().contains("\"table1\", \"table1-fair\""), "{e}");
+    // What looks like a path, or is a file here, is made absolute against the folder.
+    assert_eq!(harness::config_argument("mine.toml", &cwd), abs("mine.toml"));
+    assert_eq!(harness::config_argument("sub/exp", &cwd), abs("sub/exp"));
+    std::fs::write(cwd.join("table1"), "").expect("write");
+    assert_eq!(harness::config_argument("table1", &cwd), abs("table1"));
+}
