@@ -115,6 +115,8 @@ pub struct Agent {
     env: Roundabout,
     planner: PlannerFor<Roundabout>,
     interval: Option<(IntervalRoundabout, PlannerFor<IntervalRoundabout>)>,
+    /// IRC: the partition of Θ planned over, if any.
+    split: Option<crate::ParamSplit>,
     behaviour_box: ParamBox,
     rng: SceneRng,
     models: Vec<Scene>,
@@ -156,6 +158,7 @@ impl Agent {
             env: env.clone(),
             planner,
             interval,
+            split: ep.agent.split,
             behaviour_box,
             rng: SceneRng::seed_from_u64(splitmix64(ep.seed ^ AGENT_SALT)),
             models: Vec::with_capacity(2),
@@ -185,7 +188,16 @@ impl Agent {
         }
         if let Some((mdp, planner)) = self.interval.as_mut() {
             let state = mdp.interval_state(scene)?;
-            let decision = planner.plan(&[Model::new(&*mdp, &state)])?;
+            let decision = match self.split {
+                // Robust over the parts of Θ: each model's value bounds the return of every θ
+                // in its part from below, so their minimum bounds it for every θ in Θ.
+                Some(split) => {
+                    let parts = state.split_parameter(split.component, split.parts)?;
+                    let models: Vec<_> = parts.iter().map(|s| Model::new(&*mdp, s)).collect();
+                    planner.plan(&models)?
+                }
+                None => planner.plan(&[Model::new(&*mdp, &state)])?,
+            };
             self.state = Some(state);
             Ok(decision)
         } else {
@@ -328,5 +340,37 @@ mod tests {
             assert!(first.rewards.iter().all(|r| (0.0..=1.0).contains(r)));
             assert_eq!(first.crashed, again.crashed);
         }
+    }
+
+    #[test]
+    fn an_irc_agent_plans_over_the_parts_of_a_split_box() {
+        let mut config = ExperimentConfig::builtin("table1").expect("built-in config");
+        let i = config
+            .agents
+            .iter()
+            .position(|a| a.models == ModelSet::SoundIntervalBehaviour)
+            .expect("a sound IRC agent");
+        let split = crate::ParamSplit { component: 4, parts: 2 };
+        config.agents[i].split = Some(split);
+        config.agents[i].budget = crate::Budget { value: 3, unit: crate::BudgetUnit::Expansions };
+        let agent = &config.agents[i];
+        let ep = Episode {
+            agent,
+            profile: agent.profile_or(config.experiment.profile),
+            index: 0,
+            seed: crate::episode_seed(config.experiment.seed, 0),
+            decisions: 2,
+        };
+        let env = RoundaboutRunner::environment(ep.profile, ep.decisions).expect("env");
+        let scene = env.reset(ep.seed);
+        let mut split_agent = Agent::new(&ep, &env).expect("agent");
+        let decision = split_agent.decide(&scene).expect("plans");
+        // Each part's interval scene is a model: an expansion simulates every one of them.
+        let n = split_agent.interval_state().expect("state").interval_vehicles().count();
+        let models = 2usize.pow(u32::try_from(n).expect("few"));
+        assert!(models > 1 && decision.expansions >= 1, "{models} {}", decision.expansions);
+        assert_eq!(decision, split_agent.decide(&scene).expect("plans again"));
+        let outcome = RoundaboutRunner.run(&ep).expect("runs");
+        assert!(!outcome.rewards.is_empty());
     }
 }

@@ -21,6 +21,8 @@
 //! gamma = 0.9
 //! profile = "v1.12"     # optional: overrides experiment.profile for this agent
 //! paper = { worst = 9.83, mean = 10.84, std = 0.16 } # optional reference numbers
+//! split = { parameter = "theta_b[1]", parts = 3 }       # optional, irc only: plan robustly
+//!                       # over the parts^4 pieces of Θ ("theta_a[0..2]" | "theta_b[0..1]", 1-8)
 //! ```
 //!
 //! Parsing is in two steps. serde (with `deny_unknown_fields` on every table) reads the text into
@@ -226,6 +228,33 @@ pub struct PaperReference {
     pub std: f64,
 }
 
+/// The parameter names an IRC agent's `split` may name, in `traffic::ParamBox::at`'s order.
+pub const SPLIT_PARAMETERS: [&str; 5] =
+    ["theta_a[0]", "theta_a[1]", "theta_a[2]", "theta_b[0]", "theta_b[1]"];
+
+/// The most parts a `split` may ask for (the roundabout's 4 interval vehicles then make
+/// 8⁴ = 4096 interval models, `traffic::MAX_SPLIT_SCENES`).
+pub const MAX_SPLIT_PARTS: usize = 8;
+
+/// An IRC agent's partition of Θ: every interval vehicle's `parameter` cut into `parts` equal
+/// pieces, and the planner robust over all `parts^n` interval models (DROP's minimum over
+/// models, see `traffic::IntervalScene::split_parameter`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ParamSplit {
+    /// Index into [`SPLIT_PARAMETERS`].
+    pub component: usize,
+    /// Pieces per vehicle, in `1..=MAX_SPLIT_PARTS`.
+    pub parts: usize,
+}
+
+/// `split = { parameter = "theta_b[1]", parts = 3 }` as written.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSplit {
+    parameter: String,
+    parts: u64,
+}
+
 /// One agent of an experiment (a Table 1 row).
 #[derive(Clone, Debug, PartialEq)]
 pub struct AgentSpec {
@@ -243,6 +272,8 @@ pub struct AgentSpec {
     pub profile: Option<Profile>,
     /// The paper's reference numbers, if any.
     pub paper: Option<PaperReference>,
+    /// IRC only: a partition of Θ to plan robustly over (none: the whole box).
+    pub split: Option<ParamSplit>,
 }
 
 impl AgentSpec {
@@ -323,6 +354,8 @@ struct RawAgent {
     profile: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     paper: Option<PaperReference>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    split: Option<RawSplit>,
 }
 
 fn check_name(key: &str, value: &str) -> Result<(), ConfigError> {
@@ -375,6 +408,10 @@ impl RawConfig {
                     gamma: a.gamma,
                     profile: a.profile.map(|p| p.name().into()),
                     paper: a.paper,
+                    split: a.split.map(|sp| RawSplit {
+                        parameter: SPLIT_PARAMETERS[sp.component].into(),
+                        parts: sp.parts as u64,
+                    }),
                 })
                 .collect(),
         }
@@ -402,6 +439,26 @@ impl RawAgent {
                 value: p,
             })?),
         };
+        let split = match self.split {
+            None => None,
+            Some(RawSplit { parameter, parts }) => {
+                let component =
+                    SPLIT_PARAMETERS.iter().position(|&p| p == parameter).ok_or_else(|| {
+                        ConfigError::UnknownSplitParameter {
+                            agent: agent.clone(),
+                            value: parameter.clone(),
+                        }
+                    })?;
+                let parts = usize::try_from(parts)
+                    .ok()
+                    .filter(|p| (1..=MAX_SPLIT_PARTS).contains(p))
+                    .ok_or_else(|| ConfigError::SplitPartsOutOfRange {
+                        agent: agent.clone(),
+                        parts,
+                    })?;
+                Some(ParamSplit { component, parts })
+            }
+        };
         Ok(AgentSpec {
             name: agent,
             planner,
@@ -410,6 +467,7 @@ impl RawAgent {
             gamma: self.gamma,
             profile,
             paper: self.paper,
+            split,
         })
     }
 }
@@ -565,6 +623,12 @@ impl ExperimentConfig {
             ) {
                 return Err(err);
             }
+            if a.split.is_some() && a.planner != Planner::Irc {
+                return Err(ConfigError::SplitNeedsIrc {
+                    agent: a.name.clone(),
+                    planner: a.planner.name(),
+                });
+            }
             if !(a.gamma > 0.0 && a.gamma < 1.0) {
                 return Err(ConfigError::GammaOutOfRange { agent: a.name.clone(), gamma: a.gamma });
             }
@@ -610,7 +674,8 @@ impl ExperimentConfig {
     ///
     /// Hashed: episodes, master seed, decisions, and per agent (in order) its name, planner,
     /// models, budget in **expansions** (so `75` authors' = `15` expansions), γ (its bits) and its
-    /// effective profile (override or experiment default). Not hashed: the experiment's name and
+    /// effective profile (override or experiment default), and its split if it has one. Not
+    /// hashed: the experiment's name and
     /// the paper's reference numbers, which do not change any episode.
     #[must_use]
     pub fn fingerprint(&self) -> String {
@@ -629,6 +694,10 @@ impl ExperimentConfig {
                 a.gamma.to_bits(),
                 a.profile_or(e.profile)
             ));
+            // (Appended only when present, so configs without one keep their fingerprints.)
+            if let Some(sp) = a.split {
+                text.push_str(&format!(",split={}/{}", SPLIT_PARAMETERS[sp.component], sp.parts));
+            }
         }
         format!("{:016x}", fnv1a64(text.as_bytes()))
     }

@@ -42,6 +42,35 @@ pub enum ConfigError {
         /// What the limit protects.
         why: &'static str,
     },
+    /// A `split` naming no parameter of [`crate::SPLIT_PARAMETERS`].
+    #[error(
+        "agent {agent:?}.split.parameter = {value:?}: expected one of \"theta_a[0]\", \"theta_a[1]\", \
+         \"theta_a[2]\", \"theta_b[0]\", \"theta_b[1]\""
+    )]
+    UnknownSplitParameter {
+        /// The agent.
+        agent: String,
+        /// The offending value.
+        value: String,
+    },
+    /// A `split` with no parts or more than [`crate::MAX_SPLIT_PARTS`].
+    #[error("agent {agent:?}.split.parts = {parts}: expected 1 to 8 parts")]
+    SplitPartsOutOfRange {
+        /// The agent.
+        agent: String,
+        /// The offending count.
+        parts: u64,
+    },
+    /// A `split` on an agent whose planner is not IRC (only interval models can be split).
+    #[error(
+        "agent {agent:?} has a split but planner {planner:?}: only \"irc\" agents plan on interval models"
+    )]
+    SplitNeedsIrc {
+        /// The agent.
+        agent: String,
+        /// Its planner.
+        planner: &'static str,
+    },
     /// `experiment.decisions = 0`.
     #[error("experiment.decisions = 0: an episode needs at least one decision")]
     ZeroDecisions,

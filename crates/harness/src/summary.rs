@@ -144,7 +144,15 @@ impl Summary {
                 AgentSummary {
                     agent: spec.name.clone(),
                     planner: spec.planner.name().into(),
-                    models: spec.models.name().into(),
+                    models: match spec.split {
+                        None => spec.models.name().into(),
+                        Some(sp) => format!(
+                            "{} split {}/{}",
+                            spec.models.name(),
+                            crate::SPLIT_PARAMETERS[sp.component],
+                            sp.parts
+                        ),
+                    },
                     budget: spec.budget.value,
                     budget_unit: spec.budget.unit.name().into(),
                     expansions: spec.budget.expansions(),

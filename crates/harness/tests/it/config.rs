@@ -471,3 +471,48 @@ proptest! {
         prop_assert_eq!(back.fingerprint(), c.fingerprint());
     }
 }
+
+/// BASE with a third agent, an IRC one, carrying `extra` lines.
+fn with_irc(extra: &str) -> String {
+    format!(
+        "{BASE}\n[[agent]]\nname = \"C\"\nplanner = \"irc\"\nmodels = \"sound-interval-behaviour\"\nbudget = 75\ngamma = 0.9\n{extra}\n"
+    )
+}
+
+#[test]
+fn an_irc_agent_may_split_a_parameter() {
+    let c = parse(&with_irc("split = { parameter = \"theta_b[1]\", parts = 3 }")).expect("valid");
+    let split = c.agent("C").and_then(|a| a.split).expect("split");
+    assert_eq!((harness::SPLIT_PARAMETERS[split.component], split.parts), ("theta_b[1]", 3));
+    // It round-trips, changes the fingerprint, and shows in the summary's models column.
+    assert_eq!(parse(&c.to_toml()).expect("normalised"), c);
+    let plain = parse(&with_irc("")).expect("valid");
+    assert_ne!(plain.fingerprint(), c.fingerprint());
+    assert_eq!(plain.fingerprint(), parse(&with_irc("")).expect("valid").fingerprint());
+    assert!(c.agent("A").is_some_and(|a| a.split.is_none()));
+}
+
+#[test]
+fn bad_splits_are_errors_naming_the_value() {
+    let (e, message) = config_error(&with_irc("split = { parameter = \"theta_c\", parts = 2 }"));
+    assert_eq!(
+        e,
+        ConfigError::UnknownSplitParameter { agent: "C".into(), value: "theta_c".into() }
+    );
+    assert!(message.contains("\"theta_c\"") && message.contains("\"theta_b[1]\""), "{message}");
+    for parts in [0, 9] {
+        let (e, message) = config_error(&with_irc(&format!(
+            "split = {{ parameter = \"theta_b[1]\", parts = {parts} }}"
+        )));
+        assert_eq!(e, ConfigError::SplitPartsOutOfRange { agent: "C".into(), parts });
+        assert!(message.contains(&format!("parts = {parts}")), "{message}");
+    }
+    let opd =
+        replaced("gamma = 0.9", "gamma = 0.9\nsplit = { parameter = \"theta_b[1]\", parts = 2 }");
+    let (e, message) = config_error(&opd);
+    assert_eq!(e, ConfigError::SplitNeedsIrc { agent: "A".into(), planner: "opd" });
+    assert!(message.contains("\"irc\""), "{message}");
+    let (e, _) =
+        config_error(&with_irc("split = { parameter = \"theta_b[1]\", parts = 2, size = 1 }"));
+    assert!(matches!(e, ConfigError::Toml { .. }), "{e:?}");
+}

@@ -61,7 +61,7 @@ fn test_ring(center: glam::DVec2, direction: f64) -> crate::Lane {
 
 pub use collision::{CollisionTest, possible_collision, worst_case_collision};
 pub use decide::{LaneSet, SET_CAPACITY};
-pub use scene::{IntervalRoundabout, IntervalScene};
+pub use scene::{IntervalRoundabout, IntervalScene, MAX_SPLIT_SCENES};
 
 use crate::vehicle::Vehicle;
 
@@ -434,6 +434,16 @@ pub enum PredictionError {
     NotAllInterval {
         /// The first non-ego vehicle not listed.
         index: usize,
+    },
+    /// A parameter split that [`IntervalScene::split_parameter`] cannot make.
+    #[error("cannot split parameter component {component} into {parts} parts: {reason}")]
+    InvalidSplit {
+        /// The component asked for.
+        component: usize,
+        /// The number of parts asked for.
+        parts: usize,
+        /// What was expected.
+        reason: String,
     },
     /// The scene itself is not valid ([`Scene::validate`](crate::Scene::validate)).
     #[error("invalid scene: {0}")]

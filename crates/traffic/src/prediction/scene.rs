@@ -143,6 +143,9 @@ fn check_box(b: &ParamBox) -> Result<(), PredictionError> {
     Ok(())
 }
 
+/// The most scenes [`IntervalScene::split_parameter`] returns.
+pub const MAX_SPLIT_SCENES: usize = 4096;
+
 fn theta_box(b: &ParamBox) -> ThetaBox {
     let iv = |lo: f64, hi: f64| Interval::new(lo, hi).unwrap_or(Interval::ENTIRE);
     ThetaBox {
@@ -317,9 +320,77 @@ impl IntervalScene {
         self.possibly_crashed || self.nominal.ego().is_some_and(|e| e.crashed)
     }
 
+    /// Splits every interval vehicle's parameter `component` (in [`ParamBox::at`]'s order:
+    /// `θ_a[0..3]`, then `θ_b[0..2]`) into `parts` equal sub-intervals, and returns the
+    /// `parts^n` scenes of every combination (`n` interval vehicles; vehicle 0's part varies
+    /// fastest). Their boxes cover this scene's exactly (adjacent parts share a bound), so
+    /// whatever holds for every one of them, such as a lower bound of the return, holds for this
+    /// scene; each sub-scene's boxes are tighter. Planning robustly over them (DROP's minimum over
+    /// models) is IRC on a finer partition of Θ.
+    ///
+    /// # Errors
+    /// [`PredictionError::InvalidSplit`] for a component past 4, no parts, or more than
+    /// [`MAX_SPLIT_SCENES`] scenes.
+    pub fn split_parameter(
+        &self,
+        component: usize,
+        parts: usize,
+    ) -> Result<Vec<IntervalScene>, PredictionError> {
+        let n = self.tracked.len();
+        let bad = |reason: String| PredictionError::InvalidSplit { component, parts, reason };
+        if component > 4 {
+            return Err(bad("expected a component in 0..=4 (θ_a[0..3], θ_b[0..2])".into()));
+        }
+        if parts == 0 {
+            return Err(bad("expected at least one part".into()));
+        }
+        let count = u32::try_from(n)
+            .ok()
+            .and_then(|n| parts.checked_pow(n))
+            .filter(|&c| c <= MAX_SPLIT_SCENES)
+            .ok_or_else(|| {
+                bad(format!(
+                    "{parts}^{n} scenes for {n} interval vehicles: expected at most {MAX_SPLIT_SCENES}"
+                ))
+            })?;
+        let mut out = Vec::with_capacity(count);
+        for combo in 0..count {
+            let mut scene = self.clone();
+            let mut code = combo;
+            for t in &mut scene.tracked {
+                let part = code % parts;
+                code /= parts;
+                let (lo, hi) = match component {
+                    0..=2 => {
+                        (&mut t.theta.lo.theta_a[component], &mut t.theta.hi.theta_a[component])
+                    }
+                    _ => (
+                        &mut t.theta.lo.theta_b[component - 3],
+                        &mut t.theta.hi.theta_b[component - 3],
+                    ),
+                };
+                let (a, b) = (*lo, *hi);
+                // (The same formula at both ends of a cut, and the exact bounds at the ends.)
+                let at =
+                    |k: usize| if k == parts { b } else { a + (b - a) * (k as f64 / parts as f64) };
+                (*lo, *hi) = (at(part), at(part + 1));
+                t.theta_box = theta_box(&t.theta);
+            }
+            out.push(scene);
+        }
+        Ok(out)
+    }
+
     /// Indices (into the nominal scene's vehicles) of the interval vehicles.
     pub fn interval_vehicles(&self) -> impl Iterator<Item = usize> + '_ {
         self.tracked.iter().map(|t| t.index)
+    }
+
+    /// The parameter box of interval vehicle `index` (the scene's, or a part of it after
+    /// [`IntervalScene::split_parameter`]).
+    #[must_use]
+    pub fn parameter_box(&self, index: usize) -> Option<ParamBox> {
+        self.tracked.iter().find(|t| t.index == index).map(|t| t.theta)
     }
 
     /// The state bounds of vehicle `index`, if it is an interval vehicle.

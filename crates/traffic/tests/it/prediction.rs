@@ -240,17 +240,66 @@ fn run_with(
     rng: &mut ChaCha8Rng,
     compat: bool,
 ) -> (Tally, Option<String>) {
-    let profile = scene.profile();
-    let mut sound =
+    let sound =
         IntervalScene::new(scene, theta, Predictor::Sound, CollisionTest::Off).expect("scene");
-    let mut obs = compat.then(|| {
+    let obs = compat.then(|| {
         IntervalScene::new(scene, theta, Predictor::Compat, CollisionTest::Off).expect("scene")
     });
-    let tracked: Vec<usize> = sound.interval_vehicles().collect();
     let mut sample = sound.nominal().clone();
-    for &i in &tracked {
+    for i in sound.interval_vehicles() {
         sample.vehicles_mut()[i].behavior = Behavior::Linear(draw_theta(rng, &theta));
     }
+    run_prepared(sound, obs, sample, actions)
+}
+
+/// Whether `p` lies in `b`.
+fn box_contains(b: &ParamBox, p: &LinearParams) -> bool {
+    let within = |lo: &[f64], hi: &[f64], x: &[f64]| {
+        lo.iter().zip(hi).zip(x).all(|((l, h), v)| l <= v && v <= h)
+    };
+    within(&b.lo.theta_a, &b.hi.theta_a, &p.theta_a)
+        && within(&b.lo.theta_b, &b.hi.theta_b, &p.theta_b)
+}
+
+/// [`run`] on the sub-scene of a split parameter box that holds the sampled θ: the sound
+/// bounds of that sub-scene must contain the sample.
+fn run_split(
+    scene: &Scene,
+    (component, parts): (usize, usize),
+    actions: &[MetaAction],
+    rng: &mut ChaCha8Rng,
+) -> (Tally, Option<String>) {
+    let theta = ParamBox::nominal(scene.profile());
+    let base =
+        IntervalScene::new(scene, theta, Predictor::Sound, CollisionTest::Off).expect("scene");
+    let subs = base.split_parameter(component, parts).expect("split");
+    let tracked: Vec<usize> = base.interval_vehicles().collect();
+    let mut sample = base.nominal().clone();
+    let draws: Vec<LinearParams> = tracked.iter().map(|_| draw_theta(rng, &theta)).collect();
+    for (&i, d) in tracked.iter().zip(&draws) {
+        sample.vehicles_mut()[i].behavior = Behavior::Linear(*d);
+    }
+    let holding = subs.into_iter().find(|s| {
+        tracked
+            .iter()
+            .zip(&draws)
+            .all(|(&i, d)| s.parameter_box(i).is_some_and(|b| box_contains(&b, d)))
+    });
+    let Some(sound) = holding else {
+        return (Tally::default(), Some("no sub-scene holds the sampled θ".to_owned()));
+    };
+    run_prepared(sound, None, sample, actions)
+}
+
+/// The checks of [`run`] on a prepared sound scene, compat scene and sample.
+fn run_prepared(
+    mut sound: IntervalScene,
+    mut obs: Option<IntervalScene>,
+    mut sample: Scene,
+    actions: &[MetaAction],
+) -> (Tally, Option<String>) {
+    let profile = sample.profile();
+    let tracked: Vec<usize> = sound.interval_vehicles().collect();
     let mut tally = Tally::default();
     for &a in actions {
         let mut frames: Vec<(Vec<Predicted>, Option<Vehicle>)> = Vec::new();
@@ -371,6 +420,20 @@ proptest! {
         let scene = roundabout(profile, seed);
         let actions = random_actions(&mut rng, 5);
         let (_, failure) = run_with(&scene, wide(ParamBox::nominal(profile)), &actions, &mut rng, false);
+        prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+    }
+
+    /// Splitting a gain's box: the sub-scene holding a sampled θ contains its trajectory for
+    /// 75 frames (so the union of the sub-scenes' boxes does too, and each is tighter).
+    #[test]
+    fn split_sound_predictor_contains_sampled_roundabout_trajectories(
+        seed in any::<u64>(), v2018 in any::<bool>(), component in 0usize..5, parts in 1usize..4,
+    ) {
+        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let scene = roundabout(profile, seed);
+        let actions = random_actions(&mut rng, 5);
+        let (_, failure) = run_split(&scene, (component, parts), &actions, &mut rng);
         prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
     }
 
@@ -857,6 +920,69 @@ fn dense_roads_make_sampled_vehicles_crash() {
             "{profile:?}: only {} crashed of {}",
             all.crashed,
             all.total
+        );
+    }
+}
+
+#[test]
+fn split_parameter_covers_the_box_exactly_and_reports_bad_splits() {
+    let profile = Profile::V1_12;
+    let theta = ParamBox::nominal(profile);
+    let base =
+        IntervalScene::new(&roundabout(profile, 3), theta, Predictor::Sound, CollisionTest::Off)
+            .expect("scene");
+    let tracked: Vec<usize> = base.interval_vehicles().collect();
+    let n = tracked.len();
+    let subs = base.split_parameter(4, 3).expect("split");
+    assert_eq!(subs.len(), 3usize.pow(u32::try_from(n).expect("few")));
+    // Per vehicle, the parts of θ_b[1] tile [lo, hi]: sorted, they chain end to start.
+    for &i in &tracked {
+        let mut parts: Vec<(f64, f64)> = subs
+            .iter()
+            .map(|s| s.parameter_box(i).expect("box"))
+            .map(|b| (b.lo.theta_b[1], b.hi.theta_b[1]))
+            .collect();
+        parts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        parts.dedup();
+        assert_eq!(parts.len(), 3);
+        // (Exact: the parts share their bounds bit for bit.)
+        assert_eq!(parts[0].0.to_bits(), theta.lo.theta_b[1].to_bits());
+        assert_eq!(parts[2].1.to_bits(), theta.hi.theta_b[1].to_bits());
+        assert!(
+            parts.windows(2).all(|w| w[0].1.to_bits() == w[1].0.to_bits() && w[0].0 < w[0].1),
+            "{parts:?}"
+        );
+        // The other components are untouched.
+        for s in &subs {
+            let b = s.parameter_box(i).expect("box");
+            assert_eq!((b.lo.theta_a, b.hi.theta_a), (theta.lo.theta_a, theta.hi.theta_a));
+            assert_eq!(
+                (b.lo.theta_b[0], b.hi.theta_b[0]),
+                (theta.lo.theta_b[0], theta.hi.theta_b[0])
+            );
+        }
+    }
+    // Every combination once: vehicle 0's part varies fastest.
+    let key = |s: &IntervalScene| -> Vec<u64> {
+        tracked.iter().map(|&i| s.parameter_box(i).expect("box").lo.theta_b[1].to_bits()).collect()
+    };
+    let mut keys: Vec<Vec<u64>> = subs.iter().map(key).collect();
+    keys.sort();
+    keys.dedup();
+    assert_eq!(keys.len(), subs.len());
+    // One part is the scene itself.
+    let one = base.split_parameter(0, 1).expect("one part");
+    assert_eq!(one.len(), 1);
+    assert_eq!(one[0].parameter_box(tracked[0]), base.parameter_box(tracked[0]));
+    // Bad splits name what was expected.
+    for (component, parts, needle) in
+        [(5, 2, "0..=4"), (4, 0, "at least one part"), (4, 9, "expected at most 4096")]
+    {
+        let e = base.split_parameter(component, parts).expect_err("bad split");
+        assert!(
+            matches!(e, traffic::PredictionError::InvalidSplit { .. })
+                && e.to_string().contains(needle),
+            "{e}"
         );
     }
 }
