@@ -26,8 +26,9 @@ struct Cli {
 enum Task {
     /// Reproduce the paper's Table 1 on the roundabout (resumes an interrupted run).
     Experiment {
-        /// A config file, or a built-in one: `table1` (as the authors ran it, the default) or
-        /// `table1-fair` (equal budgets and discounts).
+        /// A config file, or a built-in one: `table1` (as the authors ran it, the default),
+        /// `table1-fair` (equal budgets and discounts) or `irc-split` (IRC over partitions of Θ,
+        /// 1.12.1).
         #[arg(long)]
         config: Option<String>,
         /// Episodes per agent (default: the config's, 100 for Table 1).

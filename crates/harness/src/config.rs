@@ -60,9 +60,12 @@ pub const TABLE1_TOML: &str = include_str!("../experiments/table1.toml");
 /// comparison the paper did not make.
 pub const TABLE1_FAIR_TOML: &str = include_str!("../experiments/table1-fair.toml");
 
+/// IRC on the sound predictor over finer partitions of Θ (1.12.1), beside the authors' observer.
+pub const IRC_SPLIT_TOML: &str = include_str!("../experiments/irc-split.toml");
+
 /// The built-in configs, by name.
-pub const BUILTIN_CONFIGS: [(&str, &str); 2] =
-    [("table1", TABLE1_TOML), ("table1-fair", TABLE1_FAIR_TOML)];
+pub const BUILTIN_CONFIGS: [(&str, &str); 3] =
+    [("table1", TABLE1_TOML), ("table1-fair", TABLE1_FAIR_TOML), ("irc-split", IRC_SPLIT_TOML)];
 
 /// Which highway-env code base the scene behaves like.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -493,7 +496,7 @@ impl ExperimentConfig {
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
-    /// A built-in config by name (`table1` or `table1-fair`, see [`BUILTIN_CONFIGS`]).
+    /// A built-in config by name (`table1`, `table1-fair` or `irc-split`, see [`BUILTIN_CONFIGS`]).
     ///
     /// # Errors
     /// [`ConfigError::UnknownBuiltin`] for another name.

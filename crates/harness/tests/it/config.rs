@@ -516,3 +516,20 @@ fn bad_splits_are_errors_naming_the_value() {
         config_error(&with_irc("split = { parameter = \"theta_b[1]\", parts = 2, size = 1 }"));
     assert!(matches!(e, ConfigError::Toml { .. }), "{e:?}");
 }
+
+#[test]
+fn the_irc_split_config_compares_partitions_of_theta() {
+    let c = ExperimentConfig::builtin("irc-split").expect("built-in parses");
+    assert_eq!(c.experiment.profile, Profile::V1_12);
+    let splits: Vec<Option<usize>> = c.agents.iter().map(|a| a.split.map(|s| s.parts)).collect();
+    assert_eq!(splits, [None, None, Some(2), Some(3)]);
+    assert!(c.agents.iter().all(|a| a.planner == Planner::Irc));
+    assert!(
+        c.agents
+            .iter()
+            .filter_map(|a| a.split)
+            .all(|s| harness::SPLIT_PARAMETERS[s.component] == "theta_b[1]")
+    );
+    let e = ExperimentConfig::builtin("table2").expect_err("unknown");
+    assert!(e.to_string().contains("\"irc-split\""), "{e}");
+}
