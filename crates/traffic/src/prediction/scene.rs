@@ -370,9 +370,15 @@ impl IntervalScene {
                     ),
                 };
                 let (a, b) = (*lo, *hi);
-                // (The same formula at both ends of a cut, and the exact bounds at the ends.)
-                let at =
-                    |k: usize| if k == parts { b } else { a + (b - a) * (k as f64 / parts as f64) };
+                // (The same formula at both ends of a cut, the exact bounds at the ends, and
+                // rounding kept inside [a, b].)
+                let at = |k: usize| {
+                    if k == parts {
+                        b
+                    } else {
+                        (a + (b - a) * (k as f64 / parts as f64)).max(a).min(b)
+                    }
+                };
                 (*lo, *hi) = (at(part), at(part + 1));
                 t.theta_box = theta_box(&t.theta);
             }
