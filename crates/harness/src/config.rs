@@ -570,25 +570,21 @@ impl ExperimentConfig {
         if e.decisions == 0 {
             return Err(ConfigError::ZeroDecisions);
         }
-        let too_large = |key: String, value: u64, max: u64, why| {
-            (value > max).then_some(ConfigError::TooLarge { key, value, max, why })
+        let at_most = |key: String, value: u64, max: u64, why| {
+            if value > max { Err(ConfigError::TooLarge { key, value, max, why }) } else { Ok(()) }
         };
-        if let Some(err) = too_large(
+        at_most(
             "experiment.episodes".into(),
             e.episodes,
             MAX_EPISODES,
             "the records of every episode are held in memory",
-        )
-        .or_else(|| {
-            too_large(
-                "experiment.decisions".into(),
-                e.decisions as u64,
-                MAX_DECISIONS,
-                "each decision's record is held in memory",
-            )
-        }) {
-            return Err(err);
-        }
+        )?;
+        at_most(
+            "experiment.decisions".into(),
+            e.decisions as u64,
+            MAX_DECISIONS,
+            "each decision's record is held in memory",
+        )?;
         if i64::try_from(e.seed).is_err() {
             return Err(ConfigError::SeedOutOfRange { seed: e.seed });
         }
@@ -618,14 +614,12 @@ impl ExperimentConfig {
                     actions: AUTHORS_ACTIONS,
                 });
             }
-            if let Some(err) = too_large(
+            at_most(
                 format!("agent {:?}.budget", a.name),
                 a.budget.expansions(),
                 MAX_EXPANSIONS,
                 "expansions per decision; the tree keeps a state per action and model of each",
-            ) {
-                return Err(err);
-            }
+            )?;
             if a.split.is_some() && a.planner != Planner::Irc {
                 return Err(ConfigError::SplitNeedsIrc {
                     agent: a.name.clone(),

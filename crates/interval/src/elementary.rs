@@ -486,6 +486,14 @@ mod tests {
         if n < 0 { -mag } else { mag }
     }
 
+    /// An interval of `width` starting (`side`) or ending at the `k·scale`-th multiple of π/2
+    /// moved by `d` ulps.
+    fn near_multiple((k, scale, d): (i64, f64, i64), width: f64, side: bool) -> (f64, f64) {
+        #[expect(clippy::cast_precision_loss, reason = "the rounding only moves m")]
+        let m = nudge(k as f64 * scale * FRAC_PI_2_F64, d);
+        if side { (m, m + width) } else { (m - width, m) }
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20_000))]
         /// The quadrant fast path never skips an extremum the exact scan finds: whenever it
@@ -498,10 +506,7 @@ mod tests {
             e in -50i32..1, side in proptest::bool::ANY,
             scale in proptest::sample::select(vec![1.0, 1e3, 1e9]),
         ) {
-            #[expect(clippy::cast_precision_loss, reason = "the rounding only moves m")]
-            let m = nudge(k as f64 * scale * FRAC_PI_2_F64, d);
-            let width = w * 2f64.powi(e);
-            let (lo, hi) = if side { (m, m + width) } else { (m - width, m) };
+            let (lo, hi) = near_multiple((k, scale, d), w * 2f64.powi(e), side);
             if inside_one_quadrant(lo, hi) {
                 proptest::prop_assert_eq!(scan_extrema(lo, hi, 0), (false, false), "{} {}", lo, hi);
                 proptest::prop_assert_eq!(scan_extrema(lo, hi, 1), (false, false), "{} {}", lo, hi);
@@ -521,10 +526,7 @@ mod tests {
             e in -50i32..3, side in proptest::bool::ANY,
             scale in proptest::sample::select(vec![1.0, 1e3, 1e9]),
         ) {
-            #[expect(clippy::cast_precision_loss, reason = "the rounding only moves m")]
-            let m = nudge(k as f64 * scale * FRAC_PI_2_F64, d);
-            let width = w * 2f64.powi(e);
-            let (lo, hi) = if side { (m, m + width) } else { (m - width, m) };
+            let (lo, hi) = near_multiple((k, scale, d), w * 2f64.powi(e), side);
             let hit = scan_quadrants(lo, hi);
             proptest::prop_assert_eq!(scan_extrema(lo, hi, 0), (hit[0], hit[2]), "{} {}", lo, hi);
             proptest::prop_assert_eq!(scan_extrema(lo, hi, 1), (hit[1], hit[3]), "{} {}", lo, hi);

@@ -158,4 +158,5 @@ pub use elementary::{LIBM_ULPS, REDUCTION_LIMIT};
 pub use error::IntervalError;
 pub use interval::Interval;
 pub use paper::{n, p};
+pub use round::{product_down, sum_down};
 pub use vector::{IntervalVec, IntervalVec2, IntervalVec3, IntervalVec4, PointMatrix, dot};

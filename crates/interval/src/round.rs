@@ -1,4 +1,4 @@
-//! Outward rounding helpers (crate-internal).
+//! Outward rounding helpers (crate-internal, but for [`product_down`] and [`sum_down`]).
 //!
 //! Policy ("mode A" of the design notes): every arithmetic primitive is evaluated in the default
 //! round-to-nearest mode and the result is then moved one floating-point number outwards with
@@ -89,6 +89,40 @@ pub(crate) fn mul_down(a: f64, b: f64) -> f64 {
     if two_product_err(a, b, p) < 0.0 { rd(p) } else { p }
 }
 
+/// `a·b` rounded downwards: the largest double ≤ `a·b` (exact products stay exact), for any
+/// finite `a`, `b`. Where Dekker's error-free product is not exact (a product near the underflow
+/// range, or an operand near overflow), one step down instead, which is still a lower bound;
+/// an overflowing product is returned as it is (±inf).
+#[must_use]
+pub fn product_down(a: f64, b: f64) -> f64 {
+    let p = a * b;
+    if !p.is_finite() {
+        return p;
+    }
+    if p == 0.0 {
+        // Zero operands give an exact 0; otherwise the product underflowed from the sign's side.
+        let negative = (a < 0.0) != (b < 0.0);
+        return if a == 0.0 || b == 0.0 || !negative { 0.0 } else { rd(0.0) };
+    }
+    if p.abs() < 1e-280 || a.abs() > 1e300 || b.abs() > 1e300 {
+        return rd(p);
+    }
+    mul_down(a, b)
+}
+
+/// `a + b` rounded downwards: the largest double ≤ `a + b` (exact sums stay exact; TwoSum tells
+/// whether the rounded sum is above the exact one). An overflowing sum is returned as it is.
+#[must_use]
+pub fn sum_down(a: f64, b: f64) -> f64 {
+    let s = a + b;
+    if !s.is_finite() {
+        return s;
+    }
+    let bb = s - a;
+    let err = (a - (s - bb)) + (b - bb);
+    if err < 0.0 { rd(s) } else { s }
+}
+
 /// `a·b` rounded upwards exactly (the smallest double ≥ a·b), for moderate `a`, `b`.
 #[inline]
 pub(crate) fn mul_up(a: f64, b: f64) -> f64 {
@@ -112,6 +146,57 @@ pub(crate) fn sub_up(a: f64, b: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    #[allow(clippy::float_cmp, reason = "exactness is what is tested")]
+    fn rounding_helpers_bound_from_below() {
+        assert!(product_down(0.9, 0.7) <= 0.9 * 0.7);
+        assert!(product_down(0.9, 0.7) > 0.0);
+        assert_eq!(product_down(0.5, 0.0), 0.0);
+        assert!(sum_down(0.1, 0.2) <= 0.1 + 0.2);
+        assert_eq!(sum_down(0.3, 0.0), 0.3);
+        // Exact results stay exact; inexact ones are the double just below.
+        assert_eq!(sum_down(0.0, 0.5), 0.5);
+        assert_eq!(product_down(1.0, 0.7), 0.7);
+        assert_eq!(product_down(0.5, 0.5), 0.25);
+        assert!(sum_down(0.1, 0.2) < 0.1 + 0.2);
+        // Near underflow: still below, and positive products stay positive.
+        let tiny = product_down(1e-300, 1e-10);
+        assert!(tiny > 0.0 && tiny < 1e-310);
+    }
+
+    /// `x = m·2^e` for a positive finite double.
+    fn parts(x: f64) -> (u128, i32) {
+        let bits = x.to_bits();
+        let (exp, frac) = ((bits >> 52) & 0x7ff, bits & ((1 << 52) - 1));
+        let exp = i32::try_from(exp).expect("11 bits");
+        if exp == 0 { (u128::from(frac), -1074) } else { (u128::from(frac | 1 << 52), exp - 1075) }
+    }
+
+    /// The exact order of `m1·2^e1` and `m2·2^e2` (mantissas and exponent gaps small enough
+    /// not to overflow, as in the ranges below).
+    fn cmp((m1, e1): (u128, i32), (m2, e2): (u128, i32)) -> std::cmp::Ordering {
+        let e = e1.min(e2);
+        (m1 << (e1 - e)).cmp(&(m2 << (e2 - e)))
+    }
+
+    proptest::proptest! {
+        /// The helpers return the largest double at or below the exact product and sum.
+        #[test]
+        fn the_rounding_helpers_are_exact_lower_bounds(a in 1e-6..4.0f64, b in 1e-6..4.0f64) {
+            use std::cmp::Ordering::Greater;
+            let ((ma, ea), (mb, eb)) = (parts(a), parts(b));
+            let product = (ma * mb, ea + eb);
+            let d = product_down(a, b);
+            proptest::prop_assert!(cmp(parts(d), product) != Greater, "{a} {b} {d}");
+            proptest::prop_assert!(cmp(parts(d.next_up()), product) == Greater, "{a} {b} {d}");
+            let e = ea.min(eb);
+            let sum = ((ma << (ea - e)) + (mb << (eb - e)), e);
+            let d = sum_down(a, b);
+            proptest::prop_assert!(cmp(parts(d), sum) != Greater, "{a} {b} {d}");
+            proptest::prop_assert!(cmp(parts(d.next_up()), sum) == Greater, "{a} {b} {d}");
+        }
+    }
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20_000))]

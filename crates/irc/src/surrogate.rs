@@ -1,5 +1,7 @@
 //! The surrogate objective v̂(π) = Σ_t γ^t min over the predicted hull of the reward.
 
+use interval::{product_down, sum_down};
+
 use crate::{HullPolicy, IntervalSystem, IrcError};
 
 /// Discount and horizon of the surrogate objective, validated.
@@ -97,8 +99,8 @@ where
             return Err(IrcError::RewardBoundOutOfRange { step: t, reward: bound.reward_lower });
         }
         lower_bounds.push(bound.reward_lower);
-        value = add_down(value, mul_down(discount, bound.reward_lower));
-        discount = mul_down(discount, config.gamma);
+        value = sum_down(value, product_down(discount, bound.reward_lower));
+        discount = product_down(discount, config.gamma);
         if bound.maybe_terminal {
             break;
         }
@@ -106,89 +108,9 @@ where
     Ok(value)
 }
 
-/// The largest double ≤ `a · b` for non-negative `a`, `b` (exact products, like `1 · r`, stay
-/// exact): Dekker's error-free product tells whether the rounded product is above the exact one.
-/// Near the underflow range, where that test is not exact, one step down instead.
-fn mul_down(a: f64, b: f64) -> f64 {
-    let p = a * b;
-    if p <= 0.0 {
-        return 0.0;
-    }
-    if p < 1e-280 || !p.is_finite() {
-        return p.next_down();
-    }
-    let split = |x: f64| {
-        let c = 134_217_729.0 * x;
-        let hi = c - (c - x);
-        (hi, x - hi)
-    };
-    let ((ah, al), (bh, bl)) = (split(a), split(b));
-    let err = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
-    if err < 0.0 { p.next_down() } else { p }
-}
-
-/// The largest double ≤ `a + b` for non-negative `a`, `b` (exact sums stay exact): Knuth's
-/// error-free sum tells whether the rounded sum is above the exact one.
-fn add_down(a: f64, b: f64) -> f64 {
-    let s = a + b;
-    let bb = s - a;
-    let err = (a - (s - bb)) + (b - bb);
-    if err < 0.0 { s.next_down().max(a) } else { s }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn rounding_helpers_bound_from_below() {
-        assert!(mul_down(0.9, 0.7) <= 0.9 * 0.7);
-        assert!(mul_down(0.9, 0.7) > 0.0);
-        assert_eq!(mul_down(0.5, 0.0), 0.0);
-        assert!(add_down(0.1, 0.2) <= 0.1 + 0.2);
-        assert_eq!(add_down(0.3, 0.0), 0.3);
-        // Exact results stay exact; inexact ones are the double just below.
-        assert_eq!(add_down(0.0, 0.5), 0.5);
-        assert_eq!(mul_down(1.0, 0.7), 0.7);
-        assert_eq!(mul_down(0.5, 0.5), 0.25);
-        assert!(add_down(0.1, 0.2) < 0.1 + 0.2);
-        // Near underflow: still below, and positive products stay positive.
-        let tiny = mul_down(1e-300, 1e-10);
-        assert!(tiny > 0.0 && tiny < 1e-310);
-    }
-
-    /// `x = m·2^e` for a positive finite double.
-    fn parts(x: f64) -> (u128, i32) {
-        let bits = x.to_bits();
-        let (exp, frac) = ((bits >> 52) & 0x7ff, bits & ((1 << 52) - 1));
-        let exp = i32::try_from(exp).expect("11 bits");
-        if exp == 0 { (u128::from(frac), -1074) } else { (u128::from(frac | 1 << 52), exp - 1075) }
-    }
-
-    /// The exact order of `m1·2^e1` and `m2·2^e2` (mantissas and exponent gaps small enough
-    /// not to overflow, as in the ranges below).
-    fn cmp((m1, e1): (u128, i32), (m2, e2): (u128, i32)) -> std::cmp::Ordering {
-        let e = e1.min(e2);
-        (m1 << (e1 - e)).cmp(&(m2 << (e2 - e)))
-    }
-
-    proptest::proptest! {
-        /// The helpers return the largest double at or below the exact product and sum.
-        #[test]
-        fn the_rounding_helpers_are_exact_lower_bounds(a in 1e-6..4.0f64, b in 1e-6..4.0f64) {
-            use std::cmp::Ordering::Greater;
-            let ((ma, ea), (mb, eb)) = (parts(a), parts(b));
-            let product = (ma * mb, ea + eb);
-            let d = mul_down(a, b);
-            proptest::prop_assert!(cmp(parts(d), product) != Greater, "{a} {b} {d}");
-            proptest::prop_assert!(cmp(parts(d.next_up()), product) == Greater, "{a} {b} {d}");
-            let e = ea.min(eb);
-            let sum = ((ma << (ea - e)) + (mb << (eb - e)), e);
-            let d = add_down(a, b);
-            proptest::prop_assert!(cmp(parts(d), sum) != Greater, "{a} {b} {d}");
-            proptest::prop_assert!(cmp(parts(d.next_up()), sum) == Greater, "{a} {b} {d}");
-        }
-    }
 
     #[test]
     fn config_rejects_bad_discounts_and_horizons() {
