@@ -47,6 +47,11 @@ fn every_crate_depends_only_on_the_layers_below_it() {
 }
 
 #[test]
+fn table1_irc_runs_through_the_irc_crate() {
+    assert!(internal_deps("harness").contains("irc"), "the harness must plan IRC with `irc`");
+}
+
+#[test]
 fn planners_never_see_traffic() {
     for krate in ["mdp", "drop", "irc"] {
         assert!(!internal_deps(krate).contains("traffic"), "`{krate}` must stay generic");

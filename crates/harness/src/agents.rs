@@ -14,8 +14,11 @@
 //! | `interval-behaviour` | the interval scene (IRC) as the authors ran it: every other vehicle becomes an interval vehicle with the nominal parameters and the parameter box, predicted by highway-env's corner-propagating observer, with its worst-case collision test |
 //! | `sound-interval-behaviour` | the same interval scene predicted by the sound predictor, with the sound collision test: the reward is a guaranteed lower bound over the interval state |
 //!
-//! The planner (OPD for one model, DROP for two, OPD on the interval MDP for IRC) plays the root child with the largest robust
-//! u-value, ties going to the first action in the environment's order. The agent's own
+//! The planner (OPD for one model, DROP for two) plays the root child with the largest robust
+//! u-value, ties going to the first action in the environment's order. IRC runs the `irc`
+//! crate's robust control (Algorithm 2) with the optimistic search on the interval roundabout
+//! ([`RoundaboutSystem`](crate::RoundaboutSystem)): OPD over action sequences on the interval
+//! states, robust over several of them (DROP's minimum over models) when the agent splits Θ. The agent's own
 //! randomness (the nominal agents' redraws) comes from a ChaCha8 stream seeded with the
 //! episode's seed mixed with a fixed salt, so an episode is a pure function of its seed. The
 //! true scene is then stepped with the chosen action; the episode ends on a terminal state
@@ -23,13 +26,16 @@
 
 use std::time::Instant;
 
-use drop::{Budget as DropBudget, Decision, Model, PlanError, Planner, PlannerConfig, PlannerFor};
+use drop::{Budget as DropBudget, Model, PlanError, Planner, PlannerConfig, PlannerFor};
+use irc::{IrcError, OptimisticSearch, robust_control};
 use mdp::{MdpError, checked_step};
 use traffic::{
-    CollisionTest, DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene, MetaAction,
-    ParamBox, PredictionError, Predictor, Roundabout, RoundaboutConfig, Scene, SceneRng,
-    TrafficError, simulate_decision,
+    DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene, MetaAction, ParamBox,
+    PredictionError, Roundabout, RoundaboutConfig, Scene, SceneRng, TrafficError,
+    simulate_decision,
 };
+
+use crate::RoundaboutSystem;
 
 use crate::render::{Overlay, strip_svg};
 use crate::{Episode, EpisodeOutcome, EpisodeRunner, ModelSet, Profile, splitmix64};
@@ -54,6 +60,9 @@ pub enum AgentError {
     /// The interval predictor refused its configuration or the scene.
     #[error("interval prediction: {0}")]
     Prediction(#[from] PredictionError),
+    /// Robust control (IRC) refused its configuration or the system.
+    #[error("robust control: {0}")]
+    Irc(#[from] IrcError),
     /// The decision count does not fit the simulator's counter.
     #[error("decisions = {0}: expected at most {max}", max = u32::MAX)]
     TooManyDecisions(usize),
@@ -107,20 +116,36 @@ impl EpisodeRunner for RoundaboutRunner {
     }
 }
 
+/// What an agent decided at one decision.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// The action to play: the first of [`Plan::sequence`].
+    pub action: MetaAction,
+    /// The planner's best action sequence.
+    pub sequence: Vec<MetaAction>,
+    /// What the planner guarantees for it: the root's robust u-value (OPD, DROP), or IRC's
+    /// surrogate value (the minimum over the interval states of the discounted reward lower
+    /// bounds, a lower bound of the robust return when the predictor is sound).
+    pub value: f64,
+    /// The planner's node expansions.
+    pub expansions: usize,
+}
+
 /// One agent's decision machinery for an episode: its planner(s), model-building generator and,
-/// for IRC, the interval MDP. Build it once per episode with [`Agent::new`], then call
-/// [`Agent::decide`] at every decision.
+/// for IRC, the interval system and its search. Build it once per episode with
+/// [`Agent::new`], then call [`Agent::decide`] at every decision.
 pub struct Agent {
     models_kind: ModelSet,
     env: Roundabout,
     planner: PlannerFor<Roundabout>,
-    interval: Option<(IntervalRoundabout, PlannerFor<IntervalRoundabout>)>,
+    interval: Option<(RoundaboutSystem, OptimisticSearch<IntervalScene, MetaAction>)>,
     /// IRC: the partition of Θ planned over, if any.
     split: Option<crate::ParamSplit>,
     behaviour_box: ParamBox,
     rng: SceneRng,
     models: Vec<Scene>,
-    state: Option<IntervalScene>,
+    /// IRC: the interval states of the last decision (one, or the parts of Θ).
+    states: Vec<IntervalScene>,
 }
 
 impl std::fmt::Debug for Agent {
@@ -139,18 +164,21 @@ impl Agent {
         let planner =
             Planner::new(PlannerConfig::new(ep.agent.gamma, DropBudget::Expansions(expansions)))?;
         let behaviour_box = ParamBox::nominal(traffic_profile(ep.profile));
-        // IRC plans on the interval MDP, with a planner of its own state type.
-        let prediction = match ep.agent.models {
-            ModelSet::IntervalBehaviour => Some((Predictor::Compat, CollisionTest::Reference)),
-            ModelSet::SoundIntervalBehaviour => Some((Predictor::Sound, CollisionTest::Sound)),
+        // IRC plans on the interval system, with a search of its own state type.
+        let mdp = match ep.agent.models {
+            ModelSet::IntervalBehaviour => {
+                Some(IntervalRoundabout::authors(env.clone(), behaviour_box)?)
+            }
+            ModelSet::SoundIntervalBehaviour => {
+                Some(IntervalRoundabout::sound(env.clone(), behaviour_box)?)
+            }
             _ => None,
         };
-        let interval = match prediction {
-            Some((predictor, collision)) => {
-                let mdp =
-                    IntervalRoundabout::new(env.clone(), behaviour_box, predictor, collision)?;
-                Some((mdp, Planner::new(*planner.config())?))
-            }
+        let interval = match mdp {
+            Some(mdp) => Some((
+                RoundaboutSystem::new(mdp),
+                OptimisticSearch::with_config(*planner.config())?,
+            )),
             None => None,
         };
         Ok(Self {
@@ -162,7 +190,7 @@ impl Agent {
             behaviour_box,
             rng: SceneRng::seed_from_u64(splitmix64(ep.seed ^ AGENT_SALT)),
             models: Vec::with_capacity(2),
-            state: None,
+            states: Vec::new(),
         })
     }
 
@@ -170,10 +198,10 @@ impl Agent {
     /// [`Agent::models`] and [`Agent::interval_state`] then show what the planner was given.
     ///
     /// # Errors
-    /// [`AgentError::Plan`] or [`AgentError::Prediction`].
-    pub fn decide(&mut self, scene: &Scene) -> Result<Decision<MetaAction>, AgentError> {
+    /// [`AgentError::Plan`], [`AgentError::Prediction`] or [`AgentError::Irc`].
+    pub fn decide(&mut self, scene: &Scene) -> Result<Plan, AgentError> {
         self.models.clear();
-        self.state = None;
+        self.states.clear();
         match self.models_kind {
             ModelSet::True => self.models.push(scene.clone()),
             ModelSet::RandomRoutes => self.models.push(scene.with_random_routes(&mut self.rng)),
@@ -186,25 +214,35 @@ impl Agent {
             }
             ModelSet::IntervalBehaviour | ModelSet::SoundIntervalBehaviour => {}
         }
-        if let Some((mdp, planner)) = self.interval.as_mut() {
-            let state = mdp.interval_state(scene)?;
-            let decision = match self.split {
-                // Robust over the parts of Θ: each model's value bounds the return of every θ
-                // in its part from below, so their minimum bounds it for every θ in Θ.
+        if let Some((system, search)) = self.interval.as_mut() {
+            let state = system.roundabout().interval_state(scene)?;
+            match self.split {
+                // Robust over the parts of Θ: each part's surrogate bounds the return of every
+                // θ in it from below, so their minimum bounds it for every θ in Θ.
                 Some(split) => {
-                    let parts = state.split_parameter(split.component, split.parts)?;
-                    let models: Vec<_> = parts.iter().map(|s| Model::new(&*mdp, s)).collect();
-                    planner.plan(&models)?
+                    self.states = state.split_parameter(split.component, split.parts)?;
                 }
-                None => planner.plan(&[Model::new(&*mdp, &state)])?,
-            };
-            self.state = Some(state);
-            Ok(decision)
+                None => self.states.push(state),
+            }
+            let found = robust_control(&*system, &self.states, search)?;
+            let sequence = found.policy.actions().to_vec();
+            Ok(Plan {
+                action: sequence[0],
+                sequence,
+                value: found.surrogate,
+                expansions: found.evaluations,
+            })
         } else {
             let env = &self.env;
             let pairs: Vec<Model<'_, Roundabout>> =
                 self.models.iter().map(|s| Model::new(env, s)).collect();
-            Ok(self.planner.plan(&pairs)?)
+            let d = self.planner.plan(&pairs)?;
+            Ok(Plan {
+                action: d.action,
+                sequence: d.sequence,
+                value: d.u,
+                expansions: d.expansions,
+            })
         }
     }
 
@@ -214,10 +252,16 @@ impl Agent {
         &self.models
     }
 
-    /// The interval state of the last decision (IRC only).
+    /// The interval state of the last decision (IRC only; with a split of Θ, its first part).
     #[must_use]
     pub fn interval_state(&self) -> Option<&IntervalScene> {
-        self.state.as_ref()
+        self.states.first()
+    }
+
+    /// The interval states of the last decision: one, or every part of a split Θ (IRC only).
+    #[must_use]
+    pub fn interval_states(&self) -> &[IntervalScene] {
+        &self.states
     }
 }
 
@@ -368,6 +412,7 @@ mod tests {
         // Each part's interval scene is a model: an expansion simulates every one of them.
         let n = split_agent.interval_state().expect("state").interval_vehicles().count();
         let models = 2usize.pow(u32::try_from(n).expect("few"));
+        assert_eq!(split_agent.interval_states().len(), models);
         assert!(models > 1 && decision.expansions >= 1, "{models} {}", decision.expansions);
         assert_eq!(decision, split_agent.decide(&scene).expect("plans again"));
         let outcome = RoundaboutRunner.run(&ep).expect("runs");

@@ -75,12 +75,13 @@ mod error;
 mod plot;
 mod records;
 pub mod render;
+mod robust;
 mod run;
 mod stats;
 mod summary;
 pub mod svg;
 
-pub use agents::{Agent, AgentError, DecisionView, RoundaboutRunner, render_episode};
+pub use agents::{Agent, AgentError, DecisionView, Plan, RoundaboutRunner, render_episode};
 pub use args::{
     DEFAULT_CONFIG, DEFAULT_OUT_ROOT, ExperimentArgs, MergeArgs, ResolvedExperiment,
     config_argument, default_out_dir, experiment, merge_shards,
@@ -98,6 +99,7 @@ pub use records::{
     EpisodeRecord, FORMAT_VERSION, MANIFEST_FILE, Manifest, RECORDS_FILE, read_records,
     write_atomic,
 };
+pub use robust::RoundaboutSystem;
 pub use run::{
     LOCK_FILE, Progress, RunOptions, RunReport, Shard, merge, run_experiment, summarize_dir,
 };

@@ -12,7 +12,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::{
     HullPolicy, IntervalSystem, IrcError, PolicySearch, PolicySet, SearchOutcome, SurrogateConfig,
-    robust_control,
+    search::run_set,
 };
 
 /// A family of policies indexed by a real parameter vector θ_π ∈ ℝ^dim.
@@ -141,7 +141,7 @@ impl<F> CrossEntropy<F> {
     }
 }
 
-/// The state of one CEM run, seen by [`robust_control`] as the policy set Π.
+/// The state of one CEM run: Algorithm 2's policy set Π.
 struct CemRun<'a, F> {
     family: &'a F,
     config: &'a CemConfig,
@@ -204,10 +204,10 @@ impl<S: IntervalSystem + ?Sized, F: PolicyFamily<S>> PolicySet<S> for CemRun<'_,
 impl<S: IntervalSystem + ?Sized, F: PolicyFamily<S>> PolicySearch<S> for CrossEntropy<F> {
     type Policy = Vec<f64>;
 
-    fn search(
+    fn search_over(
         &mut self,
         system: &S,
-        initial: &S::Hull,
+        initials: &[S::Hull],
     ) -> Result<SearchOutcome<Vec<f64>>, IrcError> {
         if self.family.dim() != self.config.initial_mean.len() {
             return Err(IrcError::DimensionMismatch {
@@ -225,6 +225,6 @@ impl<S: IntervalSystem + ?Sized, F: PolicyFamily<S>> PolicySearch<S> for CrossEn
             iteration: 0,
             order: Vec::with_capacity(self.config.population.min(crate::PREALLOCATED)),
         };
-        robust_control(system, initial, self.surrogate, &mut run)
+        run_set(system, initials, self.surrogate, &mut run)
     }
 }

@@ -44,6 +44,9 @@ pub enum IrcError {
     /// An open-loop policy was given no action.
     #[error("an action sequence must hold at least one action")]
     EmptySequence,
+    /// Algorithm 2 was given no initial hull.
+    #[error("no initial hull: expected at least one hull enclosing the initial states")]
+    NoInitialHulls,
     /// The system offered no action at the initial hull.
     #[error("the system offers no action at the initial state")]
     NoActions,

@@ -22,7 +22,10 @@
 //!   sees the same actions ([`ActionSequence`] is the open-loop case).
 //! * [`evaluate`]: the surrogate objective, summed with downward rounding, so that Property 1
 //!   holds bit for bit against a floating-point simulation.
-//! * [`robust_control`] and [`PolicySet`]: Algorithm 2's loop; [`PolicySearch`]: any search.
+//! * [`robust_control`]: Algorithm 2, the best policy a [`PolicySearch`] finds, robust over one
+//!   or several initial hulls (the pieces of the uncertainty: the parts of a partition of Θ, or
+//!   the members of a finite model set, each with its interval of parameters);
+//!   [`PolicySet`] and [`SetSearch`]: Algorithm 2's evaluate-and-update loop over a set Π.
 //! * Two searches: [`CrossEntropy`], the cross-entropy method over a [`PolicyFamily`] of
 //!   parametrised policies, and [`OptimisticSearch`], optimistic planning over action sequences
 //!   on the interval system (the `drop` planner with one model, which is what the authors ran).
@@ -37,13 +40,13 @@
 //!
 //! ```
 //! use irc::toy::{Push, UncertainGain};
-//! use irc::{OptimisticSearch, PolicySearch, SurrogateConfig, evaluate, ActionSequence};
+//! use irc::{OptimisticSearch, SurrogateConfig, evaluate, robust_control};
 //! use interval::Interval;
 //!
 //! let system = UncertainGain::new(0.8, 1.2, 3.0, 2.0)?;
 //! let start = Interval::point(0.0).expect("finite");
 //! let mut search = OptimisticSearch::new(0.9, 200)?;
-//! let found = search.search(&system, &start)?;
+//! let found = robust_control(&system, &[start], &mut search)?;
 //! let plan = found.policy.actions();
 //! assert_eq!(plan[0], Push::Forward);
 //!
@@ -72,6 +75,6 @@ pub mod toy;
 pub use cem::{CemConfig, CrossEntropy, Parametrised, PolicyFamily};
 pub use error::IrcError;
 pub use optimistic::{IntervalMdp, OptimisticSearch};
-pub use search::{PolicySearch, PolicySet, SearchOutcome, robust_control};
+pub use search::{PolicySearch, PolicySet, SearchOutcome, SetSearch, robust_control, robust_value};
 pub use surrogate::{Evaluation, SurrogateConfig, evaluate, evaluate_into};
 pub use system::{ActionSequence, FiniteActions, HullPolicy, IntervalSystem, StepBound};

@@ -5,13 +5,16 @@
 //! possibly-terminal hull is terminal, and the planner treats terminal states as absorbing with
 //! zero reward, so every path's discounted sum is the surrogate value of that action sequence.
 //! OPD on that MDP (the `drop` planner with one model) is then a policy search over open-loop
-//! sequences: its robust u-value at the root is the best surrogate value found.
+//! sequences: its robust u-value at the root is the best surrogate value found. With several
+//! initial hulls (the pieces of the uncertainty), each hull is one of DROP's models, and the
+//! minimum over models of a path's discounted sum is the robust surrogate of that sequence.
 
 use drop::{Budget, Model, Planner, PlannerConfig};
 use mdp::{DeterministicMdp, Outcome};
 
 use crate::{
-    ActionSequence, FiniteActions, IrcError, PolicySearch, SearchOutcome, SurrogateConfig, evaluate,
+    ActionSequence, FiniteActions, IrcError, PolicySearch, SearchOutcome, SurrogateConfig,
+    robust_value,
 };
 
 /// An [`IntervalSystem`](crate::IntervalSystem) with finite actions, seen as a deterministic MDP
@@ -92,21 +95,27 @@ where
 {
     type Policy = ActionSequence<S::Action>;
 
-    fn search(
+    fn search_over(
         &mut self,
         system: &S,
-        initial: &S::Hull,
+        initials: &[S::Hull],
     ) -> Result<SearchOutcome<Self::Policy>, IrcError> {
+        if initials.is_empty() {
+            return Err(IrcError::NoInitialHulls);
+        }
         let mdp = IntervalMdp::new(system);
-        let decision = self.planner.plan(&[Model::new(&mdp, initial)]).map_err(|e| match e {
-            // (The planner's one model is the system.)
+        let models: Vec<Model<'_, IntervalMdp<'_, S>>> =
+            initials.iter().map(|h| Model::new(&mdp, h)).collect();
+        let decision = self.planner.plan(&models).map_err(|e| match e {
+            // (The planner's models are the system from each initial hull.)
             drop::PlanError::NoActions { depth: 0, .. } => IrcError::NoActions,
             e => IrcError::Planner(e),
         })?;
         let policy = ActionSequence::new(decision.sequence).map_err(|_| IrcError::NoActions)?;
         let gamma = self.planner.config().gamma;
         let config = SurrogateConfig::new(gamma, policy.actions().len())?;
-        let surrogate = evaluate(system, initial, &policy, config)?.value;
+        let mut scratch = Vec::with_capacity(policy.actions().len());
+        let surrogate = robust_value(system, initials, &policy, config, &mut scratch)?;
         Ok(SearchOutcome { policy, surrogate, evaluations: decision.expansions })
     }
 }

@@ -7,8 +7,7 @@ use std::hint::black_box;
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use mdp::DeterministicMdp;
 use traffic::{
-    CollisionTest, DT, IntervalRoundabout, MetaAction, ParamBox, Predictor, Profile, Roundabout,
-    RoundaboutConfig,
+    DT, IntervalRoundabout, MetaAction, ParamBox, Predictor, Profile, Roundabout, RoundaboutConfig,
 };
 
 fn steps(c: &mut Criterion) {
@@ -34,16 +33,12 @@ fn steps(c: &mut Criterion) {
             );
         });
         for (label, predictor) in [("sound", Predictor::Sound), ("compat", Predictor::Compat)] {
-            let collision = match predictor {
-                Predictor::Sound => CollisionTest::Sound,
-                Predictor::Compat | Predictor::CompatLpv => CollisionTest::Reference,
-            };
-            let mdp = IntervalRoundabout::new(
-                env.clone(),
-                ParamBox::nominal(profile),
-                predictor,
-                collision,
-            )
+            let mdp = match predictor {
+                Predictor::Sound => {
+                    IntervalRoundabout::sound(env.clone(), ParamBox::nominal(profile))
+                }
+                _ => IntervalRoundabout::authors(env.clone(), ParamBox::nominal(profile)),
+            }
             .expect("valid box");
             let state = mdp.interval_state(&scene).expect("interval state");
             c.bench_function(&format!("interval_{label}_frame_{name}"), |b| {
@@ -56,7 +51,7 @@ fn steps(c: &mut Criterion) {
             c.bench_function(&format!("interval_{label}_decision_{name}"), |b| {
                 b.iter_batched_ref(
                     || state.clone(),
-                    |s| black_box(mdp.step(s, black_box(MetaAction::Idle))),
+                    |s| black_box(mdp.predict(s, black_box(MetaAction::Idle))),
                     BatchSize::SmallInput,
                 );
             });

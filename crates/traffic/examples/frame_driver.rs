@@ -13,14 +13,13 @@
 //! Arguments: `point`, `sound` or `compat`; the profile (`2018` or `1.12`); the number of frames
 //! (each from a fresh clone of the same initial state). Divide the collected instructions by it.
 //! A fourth argument `decision` steps whole decisions (15 frames, reward and collision test;
-//! toggle on `…IntervalRoundabout as mdp::DeterministicMdp>::step`, or on `Roundabout`'s) instead.
+//! toggle on `…IntervalRoundabout>::predict`, or on `Roundabout`'s) instead.
 
 use std::hint::black_box;
 
 use mdp::DeterministicMdp;
 use traffic::{
-    CollisionTest, DT, IntervalRoundabout, MetaAction, ParamBox, Predictor, Profile, Roundabout,
-    RoundaboutConfig,
+    DT, IntervalRoundabout, MetaAction, ParamBox, Profile, Roundabout, RoundaboutConfig,
 };
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -47,16 +46,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             checksum += s.vehicles()[1].position.x;
         }
     } else {
-        let (predictor, collision) = match mode.as_str() {
-            "compat" => (Predictor::Compat, CollisionTest::Reference),
-            _ => (Predictor::Sound, CollisionTest::Sound),
+        let mdp = match mode.as_str() {
+            "compat" => IntervalRoundabout::authors(env, ParamBox::nominal(profile))?,
+            _ => IntervalRoundabout::sound(env, ParamBox::nominal(profile))?,
         };
-        let mdp = IntervalRoundabout::new(env, ParamBox::nominal(profile), predictor, collision)?;
         let state = mdp.interval_state(&scene)?;
         for _ in 0..frames {
             let mut s = state.clone();
             if decisions {
-                let _ = mdp.step(&mut s, MetaAction::Idle);
+                let _ = mdp.predict(&mut s, MetaAction::Idle);
             } else {
                 s.step_frame(black_box(DT));
             }

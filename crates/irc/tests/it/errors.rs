@@ -4,7 +4,7 @@ use interval::Interval;
 use irc::toy::{Push, UncertainGain};
 use irc::{
     ActionSequence, CemConfig, CrossEntropy, IntervalSystem, IrcError, OptimisticSearch, PolicySet,
-    StepBound, SurrogateConfig, evaluate, robust_control,
+    SetSearch, StepBound, SurrogateConfig, evaluate, robust_control,
 };
 
 use crate::support::TowardsTarget;
@@ -136,7 +136,7 @@ fn an_empty_initial_policy_set_is_rejected() {
     let config = SurrogateConfig::new(0.9, 3).expect("valid");
     let start = Interval::point(0.0).expect("finite");
     assert!(matches!(
-        robust_control(&system, &start, config, &mut Nothing),
+        robust_control(&system, &[start], &mut SetSearch::new(Nothing, config)),
         Err(IrcError::InvalidSetting { field: "initial policy set", .. })
     ));
 }

@@ -4,6 +4,7 @@
 #![allow(clippy::float_cmp)]
 
 mod errors;
+mod partition;
 mod property1;
 mod searches;
 mod support;

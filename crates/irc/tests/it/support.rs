@@ -114,3 +114,35 @@ pub(crate) fn all_sequences(len: usize) -> Vec<Vec<Push>> {
     }
     out
 }
+
+/// The toy with its gain carried in the hull, `(gain, x)`, so that the parts of a partition of
+/// Θ are initial hulls of one system.
+#[derive(Debug)]
+pub(crate) struct GainInHull {
+    pub(crate) toy: UncertainGain,
+}
+
+impl IntervalSystem for GainInHull {
+    type Hull = (Interval, Interval);
+    type Action = Push;
+
+    fn predict(&self, hull: &mut (Interval, Interval), action: Push) -> StepBound {
+        hull.1 += hull.0 * action.input();
+        StepBound { reward_lower: self.toy.reward_lower(hull.1), maybe_terminal: false }
+    }
+}
+
+impl FiniteActions for GainInHull {
+    fn actions(&self, _hull: &(Interval, Interval), out: &mut Vec<Push>) {
+        out.extend(Push::ALL);
+    }
+}
+
+/// `gain` cut into `parts` intervals covering it (adjacent parts share a bound).
+pub(crate) fn partition(gain: Interval, parts: usize) -> Vec<Interval> {
+    let (lo, hi) = gain.bounds();
+    let at = |k: usize| {
+        if k == parts { hi } else { (lo + (hi - lo) * (k as f64 / parts as f64)).clamp(lo, hi) }
+    };
+    (0..parts).map(|k| Interval::new(at(k), at(k + 1)).expect("ordered")).collect()
+}

@@ -61,7 +61,7 @@ fn test_ring(center: glam::DVec2, direction: f64) -> crate::Lane {
 
 pub use collision::{CollisionTest, possible_collision, worst_case_collision};
 pub use decide::{LaneSet, SET_CAPACITY};
-pub use scene::{IntervalRoundabout, IntervalScene, MAX_SPLIT_SCENES};
+pub use scene::{IntervalRoundabout, IntervalScene, IntervalStep, MAX_SPLIT_SCENES};
 
 use crate::vehicle::Vehicle;
 
@@ -238,10 +238,11 @@ use crate::vehicle::Vehicle;
 ///
 /// # The interval MDP
 ///
-/// [`IntervalRoundabout`] implements [`mdp::DeterministicMdp`] on [`IntervalScene`]s: the
-/// reward is the lower bound of the reward over the interval state (crashed as soon as the
-/// worst-case test fires) and the state is terminal once possibly crashed. This is what the
-/// authors' interval robust planner ran, and what `drop` can plan on directly. Property 1
+/// [`IntervalRoundabout`] steps [`IntervalScene`]s one decision at a time
+/// ([`IntervalRoundabout::predict`]): the reward is the lower bound of the reward over the
+/// interval state (crashed as soon as the collision test fires) and the state is terminal once
+/// possibly crashed. This is what the authors' interval robust planner ran; the experiment
+/// harness plans on it through the `irc` crate's robust control. Property 1
 /// (the discounted sum of reward lower bounds never exceeds the point return of the same
 /// actions with any θ ∈ Θ) is a property test in `tests/it/prediction.rs`.
 ///
@@ -277,24 +278,15 @@ use crate::vehicle::Vehicle;
 /// One decision of the interval MDP on a fresh roundabout episode:
 ///
 /// ```
-/// use mdp::DeterministicMdp;
-/// use traffic::{
-///     CollisionTest, IntervalRoundabout, MetaAction, ParamBox, Predictor, Profile, Roundabout,
-///     RoundaboutConfig,
-/// };
+/// use traffic::{IntervalRoundabout, MetaAction, ParamBox, Profile, Roundabout, RoundaboutConfig};
 ///
 /// let profile = Profile::V2018;
 /// let env = Roundabout::new(RoundaboutConfig::paper(profile))?;
 /// let scene = env.reset(2);
-/// let mdp = IntervalRoundabout::new(
-///     env,
-///     ParamBox::nominal(profile),
-///     Predictor::Sound,
-///     CollisionTest::Sound,
-/// )?;
+/// let mdp = IntervalRoundabout::sound(env, ParamBox::nominal(profile))?;
 /// let mut state = mdp.interval_state(&scene)?;
-/// let outcome = mdp.step(&mut state, MetaAction::Idle);
-/// assert!((0.0..=1.0).contains(&outcome.reward));
+/// let outcome = mdp.predict(&mut state, MetaAction::Idle);
+/// assert!((0.0..=1.0).contains(&outcome.reward_lower));
 /// // The nominal trajectory lies in the bounds of every interval vehicle.
 /// for i in state.interval_vehicles() {
 ///     let b = state.bounds(i).expect("interval vehicle");
@@ -448,6 +440,17 @@ pub enum PredictionError {
     /// The scene itself is not valid ([`Scene::validate`](crate::Scene::validate)).
     #[error("invalid scene: {0}")]
     Scene(#[from] crate::TrafficError),
+    /// A predictor paired with a collision test that voids its guarantee (the sound predictor
+    /// with the authors' worst-case test, which checks one point of the box).
+    #[error(
+        "predictor {predictor:?} with collision test {collision:?}: the sound predictor needs CollisionTest::Sound (or Off)"
+    )]
+    UnsoundPairing {
+        /// The predictor asked for.
+        predictor: Predictor,
+        /// The collision test asked for.
+        collision: CollisionTest,
+    },
     /// An interval vehicle that is not a linear vehicle.
     #[error("vehicle {index} is {found}: only linear vehicles can be interval vehicles")]
     NotLinear {

@@ -3,7 +3,6 @@
 //! deterministic MDP a robust planner runs on.
 
 use interval::Interval;
-use mdp::{DeterministicMdp, Outcome};
 
 use super::collision::{
     CollisionTest, possible_collision, rectangles_may_touch, worst_case_collision,
@@ -143,6 +142,15 @@ fn check_box(b: &ParamBox) -> Result<(), PredictionError> {
     Ok(())
 }
 
+/// The sound predictor's bounds are only a guarantee with a collision test that fires for
+/// every state of the box: the authors' worst-case test (one point of the box) would void it.
+fn check_pairing(predictor: Predictor, collision: CollisionTest) -> Result<(), PredictionError> {
+    if predictor == Predictor::Sound && collision == CollisionTest::Reference {
+        return Err(PredictionError::UnsoundPairing { predictor, collision });
+    }
+    Ok(())
+}
+
 /// The most scenes [`IntervalScene::split_parameter`] returns.
 pub const MAX_SPLIT_SCENES: usize = 4096;
 
@@ -192,6 +200,7 @@ impl IntervalScene {
         collision: CollisionTest,
     ) -> Result<Self, PredictionError> {
         check_box(&theta)?;
+        check_pairing(predictor, collision)?;
         scene.validate()?;
         let profile = scene.profile();
         let mut nominal = scene.clone();
@@ -225,6 +234,7 @@ impl IntervalScene {
         collision: CollisionTest,
     ) -> Result<Self, PredictionError> {
         check_box(&theta)?;
+        check_pairing(predictor, collision)?;
         scene.validate()?;
         let count = scene.vehicles().len();
         for &index in indices {
@@ -1079,15 +1089,32 @@ impl IntervalScene {
     }
 }
 
-/// The roundabout as a deterministic MDP on interval scenes: what the authors' interval robust
-/// planner ran (their deterministic planner on `change_vehicles(IntervalVehicle)` copies).
+/// What one decision of the interval roundabout guarantees about every trajectory its interval
+/// state encloses ([`IntervalRoundabout::predict`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntervalStep {
+    /// A lower bound, in \[0, 1\], of the decision's reward over the interval state.
+    pub reward_lower: f64,
+    /// Whether some enclosed trajectory may be terminal: possibly crashed, or (2018) the
+    /// episode's duration reached.
+    pub maybe_terminal: bool,
+}
+
+/// The roundabout on interval scenes: what the authors' interval robust planner ran (their
+/// deterministic planner on `change_vehicles(IntervalVehicle)` copies), and the system that the
+/// `irc` crate's robust control plans on (the experiment harness implements its traits on it).
 ///
 /// The reward is a lower bound of the point reward over the interval state: the ego is
-/// counted as crashed as soon as the worst-case test fires; it is clamped to \[0, 1\] (1.12.1's
+/// counted as crashed as soon as the collision test fires; it is clamped to \[0, 1\] (1.12.1's
 /// reward can dip below 0; clamping is monotone, so it stays a lower bound of the clamped
 /// point reward). In 1.12.1 a possibly crashed state's bound is 0: the reward is multiplied by
 /// `on_road`, and a crash's impact moves the ego by an amount the interval state does not
 /// track. Terminal = possibly crashed (or, in 2018, the duration reached).
+///
+/// Build it with [`IntervalRoundabout::sound`] (the sound predictor with the sound collision
+/// test: the reward is a guaranteed lower bound) or [`IntervalRoundabout::authors`]
+/// (highway-env's observer and worst-case test, not an enclosure), so that a predictor is
+/// never paired with a collision test that voids its guarantee.
 #[derive(Clone, Debug)]
 pub struct IntervalRoundabout {
     env: Roundabout,
@@ -1097,11 +1124,33 @@ pub struct IntervalRoundabout {
 }
 
 impl IntervalRoundabout {
-    /// The interval MDP over `env`, with parameter box `theta`, predictor and collision test.
+    /// The sound interval roundabout: [`Predictor::Sound`] with [`CollisionTest::Sound`].
     ///
     /// # Errors
     /// [`PredictionError::InvalidParameterBox`].
-    pub fn new(
+    pub fn sound(env: Roundabout, theta: ParamBox) -> Result<Self, PredictionError> {
+        Self::with(env, theta, Predictor::Sound, CollisionTest::Sound)
+    }
+
+    /// The authors' interval roundabout: highway-env's corner-propagating observer
+    /// ([`Predictor::Compat`]) with its worst-case collision test ([`CollisionTest::Reference`]).
+    ///
+    /// # Errors
+    /// [`PredictionError::InvalidParameterBox`].
+    pub fn authors(env: Roundabout, theta: ParamBox) -> Result<Self, PredictionError> {
+        Self::with(env, theta, Predictor::Compat, CollisionTest::Reference)
+    }
+
+    /// highway-env's LPV predictor ([`Predictor::CompatLpv`]) with the worst-case collision
+    /// test.
+    ///
+    /// # Errors
+    /// [`PredictionError::InvalidParameterBox`].
+    pub fn authors_lpv(env: Roundabout, theta: ParamBox) -> Result<Self, PredictionError> {
+        Self::with(env, theta, Predictor::CompatLpv, CollisionTest::Reference)
+    }
+
+    fn with(
         env: Roundabout,
         theta: ParamBox,
         predictor: Predictor,
@@ -1117,10 +1166,22 @@ impl IntervalRoundabout {
         &self.env
     }
 
+    /// The predictor in use.
+    #[must_use]
+    pub fn predictor(&self) -> Predictor {
+        self.predictor
+    }
+
+    /// The parameter box Θ.
+    #[must_use]
+    pub fn theta(&self) -> ParamBox {
+        self.theta
+    }
+
     /// The interval state of a point scene (`change_vehicles`).
     ///
     /// # Errors
-    /// Never for a box accepted by [`IntervalRoundabout::new`]; kept fallible for symmetry.
+    /// [`PredictionError::Scene`] if the scene is invalid.
     pub fn interval_state(&self, scene: &Scene) -> Result<IntervalScene, PredictionError> {
         IntervalScene::new(scene, self.theta, self.predictor, self.collision)
     }
@@ -1136,19 +1197,18 @@ impl IntervalRoundabout {
         }
         r
     }
-}
 
-impl DeterministicMdp for IntervalRoundabout {
-    type State = IntervalScene;
-    type Action = MetaAction;
-
-    fn actions(&self, state: &IntervalScene, out: &mut Vec<MetaAction>) {
+    /// The ego's meta-actions at `state` (those of its nominal scene: the ego is exact), in
+    /// the environment's order, appended to `out`.
+    pub fn actions(&self, state: &IntervalScene, out: &mut Vec<MetaAction>) {
         self.env.available_actions(state.nominal(), out);
     }
 
-    fn step(&self, state: &mut IntervalScene, action: MetaAction) -> Outcome {
-        let terminal =
+    /// One decision from `state` under `action`, in place: the reward lower bound over the
+    /// new state and whether it may be terminal.
+    pub fn predict(&self, state: &mut IntervalScene, action: MetaAction) -> IntervalStep {
+        let maybe_terminal =
             state.step_decision(action, FRAMES_PER_DECISION, DT, self.env.config().duration);
-        Outcome { reward: self.reward_lower_bound(state, action), terminal }
+        IntervalStep { reward_lower: self.reward_lower_bound(state, action), maybe_terminal }
     }
 }

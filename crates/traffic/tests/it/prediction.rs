@@ -496,8 +496,7 @@ fn lower_bound_sums(profile: Profile, seed: u64, gamma: f64) -> (f64, f64, usize
     let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
     let scene = env.reset(seed);
     let theta = ParamBox::nominal(profile);
-    let mdp = IntervalRoundabout::new(env.clone(), theta, Predictor::Sound, CollisionTest::Sound)
-        .expect("mdp");
+    let mdp = IntervalRoundabout::sound(env.clone(), theta).expect("mdp");
     let mut state = mdp.interval_state(&scene).expect("state");
     let tracked: Vec<usize> = state.interval_vehicles().collect();
     let mut sample = state.nominal().clone();
@@ -654,10 +653,38 @@ fn bad_inputs_are_errors_naming_the_value() {
     let mut nan = theta;
     nan.hi.theta_a[0] = f64::NAN;
     let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
-    assert!(matches!(
-        IntervalRoundabout::new(env, nan, Predictor::Sound, CollisionTest::Sound),
-        Err(traffic::PredictionError::InvalidParameterBox { component: "theta_a[0]", .. })
-    ));
+    for mdp in [
+        IntervalRoundabout::sound(env.clone(), nan),
+        IntervalRoundabout::authors(env.clone(), nan),
+        IntervalRoundabout::authors_lpv(env, nan),
+    ] {
+        assert!(matches!(
+            mdp,
+            Err(traffic::PredictionError::InvalidParameterBox { component: "theta_a[0]", .. })
+        ));
+    }
+    // The sound predictor with the authors' worst-case test (one point of the box) would not
+    // be a guarantee: refused, naming both.
+    let e =
+        IntervalScene::new(&scene, theta, Predictor::Sound, CollisionTest::Reference).unwrap_err();
+    assert_eq!(
+        e,
+        traffic::PredictionError::UnsoundPairing {
+            predictor: Predictor::Sound,
+            collision: CollisionTest::Reference
+        }
+    );
+    assert!(e.to_string().contains("Sound") && e.to_string().contains("Reference"), "{e}");
+    let e = IntervalScene::with_interval_vehicles(
+        &compat,
+        &linear,
+        theta,
+        Predictor::Sound,
+        CollisionTest::Reference,
+    )
+    .unwrap_err();
+    assert!(matches!(e, traffic::PredictionError::UnsoundPairing { .. }), "{e}");
+    assert!(IntervalScene::new(&scene, theta, Predictor::Compat, CollisionTest::Sound).is_ok());
 }
 
 /// Mean widths of the sound boxes at 1, 2, 3 and 5 s (20 roundabout scenes, every interval
