@@ -31,7 +31,7 @@ use irc::{IrcError, OptimisticSearch, robust_control};
 use mdp::{MdpError, checked_step};
 use traffic::{
     DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene, MetaAction, ParamBox,
-    PredictionError, Roundabout, RoundaboutConfig, Scene, SceneRng, TrafficError,
+    PredictionError, RefinedScene, Roundabout, RoundaboutConfig, Scene, SceneRng, TrafficError,
     simulate_decision,
 };
 
@@ -116,6 +116,52 @@ impl EpisodeRunner for RoundaboutRunner {
     }
 }
 
+/// Sound IRC with lazy per-vehicle refinement: its system, search and settings.
+struct Refiner {
+    system: RoundaboutSystem<RefinedScene>,
+    search: OptimisticSearch<RefinedScene, MetaAction>,
+    settings: crate::ParamRefine,
+    /// The refined state of the last decision's final round.
+    state: Option<RefinedScene>,
+}
+
+impl Refiner {
+    /// Branch-and-bound on the robust value: search, and while the best plan's bound is lost to
+    /// a possible crash that a refinement can address, refine there and search again. Every
+    /// round's surrogate is a lower bound of its plan's robust return; the best is played
+    /// (ties: the later, tighter round).
+    fn decide(&mut self, base: IntervalScene) -> Result<Plan, AgentError> {
+        let mut state = RefinedScene::new(base);
+        let mut best: Option<Plan> = None;
+        let mut expansions = 0;
+        for round in 0..=self.settings.rounds {
+            let found =
+                robust_control(&self.system, std::slice::from_ref(&state), &mut self.search)?;
+            expansions += found.evaluations;
+            let sequence = found.policy.actions().to_vec();
+            if best.as_ref().is_none_or(|b| found.surrogate >= b.value) {
+                best = Some(Plan {
+                    action: sequence[0],
+                    sequence: sequence.clone(),
+                    value: found.surrogate,
+                    expansions: 0,
+                });
+            }
+            if round == self.settings.rounds {
+                break;
+            }
+            let culprits = self.system.roundabout().culprits(&state, &sequence);
+            if culprits.is_empty() || state.refine(&culprits, self.settings.pieces)? == 0 {
+                break;
+            }
+        }
+        self.state = Some(state);
+        let mut plan = best.expect("at least one round ran");
+        plan.expansions = expansions;
+        Ok(plan)
+    }
+}
+
 /// What an agent decided at one decision.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
@@ -139,6 +185,8 @@ pub struct Agent {
     env: Roundabout,
     planner: PlannerFor<Roundabout>,
     interval: Option<(RoundaboutSystem, OptimisticSearch<IntervalScene, MetaAction>)>,
+    /// Sound IRC with refinement: the system and search on refined states, and the settings.
+    refined: Option<Refiner>,
     /// IRC: the partition of Θ planned over, if any.
     split: Option<crate::ParamSplit>,
     behaviour_box: ParamBox,
@@ -174,18 +222,31 @@ impl Agent {
             }
             _ => None,
         };
-        let interval = match mdp {
-            Some(mdp) => Some((
-                RoundaboutSystem::new(mdp),
-                OptimisticSearch::with_config(*planner.config())?,
-            )),
-            None => None,
+        let (interval, refined) = match (mdp, ep.agent.refine) {
+            (Some(mdp), Some(settings)) => (
+                None,
+                Some(Refiner {
+                    system: RoundaboutSystem::new(mdp),
+                    search: OptimisticSearch::with_config(*planner.config())?,
+                    settings,
+                    state: None,
+                }),
+            ),
+            (Some(mdp), None) => (
+                Some((
+                    RoundaboutSystem::new(mdp),
+                    OptimisticSearch::with_config(*planner.config())?,
+                )),
+                None,
+            ),
+            (None, _) => (None, None),
         };
         Ok(Self {
             models_kind: ep.agent.models,
             env: env.clone(),
             planner,
             interval,
+            refined,
             split: ep.agent.split,
             behaviour_box,
             rng: SceneRng::seed_from_u64(splitmix64(ep.seed ^ AGENT_SALT)),
@@ -213,6 +274,12 @@ impl Agent {
                     .push(scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box));
             }
             ModelSet::IntervalBehaviour | ModelSet::SoundIntervalBehaviour => {}
+        }
+        if let Some(refiner) = self.refined.as_mut() {
+            let base = refiner.system.roundabout().interval_state(scene)?;
+            let plan = refiner.decide(base.clone())?;
+            self.states.push(base);
+            return Ok(plan);
         }
         if let Some((system, search)) = self.interval.as_mut() {
             let state = system.roundabout().interval_state(scene)?;
@@ -262,6 +329,13 @@ impl Agent {
     #[must_use]
     pub fn interval_states(&self) -> &[IntervalScene] {
         &self.states
+    }
+
+    /// The refined state of the last decision (sound IRC with refinement only): the pieces the
+    /// last round planned on.
+    #[must_use]
+    pub fn refined_state(&self) -> Option<&RefinedScene> {
+        self.refined.as_ref().and_then(|r| r.state.as_ref())
     }
 }
 
@@ -417,5 +491,45 @@ mod tests {
         assert_eq!(decision, split_agent.decide(&scene).expect("plans again"));
         let outcome = RoundaboutRunner.run(&ep).expect("runs");
         assert!(!outcome.rewards.is_empty());
+    }
+
+    #[test]
+    fn a_refining_irc_agent_never_bounds_worse_than_without() {
+        let mut config = ExperimentConfig::builtin("table1").expect("built-in config");
+        let i = config
+            .agents
+            .iter()
+            .position(|a| a.models == ModelSet::SoundIntervalBehaviour)
+            .expect("a sound IRC agent");
+        let plain = config.agents[i].clone();
+        config.agents[i].refine = Some(crate::ParamRefine { rounds: 2, pieces: 8 });
+        let refining = &config.agents[i];
+        let (mut refined, mut better) = (0, 0);
+        for profile in [Profile::V2018, Profile::V1_12] {
+            for index in 0..4 {
+                let seed = crate::episode_seed(config.experiment.seed, index);
+                let ep = |agent| Episode { agent, profile, index, seed, decisions: 3 };
+                let env = RoundaboutRunner::environment(profile, 3).expect("env");
+                let mut scene = env.reset(seed);
+                let mut a = Agent::new(&ep(refining), &env).expect("agent");
+                let mut b = Agent::new(&ep(&plain), &env).expect("agent");
+                for _ in 0..3 {
+                    let with = a.decide(&scene).expect("plans");
+                    let without = b.decide(&scene).expect("plans");
+                    // Round 0 is the plain search, and the best round is played.
+                    assert!(with.value >= without.value, "{} < {}", with.value, without.value);
+                    assert!(with.expansions >= without.expansions);
+                    assert_eq!(with, a.decide(&scene).expect("again"), "deterministic");
+                    let pieces = a.refined_state().expect("refined state").len();
+                    refined += usize::from(pieces > 1);
+                    better += usize::from(with.value > without.value);
+                    if checked_step(&env, &mut scene, with.action).expect("steps").terminal {
+                        break;
+                    }
+                }
+            }
+        }
+        assert!(refined > 0, "some decision refined");
+        eprintln!("refined at {refined} decisions, a better bound at {better}");
     }
 }

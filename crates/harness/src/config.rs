@@ -23,6 +23,8 @@
 //! paper = { worst = 9.83, mean = 10.84, std = 0.16 } # optional reference numbers
 //! split = { parameter = "theta_b[1]", parts = 3 }       # optional, irc only: plan robustly
 //!                       # over the parts^4 pieces of Θ ("theta_a[0..2]" | "theta_b[0..1]", 1-8)
+//! refine = { rounds = 4, pieces = 16 } # optional, sound irc only: refine per vehicle where a
+//!                       # possible crash decides the plan's bound, up to `rounds` times
 //! ```
 //!
 //! Parsing is in two steps. serde (with `deny_unknown_fields` on every table) reads the text into
@@ -250,6 +252,31 @@ pub struct ParamSplit {
     pub parts: usize,
 }
 
+/// The most refinement rounds an IRC agent's `refine` may ask for.
+pub const MAX_REFINE_ROUNDS: usize = 16;
+/// The most pieces an IRC agent's `refine` may ask for.
+pub const MAX_REFINE_PIECES: usize = 256;
+
+/// An IRC agent's lazy, per-vehicle refinement of Θ (a branch-and-bound on the robust value,
+/// see `traffic::RefinedScene`): after each search, if the plan's bound is lost to a possible
+/// crash, the pieces that report it are refined (the vehicle's box split out of the base
+/// scene, or its part bisected) and the search runs again; the best bound found is played.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ParamRefine {
+    /// Searches after the first, at most, in `1..=MAX_REFINE_ROUNDS`.
+    pub rounds: usize,
+    /// Interval scenes in the refined state, at most, in `2..=MAX_REFINE_PIECES`.
+    pub pieces: usize,
+}
+
+/// `refine = { rounds = 4, pieces = 16 }` as written.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRefine {
+    rounds: u64,
+    pieces: u64,
+}
+
 /// `split = { parameter = "theta_b[1]", parts = 3 }` as written.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -277,6 +304,8 @@ pub struct AgentSpec {
     pub paper: Option<PaperReference>,
     /// IRC only: a partition of Θ to plan robustly over (none: the whole box).
     pub split: Option<ParamSplit>,
+    /// Sound IRC only: lazy per-vehicle refinement of Θ (none: plan on the state as given).
+    pub refine: Option<ParamRefine>,
 }
 
 impl AgentSpec {
@@ -359,6 +388,8 @@ struct RawAgent {
     paper: Option<PaperReference>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     split: Option<RawSplit>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    refine: Option<RawRefine>,
 }
 
 fn check_name(key: &str, value: &str) -> Result<(), ConfigError> {
@@ -415,6 +446,9 @@ impl RawConfig {
                         parameter: SPLIT_PARAMETERS[sp.component].into(),
                         parts: sp.parts as u64,
                     }),
+                    refine: a
+                        .refine
+                        .map(|r| RawRefine { rounds: r.rounds as u64, pieces: r.pieces as u64 }),
                 })
                 .collect(),
         }
@@ -462,6 +496,20 @@ impl RawAgent {
                 Some(ParamSplit { component, parts })
             }
         };
+        let refine = match self.refine {
+            None => None,
+            Some(RawRefine { rounds, pieces }) => {
+                let in_range = |key: &'static str, value: u64, lo: usize, hi: usize| {
+                    usize::try_from(value).ok().filter(|v| (lo..=hi).contains(v)).ok_or_else(|| {
+                        ConfigError::RefineOutOfRange { agent: agent.clone(), key, value, lo, hi }
+                    })
+                };
+                Some(ParamRefine {
+                    rounds: in_range("rounds", rounds, 1, MAX_REFINE_ROUNDS)?,
+                    pieces: in_range("pieces", pieces, 2, MAX_REFINE_PIECES)?,
+                })
+            }
+        };
         Ok(AgentSpec {
             name: agent,
             planner,
@@ -471,6 +519,7 @@ impl RawAgent {
             profile,
             paper: self.paper,
             split,
+            refine,
         })
     }
 }
@@ -626,6 +675,15 @@ impl ExperimentConfig {
                     planner: a.planner.name(),
                 });
             }
+            if a.refine.is_some()
+                && (a.models != ModelSet::SoundIntervalBehaviour || a.split.is_some())
+            {
+                return Err(ConfigError::RefineNeedsSoundIrc {
+                    agent: a.name.clone(),
+                    models: a.models.name(),
+                    split: a.split.is_some(),
+                });
+            }
             if !(a.gamma > 0.0 && a.gamma < 1.0) {
                 return Err(ConfigError::GammaOutOfRange { agent: a.name.clone(), gamma: a.gamma });
             }
@@ -671,7 +729,8 @@ impl ExperimentConfig {
     ///
     /// Hashed: episodes, master seed, decisions, and per agent (in order) its name, planner,
     /// models, budget in **expansions** (so `75` authors' = `15` expansions), γ (its bits) and its
-    /// effective profile (override or experiment default), and its split if it has one. Not
+    /// effective profile (override or experiment default), and its split and refinement if it
+    /// has them. Not
     /// hashed: the experiment's name and
     /// the paper's reference numbers, which do not change any episode.
     #[must_use]
@@ -694,6 +753,9 @@ impl ExperimentConfig {
             // (Appended only when present, so configs without one keep their fingerprints.)
             if let Some(sp) = a.split {
                 text.push_str(&format!(",split={}/{}", SPLIT_PARAMETERS[sp.component], sp.parts));
+            }
+            if let Some(r) = a.refine {
+                text.push_str(&format!(",refine={}/{}", r.rounds, r.pieces));
             }
         }
         format!("{:016x}", fnv1a64(text.as_bytes()))

@@ -71,6 +71,33 @@ pub enum ConfigError {
         /// Its planner.
         planner: &'static str,
     },
+    /// A `refine` setting out of its range.
+    #[error("agent {agent:?}.refine.{key} = {value}: expected {lo} to {hi}")]
+    RefineOutOfRange {
+        /// The agent.
+        agent: String,
+        /// `rounds` or `pieces`.
+        key: &'static str,
+        /// The offending value.
+        value: u64,
+        /// The smallest accepted value.
+        lo: usize,
+        /// The largest accepted value.
+        hi: usize,
+    },
+    /// A `refine` on an agent that is not sound IRC without a split.
+    #[error(
+        "agent {agent:?} has a refine but models {models:?}{}: only \"sound-interval-behaviour\" agents without a split refine",
+        if *split { " and a split" } else { "" }
+    )]
+    RefineNeedsSoundIrc {
+        /// The agent.
+        agent: String,
+        /// Its model set.
+        models: &'static str,
+        /// Whether it also has a split.
+        split: bool,
+    },
     /// `experiment.decisions = 0`.
     #[error("experiment.decisions = 0: an episode needs at least one decision")]
     ZeroDecisions,

@@ -144,14 +144,17 @@ impl Summary {
                 AgentSummary {
                     agent: spec.name.clone(),
                     planner: spec.planner.name().into(),
-                    models: match spec.split {
-                        None => spec.models.name().into(),
-                        Some(sp) => format!(
+                    models: match (spec.split, spec.refine) {
+                        (Some(sp), _) => format!(
                             "{} split {}/{}",
                             spec.models.name(),
                             crate::SPLIT_PARAMETERS[sp.component],
                             sp.parts
                         ),
+                        (None, Some(r)) => {
+                            format!("{} refine {}/{}", spec.models.name(), r.rounds, r.pieces)
+                        }
+                        (None, None) => spec.models.name().into(),
                     },
                     budget: spec.budget.value,
                     budget_unit: spec.budget.unit.name().into(),

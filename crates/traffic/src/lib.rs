@@ -100,9 +100,9 @@ pub use error::TrafficError;
 pub use lane::{DEFAULT_WIDTH, Lane, LineType, Shape, VEHICLE_LENGTH, lmap, wrap_to_pi};
 pub use network::{LaneIndex, NodeId, ROUTE_CAPACITY, RoadNetwork, Route, RouteStep};
 pub use prediction::{
-    CollisionTest, FrameDecision, IntervalRoundabout, IntervalScene, IntervalStep, LaneSet,
-    MAX_SPLIT_SCENES, PredictionError, Predictor, SET_CAPACITY, StateBounds, possible_collision,
-    worst_case_collision,
+    CollisionTest, Culprit, FrameDecision, IntervalRoundabout, IntervalScene, IntervalStep,
+    LaneSet, MAX_SPLIT_SCENES, PredictionError, Predictor, REFINE_ORDER, RefinedScene,
+    SET_CAPACITY, StateBounds, possible_collision, worst_case_collision,
 };
 pub use profile::{ControlConstants, DriverParams, LinearParams, ParamBox, Profile};
 pub use replay::{RecordedState, Recording, RecordingKind, ReplayReport, StateErrors, replay_text};

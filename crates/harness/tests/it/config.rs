@@ -518,6 +518,50 @@ fn bad_splits_are_errors_naming_the_value() {
 }
 
 #[test]
+fn a_sound_irc_agent_may_refine() {
+    let c = parse(&with_irc("refine = { rounds = 4, pieces = 16 }")).expect("valid");
+    let r = c.agent("C").and_then(|a| a.refine).expect("refine");
+    assert_eq!((r.rounds, r.pieces), (4, 16));
+    assert_eq!(parse(&c.to_toml()).expect("normalised"), c);
+    let plain = parse(&with_irc("")).expect("valid");
+    assert_ne!(plain.fingerprint(), c.fingerprint());
+    assert!(c.agent("A").is_some_and(|a| a.refine.is_none()));
+}
+
+#[test]
+fn bad_refinements_are_errors_naming_the_value() {
+    for (rounds, pieces, key, value) in
+        [(0, 8, "rounds", 0), (17, 8, "rounds", 17), (2, 1, "pieces", 1), (2, 257, "pieces", 257)]
+    {
+        let (e, message) = config_error(&with_irc(&format!(
+            "refine = {{ rounds = {rounds}, pieces = {pieces} }}"
+        )));
+        assert!(
+            matches!(&e, ConfigError::RefineOutOfRange { agent, key: k, value: v, .. } if agent == "C" && *k == key && *v == value),
+            "{e:?}"
+        );
+        assert!(message.contains(&format!("refine.{key} = {value}")), "{message}");
+    }
+    let authors = with_irc("refine = { rounds = 2, pieces = 8 }")
+        .replace("sound-interval-behaviour", "interval-behaviour");
+    let (e, message) = config_error(&authors);
+    assert_eq!(
+        e,
+        ConfigError::RefineNeedsSoundIrc {
+            agent: "C".into(),
+            models: "interval-behaviour",
+            split: false
+        }
+    );
+    assert!(message.contains("\"sound-interval-behaviour\""), "{message}");
+    let (e, message) = config_error(&with_irc(
+        "refine = { rounds = 2, pieces = 8 }\nsplit = { parameter = \"theta_b[1]\", parts = 2 }",
+    ));
+    assert!(matches!(e, ConfigError::RefineNeedsSoundIrc { split: true, .. }), "{e:?}");
+    assert!(message.contains("and a split"), "{message}");
+}
+
+#[test]
 fn the_irc_split_config_compares_partitions_of_theta() {
     let c = ExperimentConfig::builtin("irc-split").expect("built-in parses");
     assert_eq!(c.experiment.profile, Profile::V1_12);

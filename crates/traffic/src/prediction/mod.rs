@@ -13,6 +13,7 @@ mod frame;
 mod geometry;
 mod local;
 mod lpv;
+mod refine;
 mod scene;
 mod sound;
 
@@ -61,6 +62,7 @@ fn test_ring(center: glam::DVec2, direction: f64) -> crate::Lane {
 
 pub use collision::{CollisionTest, possible_collision, worst_case_collision};
 pub use decide::{LaneSet, SET_CAPACITY};
+pub use refine::{Culprit, REFINE_ORDER, RefinedScene};
 pub use scene::{IntervalRoundabout, IntervalScene, IntervalStep, MAX_SPLIT_SCENES};
 
 use crate::vehicle::Vehicle;
@@ -450,6 +452,13 @@ pub enum PredictionError {
         predictor: Predictor,
         /// The collision test asked for.
         collision: CollisionTest,
+    },
+    /// A vehicle whose collision watch cannot be restricted (index 64 or more: such vehicles
+    /// are always watched).
+    #[error("vehicle {index} cannot be refined: expected an index below 64")]
+    NotRefinable {
+        /// The index.
+        index: usize,
     },
     /// An interval vehicle that is not a linear vehicle.
     #[error("vehicle {index} is {found}: only linear vehicles can be interval vehicles")]

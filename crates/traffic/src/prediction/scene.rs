@@ -124,6 +124,12 @@ pub struct IntervalScene {
     draws_spread: bool,
     /// Whether the ego may have left the nominal ego (see [`IntervalScene::ego_exact`]).
     ego_uncertain: bool,
+    /// The vehicles (bit `j` for vehicle `j < 64`; every vehicle from 64 on is watched) whose
+    /// possible contact with the ego the collision test reports (see
+    /// [`IntervalScene::watch_only`]).
+    watch: u64,
+    /// The watched vehicles whose box may have touched the ego so far.
+    threats: u64,
 }
 
 fn check_box(b: &ParamBox) -> Result<(), PredictionError> {
@@ -153,6 +159,16 @@ fn check_pairing(predictor: Predictor, collision: CollisionTest) -> Result<(), P
 
 /// The most scenes [`IntervalScene::split_parameter`] returns.
 pub const MAX_SPLIT_SCENES: usize = 4096;
+
+/// Part `part` of `[lo, hi]` cut into `parts` equal pieces: the same formula at both ends of a
+/// cut (adjacent parts share a bound bit for bit), the exact bounds at the ends, and rounding
+/// kept inside `[lo, hi]`.
+fn cut(lo: f64, hi: f64, part: usize, parts: usize) -> (f64, f64) {
+    let at = |k: usize| {
+        if k == parts { hi } else { (lo + (hi - lo) * (k as f64 / parts as f64)).max(lo).min(hi) }
+    };
+    (at(part), at(part + 1))
+}
 
 fn theta_box(b: &ParamBox) -> ThetaBox {
     let iv = |lo: f64, hi: f64| Interval::new(lo, hi).unwrap_or(Interval::ENTIRE);
@@ -308,6 +324,8 @@ impl IntervalScene {
             possibly_crashed: false,
             draws_spread: false,
             ego_uncertain: false,
+            watch: u64::MAX,
+            threats: 0,
         })
     }
 
@@ -379,22 +397,98 @@ impl IntervalScene {
                         &mut t.theta.hi.theta_b[component - 3],
                     ),
                 };
-                let (a, b) = (*lo, *hi);
-                // (The same formula at both ends of a cut, the exact bounds at the ends, and
-                // rounding kept inside [a, b].)
-                let at = |k: usize| {
-                    if k == parts {
-                        b
-                    } else {
-                        (a + (b - a) * (k as f64 / parts as f64)).max(a).min(b)
-                    }
-                };
-                (*lo, *hi) = (at(part), at(part + 1));
+                (*lo, *hi) = cut(*lo, *hi, part, parts);
                 t.theta_box = theta_box(&t.theta);
             }
             out.push(scene);
         }
         Ok(out)
+    }
+
+    /// Splits interval vehicle `index`'s parameter `component` (in [`ParamBox::at`]'s order)
+    /// into `parts` equal sub-intervals and returns one scene per part, every other vehicle's
+    /// box unchanged (the cost of a refinement is then linear in the parts, not a power of
+    /// them). The parts cover the vehicle's box exactly (adjacent parts share a bound, the
+    /// ends are the box's own), so a state of that vehicle reachable with some θ of its box is
+    /// reachable in the part holding θ, and that part's scene bounds every vehicle.
+    ///
+    /// # Errors
+    /// [`PredictionError::NoSuchVehicle`] if `index` is not an interval vehicle;
+    /// [`PredictionError::InvalidSplit`] for a component past 4, no parts or more than
+    /// [`MAX_SPLIT_SCENES`] parts.
+    pub fn split_vehicle(
+        &self,
+        index: usize,
+        component: usize,
+        parts: usize,
+    ) -> Result<Vec<IntervalScene>, PredictionError> {
+        let bad = |reason: String| PredictionError::InvalidSplit { component, parts, reason };
+        if component > 4 {
+            return Err(bad("expected a component in 0..=4 (θ_a[0..3], θ_b[0..2])".into()));
+        }
+        if parts == 0 || parts > MAX_SPLIT_SCENES {
+            return Err(bad(format!("expected between 1 and {MAX_SPLIT_SCENES} parts")));
+        }
+        let k = self.tracked.iter().position(|t| t.index == index).ok_or(
+            PredictionError::NoSuchVehicle { index, count: self.nominal.vehicles().len() },
+        )?;
+        let mut out = Vec::with_capacity(parts);
+        for part in 0..parts {
+            let mut scene = self.clone();
+            let t = &mut scene.tracked[k];
+            let (lo, hi) = match component {
+                0..=2 => (&mut t.theta.lo.theta_a[component], &mut t.theta.hi.theta_a[component]),
+                _ => {
+                    (&mut t.theta.lo.theta_b[component - 3], &mut t.theta.hi.theta_b[component - 3])
+                }
+            };
+            (*lo, *hi) = cut(*lo, *hi, part, parts);
+            t.theta_box = theta_box(&t.theta);
+            out.push(scene);
+        }
+        Ok(out)
+    }
+
+    /// Whether the collision test reports the ego's possible contact with vehicle `index`
+    /// (every vehicle, unless [`IntervalScene::watch_only`] or [`IntervalScene::unwatch`]
+    /// said otherwise).
+    #[must_use]
+    pub fn watches(&self, index: usize) -> bool {
+        index >= 64 || self.watch & (1 << index) != 0
+    }
+
+    /// From now on, the collision test reports (and lets crash the ego for) only the ego's
+    /// possible contact with vehicle `index`: contacts with the others are left to other
+    /// scenes that bound them (see [`RefinedScene`](crate::RefinedScene)). Every vehicle is
+    /// still predicted.
+    ///
+    /// # Errors
+    /// [`PredictionError::NotRefinable`] for an index from 64 on (always watched).
+    pub fn watch_only(&mut self, index: usize) -> Result<(), PredictionError> {
+        if index >= 64 {
+            return Err(PredictionError::NotRefinable { index });
+        }
+        self.watch = 1 << index;
+        Ok(())
+    }
+
+    /// From now on, the collision test ignores the ego's possible contact with vehicle
+    /// `index` (left to other scenes that bound it).
+    ///
+    /// # Errors
+    /// [`PredictionError::NotRefinable`] for an index from 64 on (always watched).
+    pub fn unwatch(&mut self, index: usize) -> Result<(), PredictionError> {
+        if index >= 64 {
+            return Err(PredictionError::NotRefinable { index });
+        }
+        self.watch &= !(1 << index);
+        Ok(())
+    }
+
+    /// The watched vehicles (indices below 64) whose boxes may have touched the ego so far,
+    /// in index order.
+    pub fn threats(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..64).filter(|&j| self.threats & (1 << j) != 0)
     }
 
     /// Indices (into the nominal scene's vehicles) of the interval vehicles.
@@ -1025,7 +1119,10 @@ impl IntervalScene {
                     possible_collision(&ego, &b, profile, dt)
                 }
             };
-            if hit {
+            if hit && (index >= 64 || self.watch & (1 << index) != 0) {
+                if index < 64 {
+                    self.threats |= 1 << index;
+                }
                 self.possibly_crashed = true;
                 let speed = ego.speed.min(other.speed);
                 let vs = self.nominal.vehicles_mut();

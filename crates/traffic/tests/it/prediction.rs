@@ -1013,3 +1013,136 @@ fn split_parameter_covers_the_box_exactly_and_reports_bad_splits() {
         );
     }
 }
+
+fn in_box(b: &ParamBox, p: &LinearParams) -> bool {
+    (0..3).all(|k| b.lo.theta_a[k] <= p.theta_a[k] && p.theta_a[k] <= b.hi.theta_a[k])
+        && (0..2).all(|k| b.lo.theta_b[k] <= p.theta_b[k] && p.theta_b[k] <= b.hi.theta_b[k])
+}
+
+/// What a refined run measured: (interval lower-bound sum, point return, pieces, piece-checks
+/// of the sample against the pieces holding its θ, the first failure).
+struct RefinedRun {
+    lower: f64,
+    point: f64,
+    pieces: usize,
+    checked: usize,
+    failure: Option<String>,
+}
+
+/// Property 1 on a refined state: refined where the pieces report contacts along the actions
+/// (as the refining agent does, `rounds` times) and on `extra` random vehicles, then the
+/// discounted sum of the refined reward lower bounds against the point return of one sampled
+/// θ, with every piece whose box holds the sample checked to bound it after each decision.
+fn refined_run(profile: Profile, seed: u64, rounds: usize, extra: usize) -> RefinedRun {
+    let gamma = 0.9;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005E_ED0F_AE1F);
+    let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
+    let scene = env.reset(seed);
+    let theta = ParamBox::nominal(profile);
+    let mdp = IntervalRoundabout::sound(env.clone(), theta).expect("mdp");
+    let mut state = mdp.refined_state(&scene).expect("state");
+    let tracked: Vec<usize> = state.base().interval_vehicles().collect();
+    let actions = random_actions(&mut rng, 5);
+    for _ in 0..rounds {
+        let culprits = mdp.culprits(&state, &actions);
+        if culprits.is_empty() || state.refine(&culprits, 24).expect("refines") == 0 {
+            break;
+        }
+    }
+    for _ in 0..extra {
+        let j = tracked[rng.random_range(0..tracked.len())];
+        state.refine_vehicle(j, 24).expect("refines");
+    }
+    let mut sample = state.base().nominal().clone();
+    let mut thetas = vec![None; sample.vehicles().len()];
+    for &i in &tracked {
+        let p = draw_theta(&mut rng, &theta);
+        thetas[i] = Some(p);
+        sample.vehicles_mut()[i].behavior = Behavior::Linear(p);
+    }
+    let reward = env.reward_model();
+    let mut run =
+        RefinedRun { lower: 0.0, point: 0.0, pieces: state.len(), checked: 0, failure: None };
+    let (mut discount, mut interval_done, mut point_done) = (1.0, false, false);
+    for &a in &actions {
+        if !interval_done {
+            let o = mdp.predict_refined(&mut state, a);
+            run.lower += discount * o.reward_lower;
+            interval_done = o.maybe_terminal;
+        }
+        if !point_done {
+            sample.ego_act(a);
+            for _ in 0..FRAMES_PER_DECISION {
+                sample.act();
+                sample.step(DT);
+                if profile == Profile::V2018 && ego_crashed(&sample) {
+                    break;
+                }
+            }
+            run.point += discount * reward.reward(&sample, a).clamp(0.0, 1.0);
+            point_done = ego_crashed(&sample);
+        }
+        discount *= gamma;
+        if interval_done || point_done {
+            // (The bounds hold until a trajectory may have crashed.)
+            continue;
+        }
+        for (k, piece) in state.scenes().enumerate() {
+            let holds = state.focus(k).is_none_or(|m| {
+                piece.parameter_box(m).zip(thetas[m]).is_some_and(|(b, p)| in_box(&b, &p))
+            });
+            if !holds {
+                continue;
+            }
+            run.checked += 1;
+            for &i in &tracked {
+                let b = piece.bounds(i).expect("interval vehicle");
+                if !b.contains(&sample.vehicles()[i]) && run.failure.is_none() {
+                    run.failure = Some(format!(
+                        "{profile:?} seed {seed}: piece {k} (focus {:?}) misses vehicle {i}",
+                        state.focus(k)
+                    ));
+                }
+            }
+        }
+    }
+    run
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    /// Property 1 on refined states: the minimum over the pieces of the reward lower bounds,
+    /// summed, never exceeds the point return of the same actions with any θ ∈ Θ, and every
+    /// piece whose box holds the sampled θ bounds the sample.
+    #[test]
+    fn refined_rewards_lower_bound_the_point_return(
+        seed in any::<u64>(),
+        v2018 in any::<bool>(),
+        rounds in 0_usize..4,
+        extra in 0_usize..3,
+    ) {
+        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
+        let run = refined_run(profile, seed, rounds, extra);
+        prop_assert!(run.failure.is_none(), "{}", run.failure.unwrap_or_default());
+        prop_assert!(run.lower <= run.point + 1e-12, "lower {} > point {}", run.lower, run.point);
+    }
+}
+
+/// The refined runs over fixed seeds: the pieces are used (refinement happens and the sample
+/// is checked against pieces of refined vehicles), and Property 1 holds on each.
+#[test]
+fn refinement_happens_and_keeps_the_lower_bound() {
+    let (mut refined, mut checked) = (0, 0);
+    for seed in 0..60u64 {
+        for profile in Profile::ALL {
+            let run = refined_run(profile, seed, 3, 1);
+            assert!(run.failure.is_none(), "{}", run.failure.unwrap_or_default());
+            assert!(run.lower <= run.point + 1e-12, "{profile:?} seed {seed}");
+            refined += usize::from(run.pieces > 1);
+            checked += run.checked;
+        }
+    }
+    assert_eq!(refined, 120, "every run refines at least one vehicle (the extra one)");
+    assert!(checked > 500, "{checked} piece-checks");
+}
