@@ -27,8 +27,9 @@ enum Task {
     /// Reproduce the paper's Table 1 on the roundabout (resumes an interrupted run).
     Experiment {
         /// A config file, or a built-in one: `table1` (as the authors ran it, the default),
-        /// `table1-fair` (equal budgets and discounts) or `irc-split` (IRC over partitions of Θ,
-        /// 1.12.1).
+        /// `table1-fair` (equal budgets and discounts), `irc-split` (IRC over partitions of Θ,
+        /// 1.12.1) or `table1-combined` (routes and θ both unknown: robust to one, the other
+        /// or both, 1.12.1).
         #[arg(long)]
         config: Option<String>,
         /// Episodes per agent (default: the config's, 100 for Table 1).

@@ -13,6 +13,10 @@
 //! | `random-behaviour` | a copy in which every linear vehicle's parameters are redrawn uniformly in the box |
 //! | `interval-behaviour` | the interval scene (IRC) as the authors ran it: every other vehicle becomes an interval vehicle with the nominal parameters and the parameter box, predicted by highway-env's corner-propagating observer, with its worst-case collision test |
 //! | `sound-interval-behaviour` | the same interval scene predicted by the sound predictor, with the sound collision test: the reward is a guaranteed lower bound over the interval state |
+//! | `random-routes-and-behaviour` | both ambiguities, nominally: a copy with the next branches redrawn at random and the parameters redrawn in the box |
+//! | `route-branches-random-behaviour` | both ambiguities, robust to the routes only: the M = 2 route-branch copies of a copy whose parameters are redrawn in the box |
+//! | `sound-interval-random-routes` | both ambiguities, robust to θ only: the sound interval scene of a copy with the next branches redrawn at random |
+//! | `sound-interval-route-branches` | both ambiguities, robust to both: the sound interval scenes of the M = 2 route-branch copies, the planner robust over both |
 //!
 //! The planner (OPD for one model, DROP for two) plays the root child with the largest robust
 //! u-value, ties going to the first action in the environment's order. IRC runs the `irc`
@@ -217,10 +221,17 @@ impl Agent {
             ModelSet::IntervalBehaviour => {
                 Some(IntervalRoundabout::authors(env.clone(), behaviour_box)?)
             }
-            ModelSet::SoundIntervalBehaviour => {
+            ModelSet::SoundIntervalBehaviour
+            | ModelSet::SoundIntervalRandomRoutes
+            | ModelSet::SoundIntervalRouteBranches => {
                 Some(IntervalRoundabout::sound(env.clone(), behaviour_box)?)
             }
-            _ => None,
+            ModelSet::True
+            | ModelSet::RandomRoutes
+            | ModelSet::RouteBranches
+            | ModelSet::RandomBehaviour
+            | ModelSet::RandomRoutesAndBehaviour
+            | ModelSet::RouteBranchesRandomBehaviour => None,
         };
         let (interval, refined) = match (mdp, ep.agent.refine) {
             (Some(mdp), Some(settings)) => (
@@ -273,7 +284,20 @@ impl Agent {
                 self.models
                     .push(scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box));
             }
-            ModelSet::IntervalBehaviour | ModelSet::SoundIntervalBehaviour => {}
+            ModelSet::RandomRoutesAndBehaviour => {
+                let routes = scene.with_random_routes(&mut self.rng);
+                self.models
+                    .push(routes.with_resampled_behaviors(&mut self.rng, &self.behaviour_box));
+            }
+            ModelSet::RouteBranchesRandomBehaviour => {
+                let drawn = scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box);
+                self.models.extend([drawn.with_route_branch(0), drawn.with_route_branch(1)]);
+            }
+            // The interval agents' point scenes (below) are not models of a point planner.
+            ModelSet::IntervalBehaviour
+            | ModelSet::SoundIntervalBehaviour
+            | ModelSet::SoundIntervalRandomRoutes
+            | ModelSet::SoundIntervalRouteBranches => {}
         }
         if let Some(refiner) = self.refined.as_mut() {
             let base = refiner.system.roundabout().interval_state(scene)?;
@@ -282,14 +306,27 @@ impl Agent {
             return Ok(plan);
         }
         if let Some((system, search)) = self.interval.as_mut() {
-            let state = system.roundabout().interval_state(scene)?;
-            match self.split {
-                // Robust over the parts of Θ: each part's surrogate bounds the return of every
-                // θ in it from below, so their minimum bounds it for every θ in Θ.
-                Some(split) => {
-                    self.states = state.split_parameter(split.component, split.parts)?;
+            // The point scenes the interval states start from: the true one, a copy with
+            // random routes, or the route-branch copies (robust over both).
+            let starts = match self.models_kind {
+                ModelSet::SoundIntervalRandomRoutes => {
+                    vec![scene.with_random_routes(&mut self.rng)]
                 }
-                None => self.states.push(state),
+                ModelSet::SoundIntervalRouteBranches => {
+                    vec![scene.with_route_branch(0), scene.with_route_branch(1)]
+                }
+                _ => vec![scene.clone()],
+            };
+            for start in &starts {
+                let state = system.roundabout().interval_state(start)?;
+                match self.split {
+                    // Robust over the parts of Θ: each part's surrogate bounds the return of
+                    // every θ in it from below, so their minimum bounds it for every θ in Θ.
+                    Some(split) => {
+                        self.states.extend(state.split_parameter(split.component, split.parts)?);
+                    }
+                    None => self.states.push(state),
+                }
             }
             let found = robust_control(&*system, &self.states, search)?;
             let sequence = found.policy.actions().to_vec();
@@ -449,7 +486,13 @@ mod tests {
 
     #[test]
     fn every_table1_agent_runs_an_episode_deterministically() {
-        let config = ExperimentConfig::builtin("table1").expect("built-in config");
+        for name in ["table1", "table1-combined"] {
+            every_agent_runs_an_episode_deterministically(name);
+        }
+    }
+
+    fn every_agent_runs_an_episode_deterministically(name: &str) {
+        let config = ExperimentConfig::builtin(name).expect("built-in config");
         for (i, agent) in config.agents.iter().enumerate() {
             let first = episode(&config, i, 3).expect("runs");
             let again = episode(&config, i, 3).expect("runs");

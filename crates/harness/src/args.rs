@@ -35,7 +35,8 @@ pub fn config_argument(arg: &str, cwd: &Path) -> String {
 /// [--shard k/n]`.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ExperimentArgs {
-    /// A config file, or a built-in name (`table1`, `table1-fair`, `irc-split`); `None` =
+    /// A config file, or a built-in name (`table1`, `table1-fair`, `irc-split`,
+    /// `table1-combined`); `None` =
     /// [`DEFAULT_CONFIG`].
     pub config: Option<String>,
     /// Overrides `experiment.episodes`.

@@ -16,6 +16,9 @@
 //! planner = "opd"       # "opd" | "drop" | "irc"
 //! models = "true"       # "true" | "random-routes" | "route-branches" | "random-behaviour"
 //!                       # | "interval-behaviour" | "sound-interval-behaviour"
+//!                       # | both ambiguities: "random-routes-and-behaviour" (opd)
+//!                       # | "route-branches-random-behaviour" (drop)
+//!                       # | "sound-interval-random-routes" | "sound-interval-route-branches" (irc)
 //! budget = 75
 //! budget_unit = "authors" # optional: "authors" (default, expansions = budget / 5) | "expansions"
 //! gamma = 0.9
@@ -64,10 +67,17 @@ pub const TABLE1_FAIR_TOML: &str = include_str!("../experiments/table1-fair.toml
 
 /// IRC on the sound predictor over finer partitions of Θ (1.12.1), beside the authors' observer.
 pub const IRC_SPLIT_TOML: &str = include_str!("../experiments/irc-split.toml");
+/// The built-in `table1-combined` config: routes and θ both unknown to every agent but the
+/// Oracle; robust to the routes only, to θ only, and to both.
+pub const TABLE1_COMBINED_TOML: &str = include_str!("../experiments/table1-combined.toml");
 
 /// The built-in configs, by name.
-pub const BUILTIN_CONFIGS: [(&str, &str); 3] =
-    [("table1", TABLE1_TOML), ("table1-fair", TABLE1_FAIR_TOML), ("irc-split", IRC_SPLIT_TOML)];
+pub const BUILTIN_CONFIGS: [(&str, &str); 4] = [
+    ("table1", TABLE1_TOML),
+    ("table1-fair", TABLE1_FAIR_TOML),
+    ("irc-split", IRC_SPLIT_TOML),
+    ("table1-combined", TABLE1_COMBINED_TOML),
+];
 
 /// Which highway-env code base the scene behaves like.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -107,6 +117,19 @@ pub enum ModelSet {
     /// The interval scene predicted by the sound predictor, with the sound collision test (a
     /// guaranteed lower bound of the reward, Property 1).
     SoundIntervalBehaviour,
+    /// Both ambiguities, nominally: one model with every other vehicle's next branch redrawn
+    /// at random and its behaviour parameters redrawn from their box.
+    RandomRoutesAndBehaviour,
+    /// Both ambiguities, robust to the routes only: the M = 2 route-branch models of one
+    /// copy whose behaviour parameters are redrawn from their box.
+    RouteBranchesRandomBehaviour,
+    /// Both ambiguities, robust to θ only: the sound interval scene of a copy whose next
+    /// branches are redrawn at random.
+    SoundIntervalRandomRoutes,
+    /// Both ambiguities, robust to both (the paper's conclusion: the two "can be combined"):
+    /// the sound interval scenes of the M = 2 route-branch models, the planner robust over
+    /// both (DROP's minimum over models, each evaluated on the sound predictor).
+    SoundIntervalRouteBranches,
 }
 
 /// The unit of an agent's budget.
@@ -168,6 +191,10 @@ named_enum!(ModelSet, |s: &str| ConfigError::UnknownModelSet { agent: String::ne
     RandomBehaviour => "random-behaviour",
     IntervalBehaviour => "interval-behaviour",
     SoundIntervalBehaviour => "sound-interval-behaviour",
+    RandomRoutesAndBehaviour => "random-routes-and-behaviour",
+    RouteBranchesRandomBehaviour => "route-branches-random-behaviour",
+    SoundIntervalRandomRoutes => "sound-interval-random-routes",
+    SoundIntervalRouteBranches => "sound-interval-route-branches",
 });
 named_enum!(BudgetUnit, |s: &str| ConfigError::UnknownBudgetUnit { agent: String::new(), value: s.into() }, {
     Authors => "authors",
@@ -182,21 +209,34 @@ impl Planner {
             Self::Opd => {
                 matches!(
                     models,
-                    ModelSet::True | ModelSet::RandomRoutes | ModelSet::RandomBehaviour
+                    ModelSet::True
+                        | ModelSet::RandomRoutes
+                        | ModelSet::RandomBehaviour
+                        | ModelSet::RandomRoutesAndBehaviour
                 )
             }
-            Self::Drop => models == ModelSet::RouteBranches,
-            Self::Irc => {
-                matches!(models, ModelSet::IntervalBehaviour | ModelSet::SoundIntervalBehaviour)
+            Self::Drop => {
+                matches!(models, ModelSet::RouteBranches | ModelSet::RouteBranchesRandomBehaviour)
             }
+            Self::Irc => matches!(
+                models,
+                ModelSet::IntervalBehaviour
+                    | ModelSet::SoundIntervalBehaviour
+                    | ModelSet::SoundIntervalRandomRoutes
+                    | ModelSet::SoundIntervalRouteBranches
+            ),
         }
     }
 
     fn expected_models(self) -> &'static str {
         match self {
-            Self::Opd => "\"true\", \"random-routes\" or \"random-behaviour\"",
-            Self::Drop => "\"route-branches\"",
-            Self::Irc => "\"interval-behaviour\" or \"sound-interval-behaviour\"",
+            Self::Opd => {
+                "\"true\", \"random-routes\", \"random-behaviour\" or \"random-routes-and-behaviour\""
+            }
+            Self::Drop => "\"route-branches\" or \"route-branches-random-behaviour\"",
+            Self::Irc => {
+                "\"interval-behaviour\", \"sound-interval-behaviour\", \"sound-interval-random-routes\" or \"sound-interval-route-branches\""
+            }
         }
     }
 }
@@ -545,7 +585,8 @@ impl ExperimentConfig {
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
-    /// A built-in config by name (`table1`, `table1-fair` or `irc-split`, see [`BUILTIN_CONFIGS`]).
+    /// A built-in config by name (`table1`, `table1-fair`, `irc-split` or `table1-combined`, see
+    /// [`BUILTIN_CONFIGS`]).
     ///
     /// # Errors
     /// [`ConfigError::UnknownBuiltin`] for another name.
@@ -798,9 +839,13 @@ mod tests {
                 (Planner::Opd, ModelSet::True),
                 (Planner::Opd, ModelSet::RandomRoutes),
                 (Planner::Opd, ModelSet::RandomBehaviour),
+                (Planner::Opd, ModelSet::RandomRoutesAndBehaviour),
                 (Planner::Drop, ModelSet::RouteBranches),
+                (Planner::Drop, ModelSet::RouteBranchesRandomBehaviour),
                 (Planner::Irc, ModelSet::IntervalBehaviour),
                 (Planner::Irc, ModelSet::SoundIntervalBehaviour),
+                (Planner::Irc, ModelSet::SoundIntervalRandomRoutes),
+                (Planner::Irc, ModelSet::SoundIntervalRouteBranches),
             ]
         );
     }

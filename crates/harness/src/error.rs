@@ -140,7 +140,9 @@ pub enum ConfigError {
     #[error(
         "agent {agent:?}.models = {value:?}: unknown model set, expected one of \"true\", \
          \"random-routes\", \"route-branches\", \"random-behaviour\", \"interval-behaviour\", \
-         \"sound-interval-behaviour\""
+         \"sound-interval-behaviour\", \"random-routes-and-behaviour\", \
+         \"route-branches-random-behaviour\", \"sound-interval-random-routes\", \
+         \"sound-interval-route-branches\""
     )]
     UnknownModelSet {
         /// The agent.

@@ -196,14 +196,15 @@ impl Scene {
                 );
             }
         }
+        // (A step's lane id is a preference, used only where it is a lane of its road:
+        // highway-env's `set_route_at_intersection` copies the current lane's id onto the next
+        // road, which may have fewer lanes.)
         for (k, step) in v.route.steps().iter().enumerate() {
-            let lanes = (usize::from(step.road) < roads).then(|| net.lane_count(step.road));
-            let ok = lanes.is_some_and(|n| step.lane.is_none_or(|l| usize::from(l) < n));
-            if !ok {
+            if usize::from(step.road) >= roads {
                 return bad(
                     "route",
                     format!("step {k}: (road {}, lane {:?})", step.road, step.lane),
-                    format!("roads and lanes of the scene's network ({roads} roads)"),
+                    format!("roads of the scene's network ({roads} roads)"),
                 );
             }
         }

@@ -562,6 +562,24 @@ fn bad_refinements_are_errors_naming_the_value() {
 }
 
 #[test]
+fn the_combined_config_has_one_agent_per_ambiguity() {
+    let c = ExperimentConfig::builtin("table1-combined").expect("built-in parses");
+    assert_eq!(c.experiment.profile, Profile::V1_12);
+    let models: Vec<(Planner, ModelSet)> = c.agents.iter().map(|a| (a.planner, a.models)).collect();
+    assert_eq!(
+        models,
+        [
+            (Planner::Opd, ModelSet::True),
+            (Planner::Opd, ModelSet::RandomRoutesAndBehaviour),
+            (Planner::Drop, ModelSet::RouteBranchesRandomBehaviour),
+            (Planner::Irc, ModelSet::SoundIntervalRandomRoutes),
+            (Planner::Irc, ModelSet::SoundIntervalRouteBranches),
+        ]
+    );
+    assert!(c.agents.iter().all(|a| a.budget.expansions() == 15 && a.gamma == 0.9));
+}
+
+#[test]
 fn the_irc_split_config_compares_partitions_of_theta() {
     let c = ExperimentConfig::builtin("irc-split").expect("built-in parses");
     assert_eq!(c.experiment.profile, Profile::V1_12);

@@ -231,6 +231,42 @@ fn route_models_set_the_branch_at_the_next_exit() {
     }
 }
 
+/// The route models copy the current lane's id onto the next road, as highway-env's
+/// `set_route_at_intersection` does, even where that road has fewer lanes: such scenes are
+/// valid (the id is a preference), simulate, and give interval states.
+#[test]
+fn route_models_are_valid_scenes_in_both_profiles() {
+    let mut copied_ids = 0;
+    for profile in Profile::ALL {
+        let env = Roundabout::new(RoundaboutConfig::paper(profile)).unwrap();
+        let net = env.network();
+        let mdp = traffic::IntervalRoundabout::sound(env.clone(), ParamBox::nominal(profile))
+            .expect("valid box");
+        for seed in 0..20 {
+            let scene = env.reset(seed);
+            let mut rng = SceneRng::seed_from_u64(seed);
+            for mut model in [
+                scene.with_route_branch(0),
+                scene.with_route_branch(1),
+                scene.with_random_routes(&mut rng),
+            ] {
+                model.validate().expect("a valid scene");
+                mdp.interval_state(&model).expect("an interval state");
+                copied_ids += model
+                    .vehicles()
+                    .iter()
+                    .flat_map(|v| v.route.steps())
+                    .filter(|st| st.lane.is_some_and(|l| usize::from(l) >= net.lane_count(st.road)))
+                    .count();
+                for _ in 0..3 {
+                    checked_step(&env, &mut model, MetaAction::Idle).expect("steps");
+                }
+            }
+        }
+    }
+    assert!(copied_ids > 0, "some route steps carry a lane id their road does not have");
+}
+
 #[test]
 fn resampled_behaviours_stay_in_the_box_and_change() {
     let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).unwrap();
