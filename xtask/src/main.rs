@@ -28,7 +28,8 @@ enum Task {
     Experiment {
         /// A config file, or a built-in one: `table1` (as the authors ran it, the default),
         /// `table1-fair` (equal budgets and discounts), `irc-split` (IRC over partitions of Θ,
-        /// 1.12.1) or `table1-combined` (routes and θ both unknown: robust to one, the other
+        /// 1.12.1), `irc-refine` (IRC with lazy per-vehicle refinement, 1.12.1) or
+        /// `table1-combined` (routes and θ both unknown: robust to one, the other
         /// or both, 1.12.1).
         #[arg(long)]
         config: Option<String>,

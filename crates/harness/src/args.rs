@@ -35,7 +35,7 @@ pub fn config_argument(arg: &str, cwd: &Path) -> String {
 /// [--shard k/n]`.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ExperimentArgs {
-    /// A config file, or a built-in name (`table1`, `table1-fair`, `irc-split`,
+    /// A config file, or a built-in name (`table1`, `table1-fair`, `irc-split`, `irc-refine`,
     /// `table1-combined`); `None` =
     /// [`DEFAULT_CONFIG`].
     pub config: Option<String>,

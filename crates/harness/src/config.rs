@@ -67,15 +67,18 @@ pub const TABLE1_FAIR_TOML: &str = include_str!("../experiments/table1-fair.toml
 
 /// IRC on the sound predictor over finer partitions of Θ (1.12.1), beside the authors' observer.
 pub const IRC_SPLIT_TOML: &str = include_str!("../experiments/irc-split.toml");
+/// IRC on the sound predictor with lazy per-vehicle refinement (1.12.1), beside the Oracle.
+pub const IRC_REFINE_TOML: &str = include_str!("../experiments/irc-refine.toml");
 /// The built-in `table1-combined` config: routes and θ both unknown to every agent but the
 /// Oracle; robust to the routes only, to θ only, and to both.
 pub const TABLE1_COMBINED_TOML: &str = include_str!("../experiments/table1-combined.toml");
 
 /// The built-in configs, by name.
-pub const BUILTIN_CONFIGS: [(&str, &str); 4] = [
+pub const BUILTIN_CONFIGS: [(&str, &str); 5] = [
     ("table1", TABLE1_TOML),
     ("table1-fair", TABLE1_FAIR_TOML),
     ("irc-split", IRC_SPLIT_TOML),
+    ("irc-refine", IRC_REFINE_TOML),
     ("table1-combined", TABLE1_COMBINED_TOML),
 ];
 
@@ -585,7 +588,8 @@ impl ExperimentConfig {
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
-    /// A built-in config by name (`table1`, `table1-fair`, `irc-split` or `table1-combined`, see
+    /// A built-in config by name (`table1`, `table1-fair`, `irc-split`, `irc-refine` or
+    /// `table1-combined`, see
     /// [`BUILTIN_CONFIGS`]).
     ///
     /// # Errors

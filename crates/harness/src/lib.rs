@@ -88,10 +88,10 @@ pub use args::{
 };
 pub use config::{
     AUTHORS_ACTIONS, AgentSpec, BUILTIN_CONFIGS, Budget, BudgetUnit, ExperimentConfig,
-    ExperimentSettings, IRC_SPLIT_TOML, MAX_DECISIONS, MAX_EPISODES, MAX_EXPANSIONS,
-    MAX_REFINE_PIECES, MAX_REFINE_ROUNDS, MAX_SPLIT_PARTS, ModelSet, Overrides, PaperReference,
-    ParamRefine, ParamSplit, Planner, Profile, SPLIT_PARAMETERS, TABLE1_COMBINED_TOML,
-    TABLE1_FAIR_TOML, TABLE1_TOML,
+    ExperimentSettings, IRC_REFINE_TOML, IRC_SPLIT_TOML, MAX_DECISIONS, MAX_EPISODES,
+    MAX_EXPANSIONS, MAX_REFINE_PIECES, MAX_REFINE_ROUNDS, MAX_SPLIT_PARTS, ModelSet, Overrides,
+    PaperReference, ParamRefine, ParamSplit, Planner, Profile, SPLIT_PARAMETERS,
+    TABLE1_COMBINED_TOML, TABLE1_FAIR_TOML, TABLE1_TOML,
 };
 pub use episode::{Episode, EpisodeOutcome, EpisodeRunner, episode_seed, splitmix64};
 pub use error::{ConfigError, HarnessError};

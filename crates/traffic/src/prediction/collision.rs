@@ -6,7 +6,7 @@ use glam::DVec2;
 use interval::Interval;
 
 use super::StateBounds;
-use super::sound::SoundBox;
+use super::boxes::SoundBox;
 use crate::profile::Profile;
 use crate::scene::rotated_rectangles_intersect;
 use crate::vehicle::{LENGTH, Vehicle, WIDTH};

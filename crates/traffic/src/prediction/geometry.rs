@@ -12,7 +12,8 @@ use std::f64::consts::{PI, TAU};
 
 use interval::Interval;
 
-use super::sound::ftz;
+pub(crate) use super::boxes::PosBox;
+use super::boxes::ftz;
 use crate::lane::{Lane, Shape, wrap_to_pi};
 
 /// Widening of the polar angle range of a circular lane (covers libm's `atan2` error and the
@@ -25,18 +26,11 @@ const FULL_TURN: Interval = match Interval::new(-PI, PI) {
     Err(_) => Interval::ENTIRE,
 };
 
-/// A position box.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct PosBox {
-    pub(crate) x: Interval,
-    pub(crate) y: Interval,
-}
-
 /// Encloses `lane.local_coordinates(p)` for every `p` of the box. Returns the entire line for
 /// `s` when a circular lane's box contains the centre or straddles the angle cut.
 pub(crate) fn local_coordinates(lane: &Lane, b: PosBox) -> (Interval, Interval) {
     match *lane.shape() {
-        Shape::Straight { .. } | Shape::Sine { .. } => match super::frame::frame(lane) {
+        Shape::Straight { .. } | Shape::Sine { .. } => match super::segment::segment(lane) {
             Some(f) => {
                 let (s, q) = f.coordinates_of(b);
                 (s, f.r_of(s, q))

@@ -6,15 +6,16 @@
 //! The full discussion (sound predictor, compatibility modes, assumptions, measured miss rates
 //! and costs) is the documentation of [`Predictor`], so that it appears in the public docs.
 
+mod boxes;
 mod collision;
 mod compat;
 mod decide;
-mod frame;
 mod geometry;
 mod local;
+mod interval_scene;
 mod lpv;
 mod refine;
-mod scene;
+mod segment;
 mod sound;
 
 /// The point code's next position of a linear vehicle at `p` (heading `psi`, speed `v`) that
@@ -63,7 +64,7 @@ fn test_ring(center: glam::DVec2, direction: f64) -> crate::Lane {
 pub use collision::{CollisionTest, possible_collision, worst_case_collision};
 pub use decide::{LaneSet, SET_CAPACITY};
 pub use refine::{Culprit, REFINE_ORDER, RefinedScene};
-pub use scene::{IntervalRoundabout, IntervalScene, IntervalStep, MAX_SPLIT_SCENES};
+pub use interval_scene::{IntervalRoundabout, IntervalScene, IntervalStep, MAX_SPLIT_SCENES};
 
 use crate::vehicle::Vehicle;
 
@@ -116,7 +117,7 @@ use crate::vehicle::Vehicle;
 ///   `frame`). The carried lane is the target lane when there is one (the lane the steering
 ///   law looks at), else the nominal's current lane;
 /// * in 1.12.1 the carried coordinates are stepped by a centred (mean-value) form in `(ψ, r)`
-///   with the steering law inside (`local::step_centred`, `frame::Frame::step_centred`, see
+///   with the steering law inside (`local::step_centred`, `Segment::step_centred` in `local`, see
 ///   [`interval::centred`]): the direction of motion `ψ + β` depends, through the slip
 ///   angle, on the law, which feeds back `r` and `ψ`, and the plain step paired the largest
 ///   `r` with the `β` of the other side (the carried `r` grew by ≈ 25% per frame where every

@@ -13,7 +13,7 @@
 //! no trajectory has crashed, so every piece's bounds still hold.
 
 use super::PredictionError;
-use super::scene::{IntervalRoundabout, IntervalScene, IntervalStep};
+use super::interval_scene::{IntervalRoundabout, IntervalScene, IntervalStep};
 use crate::roundabout::{DT, FRAMES_PER_DECISION};
 use crate::vehicle::MetaAction;
 

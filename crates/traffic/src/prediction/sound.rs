@@ -11,42 +11,14 @@
 
 use interval::{Dual, Interval};
 
-use super::geometry::{self, PosBox};
+pub(crate) use super::boxes::{SoundBox, ThetaBox, ftz};
+use super::geometry;
 use crate::lane::Lane;
 use crate::profile::{DriverParams, Profile};
 use crate::vehicle::{LENGTH, MAX_SPEED};
 
-/// A sound state box.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct SoundBox {
-    pub(crate) x: Interval,
-    pub(crate) y: Interval,
-    pub(crate) heading: Interval,
-    pub(crate) speed: Interval,
-}
-
-impl SoundBox {
-    pub(crate) fn position(&self) -> PosBox {
-        PosBox { x: self.x, y: self.y }
-    }
-}
-
-/// Interval parameters θ_a (3) and θ_b (2).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct ThetaBox {
-    pub(crate) a: [Interval; 3],
-    pub(crate) b: [Interval; 2],
-}
-
 fn symmetric(m: f64) -> Interval {
     Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
-}
-
-/// [`Interval::flush_tiny`]: outward rounding turns every exact 0 into ±5e-324, and products
-/// with subnormal operands or results are slow (microcode assists).
-#[inline]
-pub(crate) fn ftz(x: Interval) -> Interval {
-    x.flush_tiny()
 }
 
 /// `(−1.5, 1.5)` rad: inside `(−π/2, π/2)`, where `sin` and `tan` are increasing.

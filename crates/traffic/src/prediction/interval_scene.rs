@@ -9,7 +9,7 @@ use super::collision::{
 };
 use super::compat::{ObserverInputs, partial_step};
 use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
-use super::frame;
+use super::segment;
 use super::geometry;
 use super::local::{self, Local};
 use super::lpv::{LpvInputs, LpvPair};
@@ -612,13 +612,13 @@ impl IntervalScene {
             _ => self.nominal.vehicles()[t.index].lane,
         };
         let lane = net.lane(lane_ix);
-        if let Some(f) = frame::frame(lane) {
+        if let Some(f) = segment::segment(lane) {
             let (gs, gq) = f.coordinates_of(me.position());
             let carried = t.local.and_then(|l| {
                 if l.lane == lane_ix {
                     Some((l.s, l.q))
                 } else {
-                    frame::frame(net.lane(l.lane)).map(|from| from.transfer(&f, l.s, l.q))
+                    segment::segment(net.lane(l.lane)).map(|from| from.transfer(&f, l.s, l.q))
                 }
             });
             let (s, q) = match carried {

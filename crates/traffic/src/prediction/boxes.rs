@@ -1,0 +1,41 @@
+//! The boxes the sound predictor works on: a vehicle's state box, its position box and its
+//! parameter box, and the flush of tiny bounds before products. The base of the prediction
+//! modules: it depends on nothing of theirs.
+
+use interval::Interval;
+
+/// A sound state box.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SoundBox {
+    pub(crate) x: Interval,
+    pub(crate) y: Interval,
+    pub(crate) heading: Interval,
+    pub(crate) speed: Interval,
+}
+
+impl SoundBox {
+    pub(crate) fn position(&self) -> PosBox {
+        PosBox { x: self.x, y: self.y }
+    }
+}
+
+/// A position box.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PosBox {
+    pub(crate) x: Interval,
+    pub(crate) y: Interval,
+}
+
+/// Interval parameters θ_a (3) and θ_b (2).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ThetaBox {
+    pub(crate) a: [Interval; 3],
+    pub(crate) b: [Interval; 2],
+}
+
+/// [`Interval::flush_tiny`]: outward rounding turns every exact 0 into ±5e-324, and products
+/// with subnormal operands or results are slow (microcode assists).
+#[inline]
+pub(crate) fn ftz(x: Interval) -> Interval {
+    x.flush_tiny()
+}
