@@ -245,7 +245,8 @@ fn print_report(report: &harness::RunReport) {
 }
 
 /// Episode strips of the robust agents (episode 0) and the prediction figures (the paper's
-/// figure 4b, sound predictor and highway-env's observer) next to the summary.
+/// figure 4b: the sound predictor, the same with every vehicle's box in 8 parts, and
+/// highway-env's observer) next to the summary.
 #[allow(clippy::print_stdout)]
 fn write_pictures(config: &harness::ExperimentConfig, out: &std::path::Path) -> Result<()> {
     use harness::{Episode, Planner, RoundaboutRunner, episode_seed, render};
@@ -275,9 +276,11 @@ fn write_pictures(config: &harness::ExperimentConfig, out: &std::path::Path) -> 
     let profile = env.config().profile;
     let duration = env.config().duration;
     let actions = [traffic::MetaAction::Idle; 5];
-    for (predictor, name) in
-        [(traffic::Predictor::Sound, "sound"), (traffic::Predictor::Compat, "observer")]
-    {
+    for (predictor, refine, name) in [
+        (traffic::Predictor::Sound, 0, "sound"),
+        (traffic::Predictor::Sound, 3, "refined"),
+        (traffic::Predictor::Compat, 0, "observer"),
+    ] {
         let spec = render::PredictionSpec {
             actions: &actions,
             theta: traffic::ParamBox::nominal(profile),
@@ -286,6 +289,7 @@ fn write_pictures(config: &harness::ExperimentConfig, out: &std::path::Path) -> 
             every: 5,
             seed,
             duration,
+            refine,
         };
         let svg = render::prediction_figure(&scene, &spec)?;
         let file = out.join(format!("prediction-{name}.svg"));

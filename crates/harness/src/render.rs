@@ -9,7 +9,8 @@
 use glam::DVec2;
 use traffic::{
     CollisionTest, DT, FRAMES_PER_DECISION, IntervalScene, LENGTH, MetaAction, ParamBox,
-    PredictionError, Predictor, Scene, SceneRng, StateBounds, Vehicle, WIDTH, simulate_decision,
+    PredictionError, Predictor, RefinedScene, Scene, SceneRng, StateBounds, Vehicle, WIDTH,
+    simulate_decision,
 };
 
 use crate::svg::{Group, Style, Svg, Text};
@@ -210,6 +211,9 @@ pub struct PredictionSpec<'a> {
     pub seed: u64,
     /// The episode length in decisions (the 2018 profile stops simulating at it).
     pub duration: u32,
+    /// Sound predictor only: every interval vehicle's box cut into `2^refine` parts (see
+    /// `traffic::RefinedScene`), and each part's box of its vehicle drawn (0: the box alone).
+    pub refine: usize,
 }
 
 /// The paper's figures 2 and 4b: from `scene`, the ego follows `spec.actions`; draws the interval
@@ -234,18 +238,36 @@ pub fn prediction_overlay(
     scene: &Scene,
     spec: &PredictionSpec<'_>,
 ) -> Result<Overlay, PredictionError> {
-    let PredictionSpec { actions, theta, predictor, samples, every, seed, duration } = *spec;
+    let PredictionSpec { actions, theta, predictor, samples, every, seed, duration, refine } =
+        *spec;
     let every = every.max(1);
-    let mut interval = IntervalScene::new(scene, theta, predictor, CollisionTest::Off)?;
-    let mut hulls = Vec::new();
-    let mut frame = 0;
-    for &a in actions {
-        interval.step_decision_with(a, FRAMES_PER_DECISION, DT, duration, |s| {
-            frame += 1;
-            if frame % every == 0 {
-                hulls.extend(s.interval_vehicles().filter_map(|i| s.bounds(i)));
+    let interval = IntervalScene::new(scene, theta, predictor, CollisionTest::Off)?;
+    let tracked: Vec<usize> = interval.interval_vehicles().collect();
+    let mut state = RefinedScene::new(interval);
+    if predictor == Predictor::Sound {
+        for _ in 0..refine.min(8) {
+            for &j in &tracked {
+                state.refine_vehicle(j, 4096)?;
             }
-        });
+        }
+    }
+    let mut hulls = Vec::new();
+    for (k, piece) in state.scenes().enumerate() {
+        // The base draws the vehicles it still bounds alone, a part only its own vehicle.
+        let drawn: Vec<usize> = match state.focus(k) {
+            Some(j) => vec![j],
+            None => tracked.iter().copied().filter(|&j| piece.watches(j)).collect(),
+        };
+        let mut s = piece.clone();
+        let mut frame = 0;
+        for &a in actions {
+            s.step_decision_with(a, FRAMES_PER_DECISION, DT, duration, |s| {
+                frame += 1;
+                if frame % every == 0 {
+                    hulls.extend(drawn.iter().filter_map(|&i| s.bounds(i)));
+                }
+            });
+        }
     }
     let mut rng = SceneRng::seed_from_u64(seed);
     let mut trajectories = Vec::new();
@@ -273,6 +295,9 @@ pub fn prediction_overlay(
         }
     }
     let name = match predictor {
+        Predictor::Sound if refine > 0 => {
+            format!("sound predictor, each vehicle's box in {} parts", 1usize << refine.min(8))
+        }
         Predictor::Sound => "sound predictor".to_owned(),
         other => format!("highway-env {other:?}"),
     };
@@ -333,6 +358,7 @@ mod tests {
                 every: 5,
                 seed: 1,
                 duration,
+                refine: 0,
             };
             let overlay = prediction_overlay(&scene, &spec).expect("predicts");
             // At most a hull every 5 of the 30 frames for every tracked vehicle (the prediction
@@ -347,5 +373,23 @@ mod tests {
             let svg = prediction_figure(&scene, &spec).expect("draws");
             assert!(svg.contains("3 sampled trajectories"));
         }
+        // Refined: every vehicle's box in 4 parts, each part's box drawn.
+        let spec = PredictionSpec {
+            actions: &actions,
+            theta,
+            predictor: Predictor::Sound,
+            samples: 3,
+            every: 5,
+            seed: 1,
+            duration,
+            refine: 2,
+        };
+        let overlay = prediction_overlay(&scene, &spec).expect("predicts");
+        assert!(
+            overlay.hulls.len() > 6 * others && overlay.hulls.len() <= 4 * 6 * others,
+            "{}",
+            overlay.hulls.len()
+        );
+        assert!(overlay.title.contains("in 4 parts"), "{}", overlay.title);
     }
 }

@@ -9,10 +9,10 @@ use super::collision::{
 };
 use super::compat::{ObserverInputs, partial_step};
 use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
-use super::segment;
 use super::geometry;
 use super::local::{self, Local};
 use super::lpv::{LpvInputs, LpvPair};
+use super::segment;
 use super::sound::{self, SoundBox, ThetaBox};
 use super::{FrameDecision, PredictionError, Predictor, StateBounds};
 use crate::lane::VEHICLE_LENGTH;

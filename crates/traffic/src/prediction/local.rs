@@ -24,8 +24,8 @@ use std::f64::consts::PI;
 use glam::DVec2;
 use interval::{Dual, Interval, centred};
 
-use super::segment::{self, Segment};
 use super::geometry::{self, PosBox};
+use super::segment::{self, Segment};
 use super::sound::{LateralLaw, SoundBox, ftz};
 use crate::lane::{Lane, Shape};
 use crate::network::LaneIndex;
@@ -347,7 +347,6 @@ impl Segment {
         Some((s1, q1))
     }
 
-
     /// [`Segment::step`] in 1.12.1 as a centred form in the heading and `q`, with the direction
     /// of motion from the steering law towards this lane (`law`), as
     /// [`super::local::step_centred`] does on circles: `None` where the law does not apply.
@@ -612,8 +611,8 @@ mod segment_tests {
     use crate::lane::{Lane, Shape};
     use crate::prediction::segment::segment;
     use crate::prediction::sound::{SoundBox, SteeringParts, ThetaBox};
-    use glam::DVec2;
     use crate::profile::Profile;
+    use glam::DVec2;
 
     fn iv(c: f64, h: f64) -> Interval {
         Interval::new(c - h, c + h).expect("valid")

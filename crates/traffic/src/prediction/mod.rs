@@ -11,8 +11,8 @@ mod collision;
 mod compat;
 mod decide;
 mod geometry;
-mod local;
 mod interval_scene;
+mod local;
 mod lpv;
 mod refine;
 mod segment;
@@ -63,8 +63,8 @@ fn test_ring(center: glam::DVec2, direction: f64) -> crate::Lane {
 
 pub use collision::{CollisionTest, possible_collision, worst_case_collision};
 pub use decide::{LaneSet, SET_CAPACITY};
-pub use refine::{Culprit, REFINE_ORDER, RefinedScene};
 pub use interval_scene::{IntervalRoundabout, IntervalScene, IntervalStep, MAX_SPLIT_SCENES};
+pub use refine::{Culprit, REFINE_ORDER, RefinedScene};
 
 use crate::vehicle::Vehicle;
 

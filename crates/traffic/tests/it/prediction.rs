@@ -736,6 +736,56 @@ fn sound_box_widths() {
     }
 }
 
+/// The depth of the uniform per-vehicle refinement measured by `sampled_hull_against_the_boxes`
+/// (2^depth parts per vehicle, bisected along `traffic::REFINE_ORDER`).
+const REFINE_DEPTH: usize = 3;
+
+/// The mean x widths of the sound boxes at 1, 2 and 3 s that `sampled_hull_against_the_boxes`
+/// accepts, m: [2018, 1.12.1].
+const WIDTH_CEILINGS: [[f64; 3]; 2] = [[4.2, 33.0, 75.0], [0.2, 1.25, 23.5]];
+
+/// Per frame (3 decisions, idle ego), per tracked vehicle: the hull of the vehicle's boxes over
+/// the pieces of a uniform refinement in which every vehicle's box is cut into `2^depth` parts,
+/// each part's scene giving that vehicle's box; `None` once the ego may have crashed or left
+/// the nominal ego.
+fn refined_boxes(
+    scene: &Scene,
+    theta: ParamBox,
+    tracked: &[usize],
+    depth: usize,
+) -> Vec<Option<Vec<StateBounds>>> {
+    let base =
+        IntervalScene::new(scene, theta, Predictor::Sound, CollisionTest::Off).expect("scene");
+    let mut state = traffic::RefinedScene::new(base);
+    for _ in 0..depth {
+        for &j in tracked {
+            state.refine_vehicle(j, 4096).expect("refines");
+        }
+    }
+    let frames = 3 * FRAMES_PER_DECISION as usize;
+    let mut acc: Vec<Vec<Option<StateBounds>>> = vec![vec![None; tracked.len()]; frames];
+    let mut valid = vec![true; frames];
+    for (k, piece) in state.scenes().enumerate() {
+        let Some(focus) = state.focus(k) else { continue };
+        let slot = tracked.iter().position(|&i| i == focus).expect("tracked");
+        let mut s = piece.clone();
+        let mut frame = 0;
+        for _ in 0..3 {
+            s.step_decision_with(MetaAction::Idle, FRAMES_PER_DECISION, DT, u32::MAX, |s| {
+                valid[frame] &= !ego_crashed(s.nominal()) && s.ego_exact();
+                let b = s.bounds(focus).expect("bounds");
+                let entry = &mut acc[frame][slot];
+                *entry = Some(entry.map_or(b, |e| e.hull(&b)));
+                frame += 1;
+            });
+        }
+    }
+    acc.into_iter()
+        .zip(valid)
+        .map(|(v, ok)| if ok { v.into_iter().collect() } else { None })
+        .collect()
+}
+
 /// How loose the sound boxes are: the hull of 200 sampled trajectories per scene (θ drawn as in
 /// the soundness tests) against the sound box and the compatibility observer's, mean widths
 /// over 20 roundabout scenes × 4 vehicles at 1, 2 and 3 s, idle ego, until the ego crashes
@@ -746,8 +796,9 @@ fn sampled_hull_against_the_boxes() {
     let marks = [15usize, 30, 45];
     for profile in Profile::ALL {
         let theta = ParamBox::nominal(profile);
-        // Per mark: sums of the x and heading widths of the hull, the sound and compat boxes.
-        let mut sums = [[0.0f64; 6]; 3];
+        // Per mark: sums of the x and heading widths of the hull, the sound and compat boxes,
+        // and the refined pieces' hull.
+        let mut sums = [[0.0f64; 8]; 3];
         let mut counts = [0usize; 3];
         for seed in 0..20u64 {
             let scene = roundabout(profile, seed);
@@ -775,6 +826,7 @@ fn sampled_hull_against_the_boxes() {
             };
             let (tracked, sound) = boxes(Predictor::Sound);
             let (_, compat) = boxes(Predictor::Compat);
+            let refined = refined_boxes(&scene, theta, &tracked, REFINE_DEPTH);
             // Per mark and vehicle: [x lo, x hi, psi lo, psi hi] of the samples.
             let mut hull = vec![
                 [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
@@ -809,7 +861,9 @@ fn sampled_hull_against_the_boxes() {
                 }
             }
             for (m, &frame) in marks.iter().enumerate() {
-                let (Some(sb), Some(cb)) = (&sound[frame - 1], &compat[frame - 1]) else {
+                let (Some(sb), Some(cb), Some(rb)) =
+                    (&sound[frame - 1], &compat[frame - 1], &refined[frame - 1])
+                else {
                     continue;
                 };
                 if !alive[m] {
@@ -817,7 +871,11 @@ fn sampled_hull_against_the_boxes() {
                 }
                 for k in 0..tracked.len() {
                     let h = hull[m * tracked.len() + k];
-                    let (b, c) = (sb[k], cb[k]);
+                    let (b, c, r) = (sb[k], cb[k], rb[k]);
+                    assert!(
+                        r.x[0] <= h[0] && h[1] <= r.x[1],
+                        "{profile:?} seed {seed}: sampled hull {h:?} outside the refined {r:?}"
+                    );
                     assert!(
                         b.x[0] <= h[0]
                             && h[1] <= b.x[1]
@@ -832,6 +890,8 @@ fn sampled_hull_against_the_boxes() {
                         h[3] - h[2],
                         b.heading[1] - b.heading[0],
                         c.heading[1] - c.heading[0],
+                        r.x[1] - r.x[0],
+                        r.heading[1] - r.heading[0],
                     ];
                     for (acc, w) in sums[m].iter_mut().zip(widths) {
                         *acc += w;
@@ -844,17 +904,25 @@ fn sampled_hull_against_the_boxes() {
             let n = counts[m].max(1) as f64;
             let w: Vec<f64> = sums[m].iter().map(|x| x / n).collect();
             eprintln!(
-                "hull {:4} at {:.0} s: x sampled {:.2} / sound {:.2} / compat {:.2} m, heading sampled {:.3} / sound {:.3} / compat {:.3} rad ({} boxes)",
+                "hull {:4} at {:.0} s: x sampled {:.2} / sound {:.2} / refined {:.2} / compat {:.2} m, heading sampled {:.3} / sound {:.3} / refined {:.3} / compat {:.3} rad ({} boxes)",
                 profile.name(),
                 f as f64 / 15.0,
                 w[0],
                 w[1],
+                w[6],
                 w[2],
                 w[3],
                 w[4],
+                w[7],
                 w[5],
                 counts[m]
             );
+            // Ceilings on the mean x widths (m), so that a loosening fails: the measured widths
+            // (docs/benchmarks.md) with a 25% margin for other scenes' spread. The refined
+            // pieces are never wider than the box.
+            let ceiling = WIDTH_CEILINGS[usize::from(profile == Profile::V1_12)][m];
+            assert!(w[1] <= ceiling, "{profile:?} at {f} frames: sound x {} > {ceiling}", w[1]);
+            assert!(w[6] <= w[1] + 1e-9, "{profile:?}: refined {} > box {}", w[6], w[1]);
         }
         assert!(counts.iter().all(|&c| c > 0));
     }
