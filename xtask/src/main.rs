@@ -275,7 +275,8 @@ fn write_pictures(config: &harness::ExperimentConfig, out: &std::path::Path) -> 
     let scene = env.reset(seed);
     let profile = env.config().profile;
     let duration = env.config().duration;
-    let actions = [traffic::MetaAction::Idle; 5];
+    // (2 s: the range over which the plans are decided; the sound boxes saturate by 3–5 s.)
+    let actions = [traffic::MetaAction::Idle; 2];
     for (predictor, refine, name) in [
         (traffic::Predictor::Sound, 0, "sound"),
         (traffic::Predictor::Sound, 3, "refined"),
