@@ -61,21 +61,38 @@ fn beta_continued_fraction(a: f64, b: f64, x: f64) -> f64 {
     h
 }
 
-/// The regularised incomplete beta function `I_x(a, b)` for `a, b > 0`, `x ∈ [0, 1]`.
-fn regularized_incomplete_beta(a: f64, b: f64, x: f64) -> f64 {
+/// The regularised incomplete beta function `I_x(a, b)` for `a, b > 0`, `x ∈ [0, 1]`, given both
+/// `x` and `y = 1 − x`.
+///
+/// The caller forms `y` without cancellation: when `x` is close to 1, `1 − x` computed by
+/// subtraction keeps only the few bits of `y` that survive the rounding of `x`.
+fn regularized_incomplete_beta(a: f64, b: f64, x: f64, y: f64) -> f64 {
     if x <= 0.0 {
         return 0.0;
     }
-    if x >= 1.0 {
+    if y <= 0.0 {
         return 1.0;
     }
-    let ln_front = ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln();
+    // ln x and ln y from whichever of the two is the smaller, to keep ln(1 − small) exact.
+    let (ln_x, ln_y) = if x < y { (x.ln(), (-x).ln_1p()) } else { ((-y).ln_1p(), y.ln()) };
+    let ln_front = ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * ln_x + b * ln_y;
     let front = ln_front.exp();
     if x < (a + 1.0) / (a + b + 2.0) {
         front * beta_continued_fraction(a, b, x) / a
     } else {
-        1.0 - front * beta_continued_fraction(b, a, 1.0 - x) / b
+        1.0 - front * beta_continued_fraction(b, a, y) / b
     }
+}
+
+/// The upper tail `P(T > |t|) = ½ I_{ν/(ν+t²)}(ν/2, ½)` of Student's t distribution with `dof`
+/// degrees of freedom.
+///
+/// Both arguments of the incomplete beta function are formed as quotients, `ν/(ν+t²)` and
+/// `t²/(ν+t²)`, so neither loses digits to cancellation near `t = 0` or for large `|t|`.
+fn upper_tail(t: f64, dof: f64) -> f64 {
+    let t2 = t * t;
+    let denom = dof + t2;
+    0.5 * regularized_incomplete_beta(0.5 * dof, 0.5, dof / denom, t2 / denom)
 }
 
 /// The CDF of Student's t distribution with `dof` degrees of freedom at `t`.
@@ -87,7 +104,7 @@ pub fn student_t_cdf(t: f64, dof: f64) -> Option<f64> {
         return None;
     }
     // Upper tail mass beyond |t|, computed without cancellation.
-    let tail = 0.5 * regularized_incomplete_beta(0.5 * dof, 0.5, dof / (dof + t * t));
+    let tail = upper_tail(t, dof);
     Some(if t >= 0.0 { 1.0 - tail } else { tail })
 }
 
@@ -108,7 +125,7 @@ pub fn student_t_quantile(p: f64, dof: f64) -> Option<f64> {
     if q >= 0.5 {
         return Some(0.0);
     }
-    let tail = |t: f64| 0.5 * regularized_incomplete_beta(0.5 * dof, 0.5, dof / (dof + t * t));
+    let tail = |t: f64| upper_tail(t, dof);
     let mut hi = 1.0;
     while tail(hi) > q {
         hi *= 2.0;
@@ -191,6 +208,31 @@ mod tests {
             let c2 = 0.5 + t / (2.0 * (2.0 + t * t).sqrt());
             assert!((student_t_cdf(t, 1.0).unwrap_or(f64::NAN) - c1).abs() < 1e-13, "t = {t}");
             assert!((student_t_cdf(t, 2.0).unwrap_or(f64::NAN) - c2).abs() < 1e-13, "t = {t}");
+        }
+    }
+
+    #[test]
+    fn cdf_is_exact_near_zero() {
+        // (t, ν, F(t)): references from Python mpmath 1.3.0 at 50 significant digits, evaluated
+        // at the exact binary values of t and ν, as ½ + t Γ((ν+1)/2) / (√(νπ) Γ(ν/2))
+        // · ₂F₁(½, (ν+1)/2; 3/2; −t²/ν), cross-checked against ½ I_{ν/(ν+t²)}(ν/2, ½)
+        // (mpmath.betainc, regularised) to 1e-40, and rounded to the nearest f64.
+        let exact = [
+            (-6.02e-7, 71.9, 0.499_999_760_670_330_25),
+            (6.02e-7, 71.9, 0.500_000_239_329_669_7),
+            (-1e-9, 3.0, 0.499_999_999_632_447_4),
+            (1e-12, 0.5, 0.500_000_000_000_269_7),
+            (-1e-4, 500.0, 0.499_960_125_714_141_2),
+            (3e-8, 250.0, 0.500_000_011_956_306_2),
+            (-2.5e-6, 10.0, 0.499_999_027_229_040_1),
+            (0.01, 1.7, 0.503_466_146_786_729_6),
+            (-0.05, 40.0, 0.480_185_616_360_562_2),
+            (1e-6, 499.0, 0.500_000_398_742_459_7),
+            (-0.3, 7.5, 0.386_161_329_284_389_07),
+        ];
+        for (t, dof, f) in exact {
+            let got = student_t_cdf(t, dof).unwrap_or(f64::NAN);
+            assert!((got - f).abs() < 1e-15, "F({t}; {dof}) = {got:.17}, exact {f:.17}");
         }
     }
 

@@ -60,6 +60,16 @@ proptest! {
         prop_assert!((back - p).abs() < 1e-10, "cdf(quantile({p})) = {back}");
     }
 
+    /// The quantile inverts the CDF next to the median too, where `ν/(ν+t²)` rounds to just
+    /// below 1.
+    #[test]
+    fn quantile_inverts_the_cdf_near_the_median(dp in -1e-6f64..1e-6, dof in 0.5f64..500.0) {
+        let p = 0.5 + dp;
+        let t = student_t_quantile(p, dof).expect("valid");
+        let back = student_t_cdf(t, dof).expect("valid");
+        prop_assert!((back - p).abs() < 1e-14, "cdf(quantile({p})) = {back}");
+    }
+
     /// The quantile is odd in p − ½ and increasing in p.
     #[test]
     fn quantile_is_symmetric_and_increasing(p in 0.501f64..0.999, dp in 1e-4f64..0.4, dof in 0.5f64..200.0) {
