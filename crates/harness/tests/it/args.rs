@@ -89,7 +89,6 @@ fn experiment_and_merge_shards_run_end_to_end() {
         merge_shards(&MergeArgs { inputs: shard_dirs, out: merged.clone() }).expect("merge");
     assert!(report.is_complete());
     assert_eq!(sorted_records(&merged).len(), 12);
-    std::fs::remove_dir_all(&root).ok();
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! Shared helpers: a fake deterministic runner, a runner that "dies" after k episodes, unique
-//! temporary folders and small configs.
+//! temporary folders that remove themselves, and small configs.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -53,13 +53,38 @@ impl EpisodeRunner for DyingRunner {
     }
 }
 
-/// A fresh, empty, unique temporary folder.
-pub(crate) fn temp_dir(name: &str) -> PathBuf {
+/// A unique temporary folder, removed with its contents when the guard is dropped (also when
+/// the test fails and unwinds). Dereferences to its path.
+pub(crate) struct TempDir(PathBuf);
+
+impl std::ops::Deref for TempDir {
+    type Target = Path;
+
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for TempDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A fresh, empty, unique temporary folder (not created: the code under test creates it), removed
+/// when the returned guard is dropped.
+pub(crate) fn temp_dir(name: &str) -> TempDir {
     static COUNTER: AtomicUsize = AtomicUsize::new(0);
     let n = COUNTER.fetch_add(1, Ordering::SeqCst);
     let dir = std::env::temp_dir().join(format!("harness-it-{}-{name}-{n}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    dir
+    TempDir(dir)
 }
 
 pub(crate) fn options(threads: usize) -> RunOptions {

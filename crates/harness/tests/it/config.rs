@@ -148,7 +148,6 @@ fn load_reads_files_and_names_missing_ones() {
         ExperimentConfig::load_or_builtin("table1").expect("builtin").experiment.name,
         "table1"
     );
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -34,7 +34,6 @@ fn returns_svg_draws_every_episode() {
     assert_eq!(svg.matches("stroke=\"#ff7f0e\" stroke-width=\"3\"").count(), 1 + 1);
     assert!(svg.contains("font-family=\"sans-serif\""));
     assert_eq!(svg, returns_svg(&config, records.iter().rev()), "independent of record order");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 fn run_experiment_into(config: &harness::ExperimentConfig, dir: &std::path::Path) {

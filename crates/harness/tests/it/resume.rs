@@ -46,9 +46,7 @@ fn a_killed_run_resumes_without_loss_or_duplicates() {
         for name in ["summary.md", "summary.csv", "summary.json", "returns.svg"] {
             assert_eq!(read(&dir.join(name)), read(&reference.join(name)), "{name}");
         }
-        std::fs::remove_dir_all(&dir).ok();
     }
-    std::fs::remove_dir_all(&reference).ok();
 }
 
 #[test]
@@ -75,7 +73,6 @@ fn an_incomplete_run_says_so_and_leaves_no_summary() {
     let report = run_experiment(&config, &FakeRunner, &dir, &other).expect("other shard");
     assert!(report.is_complete());
     assert_eq!((report.reused, report.ran), (6, 6));
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -111,6 +108,4 @@ fn a_live_lock_blocks_a_second_run_and_a_stale_one_is_taken_over() {
     let dir2 = temp_dir("lock-fail");
     run_experiment(&config, &failing, &dir2, &options(1)).expect_err("fails");
     assert!(!dir2.join(harness::LOCK_FILE).exists());
-    std::fs::remove_dir_all(&dir).ok();
-    std::fs::remove_dir_all(&dir2).ok();
 }

@@ -118,7 +118,6 @@ fn a_run_writes_records_manifest_and_summaries_that_agree() {
     assert!(md.contains("| 9.83 |") && md.contains("10.84 ± 0.16"), "{md}");
     assert!(table.contains("paper mean ± std") && table.contains("9.83"), "{table}");
     assert_eq!(md.lines().filter(|l| l.starts_with('|')).count(), 2 + 3);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// Splits one CSV row (RFC 4180 quoting).
@@ -156,7 +155,6 @@ fn results_do_not_depend_on_the_thread_count() {
             read(&dir.join("summary.json")),
             read(&dir.join("returns.svg")),
         ));
-        std::fs::remove_dir_all(&dir).ok();
     }
     assert_eq!(outputs[0].0.len(), 30);
     assert_eq!(outputs[0], outputs[1]);
@@ -189,7 +187,6 @@ fn every_agent_faces_the_same_seeds_and_its_own_profile() {
             if name == "DROP" { harness::Profile::V1_12 } else { harness::Profile::V2018 };
         assert_eq!(*profile, expected);
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -210,7 +207,6 @@ fn resuming_with_another_config_names_both_fingerprints() {
         message.contains(&config.fingerprint()) && message.contains(&other.fingerprint()),
         "{message}"
     );
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -239,7 +235,6 @@ fn records_without_a_manifest_and_foreign_records_are_rejected() {
         assert!(matches!(&e, HarnessError::InvalidRecord { line: 10, .. }), "{e:?}");
         assert!(e.to_string().contains(needle) && e.to_string().contains(":10:"), "{e}");
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -282,5 +277,4 @@ fn runner_errors_bad_outcomes_shards_and_threads_are_reported() {
     }
     assert!(matches!(Shard::new(2, 2), Err(HarnessError::InvalidShard { .. })));
     assert_eq!("1/3".parse::<Shard>().expect("valid").to_string(), "1/3");
-    std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,8 +1,6 @@
 //! Shards and merge: two shards merged equal the unsharded run; merge checks fingerprints and
 //! conflicting duplicates.
 
-use std::path::PathBuf;
-
 use harness::{HarnessError, RunOptions, merge, run_experiment};
 
 use crate::common::{FakeRunner, options, read, small_config, sorted_records, temp_dir};
@@ -25,7 +23,7 @@ fn two_merged_shards_equal_the_unsharded_run() {
 
     let out = temp_dir("merged");
     // One folder and one records file as inputs.
-    let report = merge(&[s0.clone(), s1.join("records.jsonl")], &out).expect("merge");
+    let report = merge(&[s0.to_path_buf(), s1.join("records.jsonl")], &out).expect("merge");
     assert!(report.is_complete(), "{}", report.status());
     assert_eq!(report.recorded, 27);
     assert_eq!(sorted_records(&out), sorted_records(&whole));
@@ -35,19 +33,17 @@ fn two_merged_shards_equal_the_unsharded_run() {
     assert_eq!(read(&out.join("run.json")), read(&whole.join("run.json")));
 
     // Merging again into the same output is refused (it is not an input) ...
-    let e = merge(&[s0.clone(), s1.clone()], &out).expect_err("output not empty");
+    let e = merge(&[s0.to_path_buf(), s1.to_path_buf()], &out).expect_err("output not empty");
     assert!(matches!(e, HarnessError::OutputNotEmpty { .. }), "{e:?}");
     // ... but identical duplicates are accepted when the output is an input.
-    let again = merge(&[out.clone(), s0.clone(), s1.clone()], &out).expect("idempotent merge");
+    let again = merge(&[out.to_path_buf(), s0.to_path_buf(), s1.to_path_buf()], &out)
+        .expect("idempotent merge");
     assert_eq!(again.recorded, 27);
     assert_eq!(sorted_records(&out), sorted_records(&whole));
     // A single shard merges into an incomplete folder, without summary.
     let partial = temp_dir("partial");
-    let report = merge(std::slice::from_ref(&s1), &partial).expect("partial merge");
+    let report = merge(&[s1.to_path_buf()], &partial).expect("partial merge");
     assert!(!report.is_complete() && !partial.join("summary.md").exists());
-    for d in [whole, s0, s1, out, partial] {
-        std::fs::remove_dir_all(d).ok();
-    }
 }
 
 #[test]
@@ -59,8 +55,8 @@ fn merge_rejects_other_configs_conflicts_and_no_input() {
     other.experiment.seed = 8;
     let b = temp_dir("merge-b");
     run_experiment(&other, &FakeRunner, &b, &shard_opts("1/2")).expect("shard of another config");
-    let e =
-        merge(&[a.clone(), b.clone()], &temp_dir("merge-out")).expect_err("fingerprints differ");
+    let e = merge(&[a.to_path_buf(), b.to_path_buf()], &temp_dir("merge-out"))
+        .expect_err("fingerprints differ");
     let HarnessError::MergeFingerprintMismatch { expected, found, .. } = &e else {
         panic!("{e:?}")
     };
@@ -81,7 +77,8 @@ fn merge_rejects_other_configs_conflicts_and_no_input() {
     rec.total_return = rec.rewards.iter().sum();
     lines[0] = serde_json::to_string(&rec).expect("json");
     std::fs::write(c.join("records.jsonl"), lines.join("\n") + "\n").expect("write");
-    let e = merge(&[a.clone(), c.clone()], &temp_dir("merge-out2")).expect_err("conflict");
+    let e =
+        merge(&[a.to_path_buf(), c.to_path_buf()], &temp_dir("merge-out2")).expect_err("conflict");
     assert!(
         matches!(&e, HarnessError::ConflictingRecords { agent, episode, .. } if *agent == rec.agent && *episode == rec.episode),
         "{e:?}"
@@ -93,15 +90,14 @@ fn merge_rejects_other_configs_conflicts_and_no_input() {
     lines[0] = serde_json::to_string(&same).expect("json");
     std::fs::write(c.join("records.jsonl"), lines.join("\n") + "\n").expect("write");
     let out3 = temp_dir("merge-out3");
-    assert_eq!(merge(&[a.clone(), c.clone()], &out3).expect("same outcomes").recorded, 6);
+    assert_eq!(
+        merge(&[a.to_path_buf(), c.to_path_buf()], &out3).expect("same outcomes").recorded,
+        6
+    );
 
     assert!(matches!(merge(&[], &temp_dir("merge-none")), Err(HarnessError::NothingToMerge)));
     let no_manifest = temp_dir("merge-nomanifest");
     std::fs::create_dir_all(&no_manifest).expect("mkdir");
-    let e =
-        merge(&[PathBuf::from(&no_manifest)], &temp_dir("merge-out4")).expect_err("no manifest");
+    let e = merge(&[no_manifest.to_path_buf()], &temp_dir("merge-out4")).expect_err("no manifest");
     assert!(matches!(e, HarnessError::MissingManifest { .. }), "{e:?}");
-    for d in [a, b, c, out3, no_manifest] {
-        std::fs::remove_dir_all(d).ok();
-    }
 }
