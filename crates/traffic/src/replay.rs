@@ -253,9 +253,15 @@ fn join(path: &str, key: &str) -> String {
     if path.is_empty() { key.to_owned() } else { format!("{path}.{key}") }
 }
 
+/// The JSON text of `v`, cut after its first 40 characters (not bytes: a cut never splits a
+/// multi-byte character) with `...` appended when longer.
 fn short(v: &Value) -> String {
+    const KEEP: usize = 40;
     let s = v.to_string();
-    if s.len() > 40 { format!("{}...", &s[..40]) } else { s }
+    match s.char_indices().nth(KEEP) {
+        Some((cut, _)) => format!("{}...", &s[..cut]),
+        None => s,
+    }
 }
 
 fn profile_of(ctx: &Ctx<'_>, root: &Value) -> Result<Profile, TrafficError> {

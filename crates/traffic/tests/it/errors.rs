@@ -31,6 +31,32 @@ fn bad_recordings_name_the_file_and_the_field() {
 }
 
 #[test]
+fn long_non_ascii_values_are_cut_on_a_character_boundary() {
+    let long_e = format!("\"{}\"", "é".repeat(30));
+    let road = format!(r#"{{"versions": {{"highway-env": "1.12.1"}}, "road": {long_e}}}"#);
+    // A valid road and initial vehicle, so that parsing reaches `dt`.
+    let dt = format!(
+        r#"{{"versions": {{"highway-env": "1.12.1"}}, "road": [{{"index": ["a", "b", 0], "width": 4, "kind": "straight", "start": [0, 0], "end": [100, 0]}}], "initial": [{{"x": 0, "y": 0, "heading": 0, "speed": 1, "crashed": false, "lane_index": ["a", "b", 0], "target_lane_index": ["a", "b", 0], "target_speed": 1, "params": {{"class": "IDMVehicle"}}}}], "dt": "{}"}}"#,
+        "α".repeat(50)
+    );
+    // 30 two-byte characters: 60 bytes but 32 characters with the quotes, shown whole. 50 α: cut
+    // after 40 characters (the quote and 39 α).
+    let cases = [
+        (road.as_str(), "road", long_e.clone()),
+        (dt.as_str(), "dt", format!("\"{}...", "α".repeat(39))),
+    ];
+    for (text, field, shown) in cases {
+        let Err(TrafficError::BadRecording { field: f, reason, .. }) =
+            replay_text("f.json", text, None)
+        else {
+            panic!("expected a bad-recording error for {field}")
+        };
+        assert_eq!(f, field);
+        assert!(reason.ends_with(&format!(", found {shown}")), "{reason}");
+    }
+}
+
+#[test]
 fn unknown_lanes_and_bad_configs_are_errors() {
     let net = RoadNetwork::straight_road(2, 100.0, None);
     assert!(matches!(net.lane_index("0", "1", 2), Err(TrafficError::UnknownLane { .. })));
