@@ -183,13 +183,22 @@ impl Lane {
                 let at = |phi: f64| center + radius * DVec2::new(phi.cos(), phi.sin());
                 let mut mn = at(lo).min(at(hi));
                 let mut mx = at(lo).max(at(hi));
-                // Cardinal points inside the swept phase range.
-                let first = (lo / (PI / 2.0)).ceil() as i64;
-                let last = (hi / (PI / 2.0)).floor() as i64;
-                for k in first..=last {
-                    let p = at(k as f64 * PI / 2.0);
-                    mn = mn.min(p);
-                    mx = mx.max(p);
+                if hi - lo < TAU {
+                    // Cardinal points inside the swept phase range: at most four in less than a
+                    // turn (the cap only guards against rounding of huge phases).
+                    let first = (lo / (PI / 2.0)).ceil() as i64;
+                    let last = (hi / (PI / 2.0)).floor() as i64;
+                    for k in (first..=last).take(5) {
+                        let p = at(k as f64 * PI / 2.0);
+                        mn = mn.min(p);
+                        mx = mx.max(p);
+                    }
+                } else {
+                    // A full turn or more (or a non-finite range): the whole circle, in O(1)
+                    // however many turns the phases span.
+                    let r = DVec2::splat(radius.abs());
+                    mn = mn.min(center - r);
+                    mx = mx.max(center + r);
                 }
                 let slack = DVec2::splat(1e-9 * (1.0 + radius));
                 (mn - slack, mx + slack, 1.0)
@@ -501,6 +510,28 @@ mod tests {
         assert!((arc.length() - 14.6608).abs() < 1e-4);
         // Heading on a k = −1 arc: phase − π/2.
         assert!((arc.heading_at(0.0) - (66f64.to_radians() - PI / 2.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn circular_lanes_with_huge_phases_are_built_in_constant_time() {
+        for end_phase in [1e8, 1e300, -1e300] {
+            let shape = Shape::Circular {
+                center: DVec2::new(3.0, -2.0),
+                radius: 20.0,
+                start_phase: 0.0,
+                end_phase,
+                direction: 1.0,
+            };
+            let started = std::time::Instant::now();
+            let lane = Lane::new(shape, 4.0, None, false, [LineType::None; 2]);
+            let took = started.elapsed();
+            assert!(took.as_millis() < 500, "end_phase {end_phase}: {took:?}");
+            // Many turns sweep the whole circle.
+            let [x0, y0, x1, y1, _] = lane.prune_box();
+            let slack = 1e-9 * 21.0 + 1e-12;
+            assert!((x0 - -17.0).abs() <= slack && (y0 - -22.0).abs() <= slack, "{x0} {y0}");
+            assert!((x1 - 23.0).abs() <= slack && (y1 - 18.0).abs() <= slack, "{x1} {y1}");
+        }
     }
 
     #[test]

@@ -87,3 +87,26 @@ fn a_replay_that_stops_early_does_not_pass() {
     let err = replay_text("cut", &json.to_string(), None).expect_err("refused");
     assert!(err.to_string().contains("frames_per_policy_step"), "{err}");
 }
+
+#[test]
+fn a_circular_lane_with_a_huge_phase_replays_promptly() {
+    // A roundabout recording whose first circular lane is stretched to an absurd end phase: the
+    // replay is still an ordinary, quick run, not a hang.
+    let path = data_dir().join("highway-env-2018/c_roundabout_idm_seed2.json");
+    let text = std::fs::read_to_string(&path).expect("readable");
+    for end_phase in [1e8, 1e300] {
+        let mut json: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+        let lane = json["road"]
+            .as_array_mut()
+            .expect("road")
+            .iter_mut()
+            .find(|l| l["kind"] == "circular")
+            .expect("a circular lane");
+        lane["end_phase"] = serde_json::json!(end_phase);
+        lane.as_object_mut().expect("object").remove("length");
+        let started = std::time::Instant::now();
+        let result = replay_text("huge-phase", &json.to_string(), None);
+        let took = started.elapsed();
+        assert!(took.as_secs_f64() < 1.0, "end_phase {end_phase}: {took:?}, {result:?}");
+    }
+}
