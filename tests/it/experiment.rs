@@ -60,9 +60,17 @@ fn table1_outputs_are_complete_and_identical_across_thread_counts() {
     let text = std::fs::read_to_string(one.join(RECORDS_FILE)).expect("readable");
     for line in text.lines() {
         let v: serde_json::Value = serde_json::from_str(line).expect("one JSON object per line");
-        for key in
-            ["agent", "episode", "seed", "return", "crashed", "decisions", "time_s", "rewards"]
-        {
+        for key in [
+            "agent",
+            "episode",
+            "seed",
+            "fingerprint",
+            "return",
+            "crashed",
+            "decisions",
+            "time_s",
+            "rewards",
+        ] {
             assert!(v.get(key).is_some(), "record lacks `{key}`: {line}");
         }
         let rewards = v["rewards"].as_array().expect("array");

@@ -15,6 +15,7 @@ fn records(config: &ExperimentConfig) -> Vec<EpisodeRecord> {
             out.push(EpisodeRecord {
                 agent: agent.name.clone(),
                 episode: i,
+                fingerprint: config.fingerprint(),
                 seed,
                 total_return: rewards.iter().sum(),
                 crashed: seed.is_multiple_of(7),

@@ -302,6 +302,22 @@ pub enum HarnessError {
         /// What is wrong.
         message: String,
     },
+    /// A record of a records file was written under another config than the run's.
+    #[error(
+        "{}:{line}: record written under config fingerprint {found}, but this run's config has \
+         fingerprint {expected}: it belongs to another run",
+        path.display()
+    )]
+    RecordFingerprintMismatch {
+        /// The records file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// The run's config fingerprint.
+        expected: String,
+        /// The fingerprint in the record.
+        found: String,
+    },
     /// The same (agent, episode) pair is recorded twice with different outcomes.
     #[error(
         "{}: agent {agent:?} episode {episode} is recorded twice with different outcomes",

@@ -4,10 +4,12 @@
 //! A record line looks like
 //!
 //! ```json
-//! {"agent":"Oracle","episode":3,"seed":1234,"return":10.84,"crashed":false,"decisions":11,"time_s":20.1,"rewards":[1.0,0.92]}
+//! {"agent":"Oracle","episode":3,"seed":1234,"fingerprint":"5f0c6a1e2b3d4c7a","return":10.84,"crashed":false,"decisions":11,"time_s":20.1,"rewards":[1.0,0.92]}
 //! ```
 //!
-//! (`time_s` is the planning time of the whole episode, in seconds.)
+//! (`time_s` is the planning time of the whole episode, in seconds; `fingerprint` is the
+//! [`ExperimentConfig::fingerprint`] of the config the episode ran under, so a record copied in
+//! from another run is refused even when its agent names and seeds match.)
 
 use std::collections::BTreeMap;
 use std::io::Write as _;
@@ -23,8 +25,8 @@ use crate::error::HarnessError;
 pub const RECORDS_FILE: &str = "records.jsonl";
 /// File name of the run manifest in an output folder.
 pub const MANIFEST_FILE: &str = "run.json";
-/// Version of the manifest and record format.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the manifest and record format (2: records carry their config's fingerprint).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// One finished episode, as stored in `records.jsonl`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -36,6 +38,8 @@ pub struct EpisodeRecord {
     pub episode: u64,
     /// The episode's seed.
     pub seed: u64,
+    /// [`ExperimentConfig::fingerprint`] of the config the episode ran under.
+    pub fingerprint: String,
     /// Undiscounted return (sum of `rewards`).
     #[serde(rename = "return")]
     pub total_return: f64,
@@ -51,13 +55,21 @@ pub struct EpisodeRecord {
 }
 
 impl EpisodeRecord {
-    /// The record of `outcome` for `agent`'s episode `episode` with seed `seed`.
+    /// The record of `outcome` for `agent`'s episode `episode` with seed `seed`, run under the
+    /// config whose [`ExperimentConfig::fingerprint`] is `fingerprint`.
     #[must_use]
-    pub fn new(agent: &str, episode: u64, seed: u64, outcome: EpisodeOutcome) -> Self {
+    pub fn new(
+        fingerprint: &str,
+        agent: &str,
+        episode: u64,
+        seed: u64,
+        outcome: EpisodeOutcome,
+    ) -> Self {
         Self {
             agent: agent.into(),
             episode,
             seed,
+            fingerprint: fingerprint.into(),
             total_return: outcome.total_return(),
             crashed: outcome.crashed,
             decisions: outcome.decisions(),
@@ -132,7 +144,9 @@ pub(crate) struct LoadedRecords {
     pub(crate) truncated: bool,
 }
 
-/// Reads `path` (missing = empty) and checks every record against `config`.
+/// Reads `path` (missing = empty) and checks every record against `config`: its fingerprint
+/// first (a record written under another config is refused with
+/// [`HarnessError::RecordFingerprintMismatch`]), then its agent, episode, seed and values.
 ///
 /// A last line without its newline is an interrupted write: it is reported in `truncated` and
 /// skipped (the episode will be run again). Every complete line must be a valid record of this
@@ -155,12 +169,21 @@ pub(crate) fn load_records(
         line,
         message,
     };
+    let fingerprint = config.fingerprint();
     for (i, line) in bytes[..complete].split(|&b| b == b'\n').enumerate() {
         if line.iter().all(u8::is_ascii_whitespace) {
             continue;
         }
         let record: EpisodeRecord =
             serde_json::from_slice(line).map_err(|e| invalid(i + 1, e.to_string()))?;
+        if record.fingerprint != fingerprint {
+            return Err(HarnessError::RecordFingerprintMismatch {
+                path: path.to_path_buf(),
+                line: i + 1,
+                expected: fingerprint,
+                found: record.fingerprint,
+            });
+        }
         if let Some(message) = record.mismatch(config) {
             return Err(invalid(i + 1, message));
         }

@@ -313,7 +313,8 @@ fn finish(
 /// Runs the experiment `config` with `runner` into `out_dir`, resuming what is already there.
 ///
 /// * Writes `run.json` (the config's fingerprint and normalised TOML) on the first run; a later
-///   run into the same folder must have the same fingerprint.
+///   run into the same folder must have the same fingerprint, and so must every record already
+///   in `records.jsonl` ([`HarnessError::RecordFingerprintMismatch`] otherwise).
 /// * Reads `records.jsonl`, cuts away a truncated last line, and skips the (agent, episode)
 ///   pairs already recorded; runs the others of `options.shard` in parallel on a pool of
 ///   `options.threads` threads, appending one line per finished episode (flushed per line).
@@ -343,6 +344,7 @@ pub fn run_experiment<R: EpisodeRunner>(
     let _lock = FolderLock::acquire(out_dir)?;
     let loaded = open_output(out_dir, config)?;
     let reused = loaded.by_key.len();
+    let fingerprint = config.fingerprint();
     let e = &config.experiment;
     // Episode-major order, so that an interrupted run has every agent on its first episodes.
     let pending: Vec<(usize, u64)> = (0..e.episodes)
@@ -403,7 +405,7 @@ pub fn run_experiment<R: EpisodeRunner>(
                     message,
                 });
             }
-            writer.write(&EpisodeRecord::new(&agent.name, index, seed, outcome))?;
+            writer.write(&EpisodeRecord::new(&fingerprint, &agent.name, index, seed, outcome))?;
             bar.inc(1);
             Ok(())
         })

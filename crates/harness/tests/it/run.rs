@@ -34,6 +34,7 @@ fn a_run_writes_records_manifest_and_summaries_that_agree() {
                 "agent",
                 "episode",
                 "seed",
+                "fingerprint",
                 "return",
                 "crashed",
                 "decisions",
@@ -44,6 +45,7 @@ fn a_run_writes_records_manifest_and_summaries_that_agree() {
         let agent = obj["agent"].as_str().expect("agent is a string");
         let episode = obj["episode"].as_u64().expect("episode is an integer");
         assert_eq!(obj["seed"].as_u64(), Some(episode_seed(7, episode)));
+        assert_eq!(obj["fingerprint"].as_str(), Some(config.fingerprint().as_str()));
         let rewards: Vec<f64> = obj["rewards"]
             .as_array()
             .expect("array")
@@ -207,6 +209,43 @@ fn resuming_with_another_config_names_both_fingerprints() {
         message.contains(&config.fingerprint()) && message.contains(&other.fingerprint()),
         "{message}"
     );
+}
+
+#[test]
+fn resuming_refuses_records_written_under_another_config() {
+    // Same agent names, episodes and seed; only one agent's γ differs, so the other run's records
+    // would pass every other check.
+    let config = small_config(3);
+    let mut other = config.clone();
+    other.agents[0].gamma = 0.95;
+    let (dir, foreign) = (temp_dir("mixed"), temp_dir("mixed-other"));
+    // Episodes 0 and 2 of this config; then a record of episode 1 from the other run, which
+    // nothing else would tell apart from one of this run.
+    let half = RunOptions { shard: "0/2".parse().expect("valid"), ..options(1) };
+    run_experiment(&config, &FakeRunner, &dir, &half).expect("run");
+    run_experiment(&other, &FakeRunner, &foreign, &options(1)).expect("run of the other config");
+    let own = read(&dir.join("records.jsonl"));
+    assert_eq!(own.lines().count(), 6);
+    let theirs = read(&foreign.join("records.jsonl"));
+    let line = theirs.lines().find(|l| l.contains("\"episode\":1,")).expect("episode 1");
+    std::fs::write(dir.join("records.jsonl"), format!("{own}{line}\n")).expect("write");
+    let e = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect_err("foreign record");
+    let HarnessError::RecordFingerprintMismatch { line: 7, expected, found, .. } = &e else {
+        panic!("{e:?}")
+    };
+    assert_eq!((expected.clone(), found.clone()), (config.fingerprint(), other.fingerprint()));
+    let message = e.to_string();
+    assert!(
+        message.contains(&config.fingerprint())
+            && message.contains(&other.fingerprint())
+            && message.contains(":7:"),
+        "{message}"
+    );
+    // The same for a merge of that folder and for a summary of it.
+    let e = harness::merge(&[dir.to_path_buf()], &temp_dir("mixed-merged")).expect_err("merge");
+    assert!(matches!(e, HarnessError::RecordFingerprintMismatch { line: 7, .. }), "{e:?}");
+    let e = summarize_dir(&dir).expect_err("summary");
+    assert!(matches!(e, HarnessError::RecordFingerprintMismatch { line: 7, .. }), "{e:?}");
 }
 
 #[test]

@@ -16,6 +16,7 @@ fn records(rows: &[(Vec<f64>, bool, f64)], episodes: u64) -> Vec<EpisodeRecord> 
             out.push(EpisodeRecord {
                 agent: agent.name.clone(),
                 episode: i,
+                fingerprint: config.fingerprint(),
                 seed: episode_seed(7, i),
                 total_return: rewards.iter().sum(),
                 crashed,
