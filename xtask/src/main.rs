@@ -37,7 +37,7 @@ enum Task {
         /// Master seed; episode i is seeded from (seed, i).
         #[arg(long)]
         seed: Option<u64>,
-        /// Worker threads (default: all cores). Results do not depend on it.
+        /// Worker threads, 1 to 1024 (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
         /// Simulator profile: `v2018` (the paper's, default) or `v1.12`.

@@ -69,7 +69,8 @@ impl ExperimentArgs {
     /// Loads the config, applies the overrides and picks the output folder.
     ///
     /// # Errors
-    /// A config that cannot be read or is invalid (after overrides), or `threads = 0`.
+    /// A config that cannot be read or is invalid (after overrides), or a thread count outside
+    /// 1 to [`crate::MAX_THREADS`].
     pub fn resolve(&self) -> Result<ResolvedExperiment, HarnessError> {
         let config =
             ExperimentConfig::load_or_builtin(self.config.as_deref().unwrap_or(DEFAULT_CONFIG))?
@@ -84,9 +85,7 @@ impl ExperimentArgs {
             shard: self.shard.unwrap_or(Shard::ALL),
             progress: if self.quiet { Progress::Hidden } else { Progress::Auto },
         };
-        if options.threads == 0 {
-            return Err(HarnessError::ZeroThreads);
-        }
+        crate::run::check_threads(options.threads)?;
         let out_dir = self
             .out
             .clone()

@@ -226,6 +226,14 @@ pub enum HarnessError {
     /// `threads = 0`.
     #[error("threads = 0: expected at least one worker thread")]
     ZeroThreads,
+    /// More worker threads than [`crate::MAX_THREADS`].
+    #[error("threads = {threads}: expected at most {max} worker threads")]
+    TooManyThreads {
+        /// The requested count.
+        threads: usize,
+        /// The largest accepted count ([`crate::MAX_THREADS`]).
+        max: usize,
+    },
     /// rayon could not build the thread pool.
     #[error("could not build a pool of {threads} threads: {message}")]
     ThreadPool {

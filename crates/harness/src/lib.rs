@@ -99,7 +99,8 @@ pub use records::{
     write_atomic,
 };
 pub use run::{
-    LOCK_FILE, Progress, RunOptions, RunReport, Shard, merge, run_experiment, summarize_dir,
+    LOCK_FILE, MAX_THREADS, Progress, RunOptions, RunReport, Shard, merge, run_experiment,
+    summarize_dir,
 };
 pub use stats::{student_t_cdf, student_t_quantile};
 pub use summary::{AgentSummary, CI_METHOD, SUMMARY_FILES, Summary};

@@ -100,10 +100,24 @@ pub enum Progress {
     Hidden,
 }
 
+/// The most worker threads a run accepts ([`RunOptions::threads`], `--threads`). Episodes are
+/// CPU-bound, so threads beyond the cores only add memory and scheduling; the cap keeps a typo
+/// such as `--threads 100000` from spawning a hundred thousand threads.
+pub const MAX_THREADS: usize = 1024;
+
+/// Checks a worker-thread count: 1 to [`MAX_THREADS`].
+pub(crate) fn check_threads(threads: usize) -> Result<(), HarnessError> {
+    match threads {
+        0 => Err(HarnessError::ZeroThreads),
+        t if t > MAX_THREADS => Err(HarnessError::TooManyThreads { threads: t, max: MAX_THREADS }),
+        _ => Ok(()),
+    }
+}
+
 /// How to run (not part of the config: it does not change any result).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RunOptions {
-    /// Worker threads of the run's own rayon pool (at least 1).
+    /// Worker threads of the run's own rayon pool, 1 to [`MAX_THREADS`].
     pub threads: usize,
     /// Which episodes to run.
     pub shard: Shard,
@@ -112,10 +126,12 @@ pub struct RunOptions {
 }
 
 impl Default for RunOptions {
-    /// All available cores, the whole experiment, automatic progress.
+    /// All available cores (at most [`MAX_THREADS`]), the whole experiment, automatic progress.
     fn default() -> Self {
         Self {
-            threads: std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
+            threads: std::thread::available_parallelism()
+                .map_or(1, std::num::NonZero::get)
+                .min(MAX_THREADS),
             shard: Shard::ALL,
             progress: Progress::Auto,
         }
@@ -337,9 +353,7 @@ pub fn run_experiment<R: EpisodeRunner>(
     options: &RunOptions,
 ) -> Result<RunReport, HarnessError> {
     config.validate()?;
-    if options.threads == 0 {
-        return Err(HarnessError::ZeroThreads);
-    }
+    check_threads(options.threads)?;
     std::fs::create_dir_all(out_dir).map_err(|e| HarnessError::io(out_dir, e))?;
     let _lock = FolderLock::acquire(out_dir)?;
     let loaded = open_output(out_dir, config)?;

@@ -43,6 +43,16 @@ fn overrides_change_the_config_and_the_default_folder() {
     let e =
         ExperimentArgs { threads: Some(0), ..ExperimentArgs::default() }.resolve().expect_err("0");
     assert!(matches!(e, HarnessError::ZeroThreads), "{e:?}");
+    let e = ExperimentArgs { threads: Some(100_000), ..ExperimentArgs::default() }
+        .resolve()
+        .expect_err("too many threads");
+    assert!(
+        matches!(e, HarnessError::TooManyThreads { threads: 100_000, max: harness::MAX_THREADS }),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("threads = 100000") && e.to_string().contains("1024"), "{e}");
+    let most = ExperimentArgs { threads: Some(harness::MAX_THREADS), ..ExperimentArgs::default() };
+    assert_eq!(most.resolve().expect("the cap itself is accepted").options.threads, 1024);
     let e =
         ExperimentArgs { episodes: Some(0), ..ExperimentArgs::default() }.resolve().expect_err("0");
     assert!(

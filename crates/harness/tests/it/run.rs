@@ -309,6 +309,10 @@ fn runner_errors_bad_outcomes_shards_and_threads_are_reported() {
     let e = run_experiment(&config, &FakeRunner, &dir, &RunOptions { threads: 0, ..options(1) })
         .expect_err("0 threads");
     assert!(matches!(e, HarnessError::ZeroThreads), "{e:?}");
+    let many = RunOptions { threads: harness::MAX_THREADS + 1, ..options(1) };
+    let e = run_experiment(&config, &FakeRunner, &dir, &many).expect_err("too many threads");
+    assert!(matches!(e, HarnessError::TooManyThreads { threads: 1025, max: 1024 }), "{e:?}");
+    assert!(e.to_string().contains("threads = 1025: expected at most 1024"), "{e}");
     for bad in ["2/2", "3/1", "a/2", "1", "1/0", "-1/2", ""] {
         let e = bad.parse::<Shard>().expect_err("invalid shard");
         assert!(matches!(&e, HarnessError::InvalidShard { value } if value == bad), "{e:?}");
