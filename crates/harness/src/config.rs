@@ -172,6 +172,17 @@ named_enum!(BudgetUnit, |s: &str| ConfigError::UnknownBudgetUnit { agent: String
     Expansions => "expansions",
 });
 
+impl BudgetUnit {
+    /// The largest budget in this unit that converts to at most [`MAX_EXPANSIONS`] expansions.
+    #[must_use]
+    pub fn max_budget(self) -> u64 {
+        match self {
+            Self::Authors => MAX_EXPANSIONS * AUTHORS_ACTIONS + (AUTHORS_ACTIONS - 1),
+            Self::Expansions => MAX_EXPANSIONS,
+        }
+    }
+}
+
 impl Planner {
     /// The model sets this planner can use.
     #[must_use]
@@ -361,8 +372,10 @@ struct RawAgent {
     split: Option<RawSplit>,
 }
 
+/// A name must be non-empty, free of control characters, and without leading or trailing
+/// whitespace (so that `"Oracle"` and `"Oracle "` cannot name two agents).
 fn check_name(key: &str, value: &str) -> Result<(), ConfigError> {
-    if value.trim().is_empty() || value.chars().any(char::is_control) {
+    if value.trim().is_empty() || value.trim() != value || value.chars().any(char::is_control) {
         return Err(ConfigError::InvalidName { key: key.into(), value: value.into() });
     }
     Ok(())
@@ -614,12 +627,16 @@ impl ExperimentConfig {
                     actions: AUTHORS_ACTIONS,
                 });
             }
-            at_most(
-                format!("agent {:?}.budget", a.name),
-                a.budget.expansions(),
-                MAX_EXPANSIONS,
-                "expansions per decision; the tree keeps a state per action and model of each",
-            )?;
+            if a.budget.expansions() > MAX_EXPANSIONS {
+                return Err(ConfigError::BudgetTooLarge {
+                    agent: a.name.clone(),
+                    budget: a.budget.value,
+                    unit: a.budget.unit.name(),
+                    expansions: a.budget.expansions(),
+                    max_budget: a.budget.unit.max_budget(),
+                    max_expansions: MAX_EXPANSIONS,
+                });
+            }
             if a.split.is_some() && a.planner != Planner::Irc {
                 return Err(ConfigError::SplitNeedsIrc {
                     agent: a.name.clone(),

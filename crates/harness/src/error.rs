@@ -29,13 +29,13 @@ pub enum ConfigError {
         /// The offending seed.
         seed: u64,
     },
-    /// A count above what one run can hold: episodes, decisions per episode, or a planner's
-    /// expansions per decision (each expansion stores one state per action and model).
+    /// A count above what one run can hold: episodes or decisions per episode (a budget too
+    /// large is [`ConfigError::BudgetTooLarge`]).
     #[error("{key} = {value}: expected at most {max} ({why})")]
     TooLarge {
-        /// The key (`experiment.episodes`, `experiment.decisions` or `agent "A".budget`).
+        /// The key (`experiment.episodes` or `experiment.decisions`).
         key: String,
-        /// The value given (for a budget, the expansions it converts to).
+        /// The value given.
         value: u64,
         /// The largest accepted value.
         max: u64,
@@ -74,8 +74,12 @@ pub enum ConfigError {
     /// `experiment.decisions = 0`.
     #[error("experiment.decisions = 0: an episode needs at least one decision")]
     ZeroDecisions,
-    /// An empty name, or a name with control characters.
-    #[error("{key} = {value:?}: expected a non-empty name without control characters")]
+    /// An empty name, a name with control characters, or one with leading or trailing
+    /// whitespace.
+    #[error(
+        "{key} = {value:?}: expected a non-empty name without control characters or leading or \
+         trailing whitespace"
+    )]
     InvalidName {
         /// The key (`experiment.name` or `agent.name`).
         key: String,
@@ -163,6 +167,26 @@ pub enum ConfigError {
         budget: u64,
         /// Actions per expansion in the authors' convention.
         actions: u64,
+    },
+    /// A budget that converts to more than [`crate::MAX_EXPANSIONS`] expansions per decision.
+    #[error(
+        "agent {agent:?}.budget = {budget} (budget_unit = {unit:?}, {expansions} expansions per \
+         decision): expected at most {max_budget} in that unit ({max_expansions} expansions per \
+         decision; the tree keeps a state per action and model of each)"
+    )]
+    BudgetTooLarge {
+        /// The agent.
+        agent: String,
+        /// The budget as written in the config.
+        budget: u64,
+        /// Its unit's config name (`authors` or `expansions`).
+        unit: &'static str,
+        /// The expansions per decision it converts to.
+        expansions: u64,
+        /// The largest budget accepted in that unit.
+        max_budget: u64,
+        /// [`crate::MAX_EXPANSIONS`].
+        max_expansions: u64,
     },
     /// A discount factor outside the open interval (0, 1), or NaN.
     #[error(
@@ -280,8 +304,20 @@ pub enum HarnessError {
     FolderLocked {
         /// The output folder.
         dir: PathBuf,
-        /// The process id in the lock file (0 if unreadable).
+        /// The process id in the lock file.
         pid: u32,
+    },
+    /// `run.lock` exists but does not hold a process id (empty, or not a number).
+    #[error(
+        "{}: run.lock holds \"{content}\", not the process id of a run: if no run is active, \
+         remove run.lock",
+        dir.display()
+    )]
+    InvalidLock {
+        /// The output folder.
+        dir: PathBuf,
+        /// The start of the lock file's text (at most 40 characters, escaped).
+        content: String,
     },
     /// `records.jsonl` exists but `run.json` does not.
     #[error(

@@ -202,7 +202,8 @@ struct FolderLock {
 impl FolderLock {
     fn acquire(dir: &Path) -> Result<Self, HarnessError> {
         let path = dir.join(LOCK_FILE);
-        for _ in 0..3 {
+        let mut last_pid = None;
+        for attempt in 0..3 {
             match OpenOptions::new().write(true).create_new(true).open(&path) {
                 Ok(mut file) => {
                     file.write_all(format!("{}\n", std::process::id()).as_bytes())
@@ -210,12 +211,26 @@ impl FolderLock {
                     return Ok(Self { path });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let pid = std::fs::read_to_string(&path)
-                        .ok()
-                        .and_then(|t| t.trim().parse::<u32>().ok())
-                        .unwrap_or(0);
-                    let dead = pid != 0
-                        && pid != std::process::id()
+                    let bytes = match std::fs::read(&path) {
+                        Ok(b) => b,
+                        // Released between our open and our read: try again.
+                        Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+                        Err(e) => return Err(HarnessError::io(&path, e)),
+                    };
+                    let text = String::from_utf8_lossy(&bytes);
+                    let Some(pid) = text.trim().parse::<u32>().ok().filter(|&p| p != 0) else {
+                        if text.trim().is_empty() && attempt < 2 {
+                            // Just created by another run that has not written its id yet.
+                            std::thread::sleep(std::time::Duration::from_millis(50));
+                            continue;
+                        }
+                        return Err(HarnessError::InvalidLock {
+                            dir: dir.to_path_buf(),
+                            content: lock_excerpt(&text),
+                        });
+                    };
+                    last_pid = Some(pid);
+                    let dead = pid != std::process::id()
                         && Path::new("/proc/self").exists()
                         && !Path::new(&format!("/proc/{pid}")).exists();
                     if !dead {
@@ -227,8 +242,24 @@ impl FolderLock {
                 Err(e) => return Err(HarnessError::io(&path, e)),
             }
         }
-        Err(HarnessError::FolderLocked { dir: dir.to_path_buf(), pid: 0 })
+        // Three rounds lost to other runs taking the lock in between.
+        match last_pid {
+            Some(pid) => Err(HarnessError::FolderLocked { dir: dir.to_path_buf(), pid }),
+            None => {
+                Err(HarnessError::InvalidLock { dir: dir.to_path_buf(), content: String::new() })
+            }
+        }
     }
+}
+
+/// The start of a lock file's text for an error message: at most 40 characters, control
+/// characters escaped.
+fn lock_excerpt(text: &str) -> String {
+    let mut out: String = text.chars().take(40).flat_map(char::escape_debug).collect();
+    if text.chars().nth(40).is_some() {
+        out.push_str("...");
+    }
+    out
 }
 
 impl Drop for FolderLock {
@@ -339,7 +370,8 @@ fn finish(
 ///   from the file, so a resumed run summarises exactly like an uninterrupted one.
 ///
 /// One run at a time per output folder: the run holds `run.lock` (see [`LOCK_FILE`]) and a
-/// second run into the folder fails with [`HarnessError::FolderLocked`]. To run shards in
+/// second run into the folder fails with [`HarnessError::FolderLocked`] (or
+/// [`HarnessError::InvalidLock`] if `run.lock` holds no process id). To run shards in
 /// parallel, give each its own folder and [`merge`] them.
 ///
 /// # Errors
@@ -448,7 +480,8 @@ pub fn run_experiment<R: EpisodeRunner>(
 /// # Errors
 /// [`HarnessError::NothingToMerge`], [`HarnessError::MissingManifest`],
 /// [`HarnessError::MergeFingerprintMismatch`], [`HarnessError::ConflictingRecords`],
-/// [`HarnessError::OutputNotEmpty`], [`HarnessError::FolderLocked`], an invalid record or an
+/// [`HarnessError::OutputNotEmpty`], [`HarnessError::FolderLocked`],
+/// [`HarnessError::InvalidLock`], an invalid record or an
 /// I/O error.
 pub fn merge(inputs: &[PathBuf], out_dir: &Path) -> Result<RunReport, HarnessError> {
     let mut sources: Vec<(PathBuf, PathBuf)> = Vec::new(); // (folder, records file)

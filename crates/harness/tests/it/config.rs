@@ -226,16 +226,38 @@ fn counts_above_the_caps_are_errors() {
     );
     let (key, _, max, _) = big("decisions = 11");
     assert_eq!((key.as_str(), max), ("experiment.decisions", MAX_DECISIONS));
-    // The budget's cap is on the expansions it converts to.
-    let (key, value, max, _) = big("budget = 75");
-    assert_eq!((key.as_str(), value, max), ("agent \"A\".budget", 200_000_000_000, MAX_EXPANSIONS));
+    // The budget's cap is on the expansions it converts to; the message names the budget as
+    // written, its unit, and the cap in that unit.
+    let (e, message) = config_error(&replaced("budget = 75", "budget = 99999999999"));
+    assert_eq!(
+        e,
+        ConfigError::BudgetTooLarge {
+            agent: "A".into(),
+            budget: 99_999_999_999,
+            unit: "authors",
+            expansions: 19_999_999_999,
+            max_budget: 500_004,
+            max_expansions: MAX_EXPANSIONS,
+        }
+    );
+    assert!(
+        message.contains("agent \"A\".budget = 99999999999 (budget_unit = \"authors\", 19999999999 expansions per decision): expected at most 500004 in that unit (100000 expansions"),
+        "{message}"
+    );
     let at_cap = format!("budget = {}\nbudget_unit = \"expansions\"", MAX_EXPANSIONS);
     assert!(parse(&replaced("budget = 75", &at_cap)).is_ok());
-    let over = format!("budget = {}\nbudget_unit = \"expansions\"", MAX_EXPANSIONS + 1);
+    assert!(parse(&replaced("budget = 75", "budget = 500004")).is_ok());
     assert!(matches!(
-        config_error(&replaced("budget = 75", &over)).0,
-        ConfigError::TooLarge { .. }
+        config_error(&replaced("budget = 75", "budget = 500005")).0,
+        ConfigError::BudgetTooLarge { budget: 500_005, .. }
     ));
+    let over = format!("budget = {}\nbudget_unit = \"expansions\"", MAX_EXPANSIONS + 1);
+    let (e, message) = config_error(&replaced("budget = 75", &over));
+    assert!(
+        matches!(e, ConfigError::BudgetTooLarge { budget: 100_001, unit: "expansions", .. }),
+        "{e:?}"
+    );
+    assert!(message.contains("budget = 100001 (budget_unit = \"expansions\""), "{message}");
 }
 
 #[test]
@@ -378,6 +400,26 @@ fn zero_episodes_zero_decisions_no_agents_and_bad_names() {
         "{e:?}"
     );
     assert!(message.contains("agent.name"), "{message}");
+    // "A" and "A " would be two agents that read the same: padded names are refused.
+    for padded in ["A ", " A", "\u{a0}B", "B\t"] {
+        let toml_name = padded.replace('\t', "\\t");
+        let (e, message) =
+            config_error(&BASE.replace("name = \"B\"", &format!("name = \"{toml_name}\"")));
+        assert!(
+            matches!(&e, ConfigError::InvalidName { key, value } if key == "agent.name" && value == padded),
+            "{padded:?}: {e:?}"
+        );
+        assert!(
+            message.contains(&format!("agent.name = {padded:?}"))
+                && message.contains("leading or trailing whitespace"),
+            "{message}"
+        );
+    }
+    let (e, _) = config_error(&replaced("name = \"t\"", "name = \"t \""));
+    assert!(
+        matches!(&e, ConfigError::InvalidName { key, .. } if key == "experiment.name"),
+        "{e:?}"
+    );
 }
 
 #[test]

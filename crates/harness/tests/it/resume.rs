@@ -91,6 +91,29 @@ fn a_live_lock_blocks_a_second_run_and_a_stale_one_is_taken_over() {
     assert!(e.to_string().contains("run.lock"), "{e}");
     assert!(!dir.join("records.jsonl").exists(), "a blocked run writes nothing");
 
+    // A lock file that holds no process id is reported as such (not as "process 0"), and left.
+    for (garbage, shown) in
+        [("garbage\n", "garbage\\n"), ("0\n", "0\\n"), ("", ""), ("\u{e9}\u{1}x", "\u{e9}\\u{1}x")]
+    {
+        std::fs::write(dir.join(harness::LOCK_FILE), garbage).expect("write");
+        let e = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect_err("garbage lock");
+        assert!(
+            matches!(&e, HarnessError::InvalidLock { content, .. } if content == shown),
+            "{e:?}"
+        );
+        let message = e.to_string();
+        assert!(
+            message.contains(&format!("run.lock holds \"{shown}\", not the process id"))
+                && !message.contains("process 0"),
+            "{message}"
+        );
+        assert!(dir.join(harness::LOCK_FILE).exists());
+    }
+    let long = "x".repeat(100);
+    std::fs::write(dir.join(harness::LOCK_FILE), &long).expect("write");
+    let e = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect_err("garbage lock");
+    assert!(e.to_string().contains(&format!("\"{}...\"", "x".repeat(40))), "{e}");
+
     // Where liveness can be checked (/proc), a lock whose process is gone is stale.
     if std::path::Path::new("/proc/self").exists() {
         std::fs::write(dir.join(harness::LOCK_FILE), "4294967295\n").expect("write");
