@@ -170,7 +170,8 @@ impl Agent {
     /// [`Agent::models`] and [`Agent::interval_state`] then show what the planner was given.
     ///
     /// # Errors
-    /// [`AgentError::Plan`] or [`AgentError::Prediction`].
+    /// [`AgentError::Plan`], [`AgentError::Prediction`], or [`AgentError::Traffic`] for an
+    /// invalid behaviour box.
     pub fn decide(&mut self, scene: &Scene) -> Result<Decision<MetaAction>, AgentError> {
         self.models.clear();
         self.state = None;
@@ -182,7 +183,7 @@ impl Agent {
             }
             ModelSet::RandomBehaviour => {
                 self.models
-                    .push(scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box));
+                    .push(scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box)?);
             }
             ModelSet::IntervalBehaviour | ModelSet::SoundIntervalBehaviour => {}
         }
@@ -268,6 +269,8 @@ pub fn render_episode(ep: &Episode<'_>) -> Result<String, AgentError> {
     let mut panels = Vec::new();
     let duration =
         u32::try_from(ep.decisions).map_err(|_| AgentError::TooManyDecisions(ep.decisions))?;
+    // The first error of a plan's simulation (the observer itself cannot return one).
+    let mut failure: Option<TrafficError> = None;
     let outcome = RoundaboutRunner.run_observed(ep, |view| {
         let mut overlay =
             Overlay { title: format!("decision {}", view.index + 1), ..Overlay::default() };
@@ -288,15 +291,23 @@ pub fn render_episode(ep: &Episode<'_>) -> Result<String, AgentError> {
         } else if let Some(model) = view.models.first() {
             let mut s = model.clone();
             for &a in view.plan {
-                simulate_decision(&mut s, a, FRAMES_PER_DECISION, DT, duration, |s| {
-                    if let Some(ego) = s.ego() {
-                        overlay.plan.push(ego.position);
-                    }
-                });
+                let simulated =
+                    simulate_decision(&mut s, a, FRAMES_PER_DECISION, DT, duration, |s| {
+                        if let Some(ego) = s.ego() {
+                            overlay.plan.push(ego.position);
+                        }
+                    });
+                if let Err(e) = simulated {
+                    failure.get_or_insert(e);
+                    break;
+                }
             }
         }
         panels.push((view.scene.clone(), overlay));
     })?;
+    if let Some(e) = failure {
+        return Err(e.into());
+    }
     let title = format!(
         "{}: episode {} (seed {}), return {:.2}{}",
         ep.agent.name,

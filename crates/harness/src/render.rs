@@ -251,7 +251,7 @@ pub fn prediction_overlay(
     let mut trajectories = Vec::new();
     let mut plan = Vec::new();
     for k in 0..samples {
-        let mut sampled = scene.with_resampled_behaviors(&mut rng, &theta);
+        let mut sampled = scene.with_resampled_behaviors(&mut rng, &theta)?;
         let n = sampled.vehicles().len();
         let mut paths: Vec<Vec<DVec2>> =
             sampled.vehicles().iter().map(|v| vec![v.position]).collect();
@@ -260,7 +260,7 @@ pub fn prediction_overlay(
                 for (path, v) in paths.iter_mut().zip(s.vehicles()) {
                     path.push(v.position);
                 }
-            });
+            })?;
         }
         for (i, path) in paths.into_iter().enumerate().take(n) {
             if sampled.vehicles()[i].is_ego() {

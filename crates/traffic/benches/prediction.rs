@@ -21,7 +21,7 @@ fn steps(c: &mut Criterion) {
                 || scene.clone(),
                 |s| {
                     s.act();
-                    s.step(black_box(DT));
+                    s.step(black_box(DT)).expect("a valid time step");
                 },
                 BatchSize::SmallInput,
             );

@@ -42,7 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let _ = env.step(&mut s, MetaAction::Idle);
             } else {
                 s.act();
-                s.step(black_box(DT));
+                s.step(black_box(DT))?;
             }
             checksum += s.vehicles()[1].position.x;
         }

@@ -68,6 +68,18 @@ pub enum TrafficError {
         /// Vehicles in the scene.
         count: usize,
     },
+    /// A behaviour parameter box component is not a finite ordered pair.
+    #[error(
+        "parameter box component {component} is [{lo}, {hi}]: expected finite bounds with lo <= hi"
+    )]
+    InvalidParameterBox {
+        /// Which component (`theta_a[0]` ... `theta_b[1]`).
+        component: &'static str,
+        /// Its lower bound.
+        lo: f64,
+        /// Its upper bound.
+        hi: f64,
+    },
     /// A configuration value is out of its domain.
     #[error("bad config `{field}` = {value}: expected {expected}")]
     BadConfig {

@@ -110,5 +110,5 @@ pub use roundabout::{
     DESTINATIONS, DT, FRAMES_PER_DECISION, OtherVehicles, RewardModel, RewardScale, Roundabout,
     RoundaboutConfig, default_params, roundabout_network, simulate_decision,
 };
-pub use scene::{Scene, SceneRng};
+pub use scene::{MAX_COORDINATE, Scene, SceneRng};
 pub use vehicle::{Behavior, LENGTH, MAX_SPEED, MetaAction, SpeedGrid, Vehicle, WIDTH};

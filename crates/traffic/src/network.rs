@@ -706,8 +706,15 @@ impl RoadNetwork {
     /// `set_route_at_intersection(k)`: in the first three route steps find the first whose end
     /// node has at least two outgoing roads; keep the route up to that step and append that
     /// node's outgoing road number `k mod count` (insertion order: in the roundabout 0 = stay in
-    /// the ring, 1 = take the exit). Returns whether the route changed. Steps on roads that are
-    /// not of this network count as ends of the road graph (no intersection).
+    /// the ring, 1 = take the exit), so every `k` is valid. Returns whether the route changed.
+    /// Steps on roads that are not of this network count as ends of the road graph (no
+    /// intersection).
+    ///
+    /// The appended step keeps the lane id of the step it follows when the new road has that
+    /// lane, and is "any lane" (`None`) otherwise. (highway-env copies the id verbatim; an id the
+    /// road lacks is ignored by `next_lane` when the lane counts differ and raises an
+    /// `IndexError` there when they are equal, so the route stays one that [`crate::Scene::validate`]
+    /// accepts without changing any trajectory highway-env can produce.)
     pub fn set_route_at_intersection(&self, route: &mut Route, branch: usize) -> bool {
         let steps = route.steps();
         let Some(index) =
@@ -718,7 +725,8 @@ impl RoadNetwork {
         let step = steps[index];
         let outgoing = self.outgoing(self.road_nodes(step.road).1);
         let road = outgoing[branch % outgoing.len()];
-        route.truncate_and_push(index + 1, RouteStep { road, lane: step.lane });
+        let lane = step.lane.filter(|&id| usize::from(id) < self.lane_count(road));
+        route.truncate_and_push(index + 1, RouteStep { road, lane });
         true
     }
 

@@ -194,6 +194,20 @@ impl ParamBox {
         a && b
     }
 
+    /// The first component that is not a finite ordered pair `lo ≤ hi`, as `(name, lo, hi)`
+    /// with names `theta_a[0]` ... `theta_b[1]`; `None` for a valid box.
+    #[must_use]
+    pub fn invalid_component(&self) -> Option<(&'static str, f64, f64)> {
+        const NAMES: [&str; 5] =
+            ["theta_a[0]", "theta_a[1]", "theta_a[2]", "theta_b[0]", "theta_b[1]"];
+        let (lo, hi) = (&self.lo, &self.hi);
+        let lo = [lo.theta_a[0], lo.theta_a[1], lo.theta_a[2], lo.theta_b[0], lo.theta_b[1]];
+        let hi = [hi.theta_a[0], hi.theta_a[1], hi.theta_a[2], hi.theta_b[0], hi.theta_b[1]];
+        (0..5)
+            .find(|&k| !(lo[k].is_finite() && hi[k].is_finite() && lo[k] <= hi[k]))
+            .map(|k| (NAMES[k], lo[k], hi[k]))
+    }
+
     /// `lo + u ⊙ (hi − lo)` for unit-interval draws `u` (θ_a's three, then θ_b's two).
     #[must_use]
     pub fn at(&self, u: [f64; 5]) -> LinearParams {

@@ -11,7 +11,7 @@ use crate::TrafficError;
 use crate::lane::{Lane, LineType, Shape};
 use crate::network::{LaneIndex, RoadNetwork, Route, RouteStep};
 use crate::profile::{DriverParams, LinearParams, Profile};
-use crate::roundabout::{RewardModel, simulate_decision};
+use crate::roundabout::{RewardModel, run_decision};
 use crate::scene::Scene;
 use crate::vehicle::{Behavior, MetaAction, SpeedGrid, Vehicle};
 
@@ -770,7 +770,8 @@ impl Recording {
             RecordingKind::Straight | RecordingKind::IntervalStraight => {
                 for k in 1..self.frames.len() {
                     scene.act();
-                    scene.step(self.dt);
+                    // `dt` was checked when the recording was parsed.
+                    scene.step_unchecked(self.dt);
                     compare(&mut report, &scene, self.frames.get(k));
                 }
             }
@@ -778,7 +779,7 @@ impl Recording {
                 let model = RewardModel::of(self.profile);
                 let mut frame = 1;
                 for (k, &action) in self.actions.iter().enumerate() {
-                    let outcome = simulate_decision(
+                    let outcome = run_decision(
                         &mut scene,
                         action,
                         self.frames_per_decision,

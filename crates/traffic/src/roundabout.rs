@@ -12,7 +12,7 @@ use crate::TrafficError;
 use crate::lane::{Lane, LineType, Shape, lmap};
 use crate::network::{LaneIndex, RoadNetwork, Route};
 use crate::profile::{DriverParams, LinearParams, ParamBox, Profile};
-use crate::scene::{Scene, SceneRng, below, normal, unit};
+use crate::scene::{Scene, SceneRng, below, check_dt, normal, unit};
 use crate::vehicle::{Behavior, MetaAction, SpeedGrid, Vehicle};
 
 /// Simulation step: 15 Hz.
@@ -247,7 +247,24 @@ impl RewardModel {
 /// episode is terminal (ego crashed, or the decision counter — incremented *before* simulating —
 /// has reached `duration`, so the last decision simulates a single frame). Returns whether the
 /// episode is terminal (2018: crash or duration; 1.12.1: crash only — time-outs are truncations).
+///
+/// # Errors
+/// [`TrafficError::BadConfig`] naming `dt` unless it is finite and positive (checked once, before
+/// anything changes).
 pub fn simulate_decision(
+    scene: &mut Scene,
+    action: MetaAction,
+    frames: u32,
+    dt: f64,
+    duration: u32,
+    on_frame: impl FnMut(&Scene),
+) -> Result<bool, TrafficError> {
+    check_dt(dt)?;
+    Ok(run_decision(scene, action, frames, dt, duration, on_frame))
+}
+
+/// [`simulate_decision`] for a `dt` already checked (a constant, or a parsed recording's).
+pub(crate) fn run_decision(
     scene: &mut Scene,
     action: MetaAction,
     frames: u32,
@@ -264,7 +281,7 @@ pub fn simulate_decision(
                     scene.ego_act(action);
                 }
                 scene.act();
-                scene.step(dt);
+                scene.step_unchecked(dt);
                 on_frame(scene);
             }
             crashed(scene)
@@ -273,7 +290,7 @@ pub fn simulate_decision(
             scene.ego_act(action);
             for _ in 0..frames {
                 scene.act();
-                scene.step(dt);
+                scene.step_unchecked(dt);
                 on_frame(scene);
                 if crashed(scene) || scene.decisions >= duration {
                     break;
@@ -469,7 +486,7 @@ impl DeterministicMdp for Roundabout {
 
     fn step(&self, state: &mut Scene, action: MetaAction) -> Outcome {
         let terminal =
-            simulate_decision(state, action, FRAMES_PER_DECISION, DT, self.config.duration, |_| {});
+            run_decision(state, action, FRAMES_PER_DECISION, DT, self.config.duration, |_| {});
         Outcome { reward: self.reward.reward(state, action), terminal }
     }
 }
@@ -497,7 +514,10 @@ fn randomize_behavior(v: &mut Vehicle, profile: Profile, u: [f64; 6]) {
 
 impl Scene {
     /// The authors' route model `k` (M = 2): a copy in which every other vehicle's route is set
-    /// to branch `k` at its next intersection (0 = stay in the ring, 1 = take the exit).
+    /// to branch `k` at its next intersection (0 = stay in the ring, 1 = take the exit). `k` is
+    /// taken modulo the intersection's number of outgoing roads (highway-env's rule, see
+    /// [`RoadNetwork::set_route_at_intersection`]), so any `k` gives a scene that
+    /// [`Scene::validate`] accepts.
     #[must_use]
     pub fn with_route_branch(&self, branch: usize) -> Self {
         let mut s = self.clone();
@@ -526,8 +546,19 @@ impl Scene {
 
     /// The continuous nominal agent's model: a copy in which every linear vehicle's parameters
     /// are redrawn uniformly in `bounds`.
-    #[must_use]
-    pub fn with_resampled_behaviors(&self, rng: &mut SceneRng, bounds: &ParamBox) -> Self {
+    ///
+    /// # Errors
+    /// [`TrafficError::InvalidParameterBox`] if a component of `bounds` is not finite with
+    /// `lo <= hi` (the draws would give non-finite parameters, and then positions); `rng` is not
+    /// advanced then.
+    pub fn with_resampled_behaviors(
+        &self,
+        rng: &mut SceneRng,
+        bounds: &ParamBox,
+    ) -> Result<Self, TrafficError> {
+        if let Some((component, lo, hi)) = bounds.invalid_component() {
+            return Err(TrafficError::InvalidParameterBox { component, lo, hi });
+        }
         let mut s = self.clone();
         for v in s.vehicles_mut() {
             if let Behavior::Linear(_) = v.behavior {
@@ -535,7 +566,7 @@ impl Scene {
                 v.behavior = Behavior::Linear(bounds.at(u));
             }
         }
-        s
+        Ok(s)
     }
 
     /// The true parameters of each vehicle (for the oracle): `Some` for linear vehicles.

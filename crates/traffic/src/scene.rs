@@ -13,6 +13,11 @@ use crate::network::{LaneIndex, RoadNetwork};
 use crate::profile::{DriverParams, Profile};
 use crate::vehicle::{Behavior, LENGTH, MetaAction, SpeedGrid, Vehicle, WIDTH};
 
+/// The largest absolute position coordinate a scene accepts, in metres (a million kilometres:
+/// far beyond any road, and small enough that squared distances and the default timer
+/// `(x + y)·π` of [`Vehicle::new`] stay finite).
+pub const MAX_COORDINATE: f64 = 1e9;
+
 /// A traffic scene. Cloning copies the vehicles and the RNG and shares the network.
 #[derive(Clone, Debug)]
 pub struct Scene {
@@ -153,9 +158,10 @@ impl Scene {
     /// Checks what stepping the scene relies on (after changes through
     /// [`Scene::vehicles_mut`], for instance): every lane's speed limit is finite and
     /// non-negative, or none; and for every vehicle, its `lane`, `target_lane` and route steps are
-    /// of this network, its state (position, heading, speed, target speed, timer) and parameters
-    /// are finite, its acceleration bound is non-negative, and an ego's speed index is on the
-    /// grid. A scene that fails these may panic when stepped.
+    /// of this network, its position is within ±[`MAX_COORDINATE`] on both axes, its other state
+    /// (heading, speed, target speed, timer) and parameters are finite, its acceleration bound is
+    /// non-negative, and an ego's speed index is on the grid. A scene that fails these may panic
+    /// when stepped.
     ///
     /// # Errors
     /// The first failure: [`TrafficError::InvalidVehicle`] or, for a lane's speed limit,
@@ -207,9 +213,18 @@ impl Scene {
                 );
             }
         }
+        for (field, x) in [("position.x", v.position.x), ("position.y", v.position.y)] {
+            // Checked first: beyond the bound, the timer's (x + y)·π of `Vehicle::new` and the
+            // lane geometry's squared distances overflow, and the error would name those.
+            if !(x.is_finite() && x.abs() <= MAX_COORDINATE) {
+                return bad(
+                    field,
+                    x.to_string(),
+                    format!("a finite coordinate within ±{MAX_COORDINATE:e} m"),
+                );
+            }
+        }
         let state = [
-            ("position.x", v.position.x),
-            ("position.y", v.position.y),
             ("heading", v.heading),
             ("speed", v.speed),
             ("target_speed", v.target_speed),
@@ -293,7 +308,18 @@ impl Scene {
     /// `Road.step(dt)` in the profile's order: 1.12.1 steps every vehicle then checks pairs
     /// i < j with the swept SAT test; 2018 interleaves (vehicle i steps, then checks every other
     /// vehicle, stepped or not).
-    pub fn step(&mut self, dt: f64) {
+    ///
+    /// # Errors
+    /// [`TrafficError::BadConfig`] naming `dt` unless it is finite and positive; the scene is
+    /// not changed then.
+    pub fn step(&mut self, dt: f64) -> Result<(), TrafficError> {
+        check_dt(dt)?;
+        self.step_unchecked(dt);
+        Ok(())
+    }
+
+    /// [`Scene::step`] for a `dt` the caller has checked with [`check_dt`] (or a constant).
+    pub(crate) fn step_unchecked(&mut self, dt: f64) {
         match self.profile {
             Profile::V1_12 => {
                 // Kinematics, then the closest lanes: each vehicle's step reads only itself, so
@@ -865,6 +891,22 @@ fn mean(poly: &[DVec2; 4]) -> DVec2 {
     (poly[0] + poly[1] + poly[2] + poly[3]) / 4.0
 }
 
+/// Checks a simulation time step: finite and positive.
+///
+/// # Errors
+/// [`TrafficError::BadConfig`] naming `dt` and its value.
+pub(crate) fn check_dt(dt: f64) -> Result<(), TrafficError> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(())
+    } else {
+        Err(TrafficError::BadConfig {
+            field: "dt",
+            value: dt.to_string(),
+            expected: "a finite time step above 0 s",
+        })
+    }
+}
+
 /// 1.12.1 `handle_collisions`: coarse circle test, then the separating-axis test with swept
 /// displacement; impacts are applied at the next step (which also sets `crashed`), current
 /// overlaps crash both at once.
@@ -997,7 +1039,7 @@ mod tests {
                 scene.local_cache = [MemoEntry::EMPTY; CACHED_VEHICLES];
             }
             scene.act();
-            scene.step(crate::DT);
+            scene.step_unchecked(crate::DT);
             states.push(format!("{:?}", scene.vehicles()));
         }
         states

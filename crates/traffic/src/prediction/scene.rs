@@ -128,19 +128,12 @@ pub struct IntervalScene {
 }
 
 fn check_box(b: &ParamBox) -> Result<(), PredictionError> {
-    const NAMES: [&str; 5] = ["theta_a[0]", "theta_a[1]", "theta_a[2]", "theta_b[0]", "theta_b[1]"];
-    let lo = [b.lo.theta_a[0], b.lo.theta_a[1], b.lo.theta_a[2], b.lo.theta_b[0], b.lo.theta_b[1]];
-    let hi = [b.hi.theta_a[0], b.hi.theta_a[1], b.hi.theta_a[2], b.hi.theta_b[0], b.hi.theta_b[1]];
-    for k in 0..5 {
-        if !(lo[k].is_finite() && hi[k].is_finite() && lo[k] <= hi[k]) {
-            return Err(PredictionError::InvalidParameterBox {
-                component: NAMES[k],
-                lo: lo[k],
-                hi: hi[k],
-            });
+    match b.invalid_component() {
+        Some((component, lo, hi)) => {
+            Err(PredictionError::InvalidParameterBox { component, lo, hi })
         }
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// The most scenes [`IntervalScene::split_parameter`] returns.
@@ -673,7 +666,7 @@ impl IntervalScene {
             tr.heading = heading;
             tr.heading_monotone = monotone;
         }
-        self.nominal.step(dt);
+        self.nominal.step_unchecked(dt);
         if profile == Profile::V2018 {
             self.crashes_2018(agents, dt);
         }
@@ -989,7 +982,7 @@ impl IntervalScene {
             let v = &mut view.vehicles_mut()[i];
             v.step(dt, &net, profile);
         }
-        self.nominal.step(dt);
+        self.nominal.step_unchecked(dt);
     }
 
     fn collide(&mut self, dt: f64) {

@@ -135,7 +135,68 @@ mod scene_checks {
         // Nothing invalid was added, and the scene still steps.
         assert_eq!(scene.vehicles().len(), 1);
         scene.validate().expect("valid scene");
-        scene.step(1.0 / 15.0);
+        scene.step(1.0 / 15.0).expect("a valid time step");
+    }
+
+    #[test]
+    fn a_vehicle_too_far_away_is_named_by_its_position() {
+        let net = road(None);
+        let mut scene = Scene::new(net.clone(), Profile::V1_12, SpeedGrid::default(), 0);
+        // At x = 1e308 the default timer (x + y)·π overflows: the error must name the position.
+        for (x, y, field) in [
+            (1e308, 0.0, "position.x"),
+            (-2e9, 0.0, "position.x"),
+            (0.0, 1e300, "position.y"),
+            (f64::NAN, 0.0, "position.x"),
+            (0.0, f64::NEG_INFINITY, "position.y"),
+        ] {
+            let v = Vehicle::new(&net, Profile::V1_12, DVec2::new(x, y), 0.0, 10.0, Behavior::Idm);
+            let (index, f, value) = invalid(scene.push(v));
+            assert_eq!((index, f), (0, field), "({x}, {y})");
+            assert_eq!(value, if field == "position.x" { x } else { y }.to_string());
+            let message = scene.push(v).expect_err("far away").to_string();
+            assert!(message.contains("within ±1e9 m"), "{message}");
+        }
+        // At the bound itself, a vehicle is accepted.
+        let edge = Vehicle::new(
+            &net,
+            Profile::V1_12,
+            DVec2::new(traffic::MAX_COORDINATE, 0.0),
+            0.0,
+            10.0,
+            Behavior::Idm,
+        );
+        scene.push(edge).expect("on the bound");
+    }
+
+    #[test]
+    fn a_time_step_that_is_not_finite_and_positive_is_refused() {
+        let net = road(None);
+        let mut scene = Scene::new(net.clone(), Profile::V2018, SpeedGrid::default(), 0);
+        scene.push(car(&net, 10.0)).expect("a vehicle of the network");
+        let before = format!("{:?}", scene.vehicles());
+        for dt in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.1, 0.0, -0.0] {
+            let e = scene.step(dt).expect_err("bad dt");
+            assert!(
+                matches!(&e, TrafficError::BadConfig { field: "dt", value, .. } if *value == dt.to_string()),
+                "{e:?}"
+            );
+            assert!(e.to_string().contains(&format!("`dt` = {dt}")), "{e}");
+            let e = traffic::simulate_decision(
+                &mut scene,
+                traffic::MetaAction::Idle,
+                15,
+                dt,
+                u32::MAX,
+                |_| {},
+            )
+            .expect_err("bad dt");
+            assert!(matches!(e, TrafficError::BadConfig { field: "dt", .. }), "{e:?}");
+        }
+        assert_eq!(format!("{:?}", scene.vehicles()), before, "nothing moved");
+        assert_eq!(scene.decisions(), 0, "no decision counted");
+        scene.step(1.0 / 15.0).expect("a valid time step");
+        assert_ne!(format!("{:?}", scene.vehicles()), before);
     }
 
     #[test]

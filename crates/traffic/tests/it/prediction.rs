@@ -321,7 +321,7 @@ fn run_prepared(
         sample.ego_act(a);
         for (f, (frame, nominal_ego)) in frames.iter().enumerate() {
             sample.act();
-            sample.step(DT);
+            sample.step(DT).expect("a valid time step");
             // The ego is exact (its decisions read no other vehicle) until it crashes.
             let Some(nominal_ego) = nominal_ego else { return (tally, None) };
             if ego_crashed(&sample) {
@@ -520,7 +520,7 @@ fn lower_bound_sums(profile: Profile, seed: u64, gamma: f64) -> (f64, f64, usize
             sample.ego_act(a);
             for _ in 0..FRAMES_PER_DECISION {
                 sample.act();
-                sample.step(DT);
+                sample.step(DT).expect("a valid time step");
                 if profile == Profile::V2018 && ego_crashed(&sample) {
                     break;
                 }
@@ -765,7 +765,7 @@ fn sampled_hull_against_the_boxes() {
                         sample.ego_act(MetaAction::Idle);
                     }
                     sample.act();
-                    sample.step(DT);
+                    sample.step(DT).expect("a valid time step");
                     let Some(m) = marks.iter().position(|&m| m == frame) else { continue };
                     if ego_crashed(&sample) || sound[frame - 1].is_none() {
                         alive[m] = false;

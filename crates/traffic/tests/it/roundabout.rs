@@ -237,7 +237,7 @@ fn resampled_behaviours_stay_in_the_box_and_change() {
     let scene = env.reset(5);
     let bounds = ParamBox::nominal(Profile::V1_12);
     let mut rng = SceneRng::seed_from_u64(1);
-    let other = scene.with_resampled_behaviors(&mut rng, &bounds);
+    let other = scene.with_resampled_behaviors(&mut rng, &bounds).expect("a valid box");
     for (a, b) in other.true_parameters().iter().zip(scene.true_parameters()).skip(1) {
         let (a, b) = (a.unwrap(), b.unwrap());
         assert!(bounds.contains(&a));
@@ -247,6 +247,36 @@ fn resampled_behaviours_stay_in_the_box_and_change() {
     assert_eq!(other.vehicles()[1].position, scene.vehicles()[1].position);
     let nominal = scene.with_parameters(traffic::LinearParams::nominal(Profile::V1_12));
     assert!(nominal.vehicles()[1..].iter().all(|v| v.behavior == Behavior::Linear(traffic::LinearParams::nominal(Profile::V1_12))));
+}
+
+#[test]
+fn resampling_in_an_invalid_box_is_an_error() {
+    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).unwrap();
+    let scene = env.reset(5);
+    let nominal = ParamBox::nominal(Profile::V1_12);
+    let mut nan = nominal;
+    nan.lo.theta_a[1] = f64::NAN;
+    let mut reversed = nominal;
+    reversed.hi.theta_b[0] = reversed.lo.theta_b[0] - 1.0;
+    let mut infinite = nominal;
+    infinite.hi.theta_b[1] = f64::INFINITY;
+    for (bounds, component) in
+        [(nan, "theta_a[1]"), (reversed, "theta_b[0]"), (infinite, "theta_b[1]")]
+    {
+        let mut rng = SceneRng::seed_from_u64(1);
+        let e = scene.with_resampled_behaviors(&mut rng, &bounds).expect_err("invalid box");
+        assert!(
+            matches!(e, traffic::TrafficError::InvalidParameterBox { component: c, .. } if c == component),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains(component), "{e}");
+        // The stream is untouched: the next valid draw is the first one.
+        let first = scene.with_resampled_behaviors(&mut rng, &nominal).expect("valid");
+        let again = scene
+            .with_resampled_behaviors(&mut SceneRng::seed_from_u64(1), &nominal)
+            .expect("valid");
+        assert_eq!(first.true_parameters(), again.true_parameters());
+    }
 }
 
 #[test]
@@ -302,19 +332,19 @@ fn collisions_follow_each_profile() {
         let mut scene = Scene::new(net.clone(), profile, SpeedGrid::default(), 0);
         scene.push(make(10.0, 10.0)).expect("valid vehicle");
         scene.push(make(13.0, 5.0)).expect("valid vehicle");
-        scene.step(1.0 / 15.0);
+        scene.step(1.0 / 15.0).expect("a valid time step");
         assert!(scene.vehicles().iter().all(|v| v.crashed), "{profile:?}");
         // Closing in, 5.67 m apart after the step (beyond L, within the 1.12.1 sweep): 1.12.1
         // schedules impacts and marks the crash at the next step; 2018 sees no overlap.
         let mut scene = Scene::new(net.clone(), profile, SpeedGrid::default(), 0);
         scene.push(make(10.0, 20.0)).expect("valid vehicle");
         scene.push(make(17.0, 0.0)).expect("valid vehicle");
-        scene.step(1.0 / 15.0);
+        scene.step(1.0 / 15.0).expect("a valid time step");
         assert!(scene.vehicles().iter().all(|v| !v.crashed), "{profile:?}");
         match profile {
             Profile::V1_12 => {
                 assert!(scene.vehicles().iter().all(|v| v.impact.is_some()));
-                scene.step(1.0 / 15.0);
+                scene.step(1.0 / 15.0).expect("a valid time step");
                 // The impacts were applied (and crashed set); the pair may schedule new ones.
                 assert!(scene.vehicles().iter().all(|v| v.crashed));
             }
@@ -358,4 +388,43 @@ fn the_normalised_reward_keeps_1_12_crashes_during_lane_changes_in_the_unit_inte
     ego.behavior = Behavior::Ego { speed_index: 2 };
     assert!((reference.reward(&scene, MetaAction::Idle) - 1.0).abs() < 1e-12);
     assert!((normalised.reward(&scene, MetaAction::Idle) - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn every_route_branch_gives_a_valid_scene() {
+    // The exit roads have one lane, the ring two: a route's lane id on the ring must not be
+    // copied onto an exit (the scene would fail `validate`, and could not be stepped in general).
+    for profile in Profile::ALL {
+        let env = Roundabout::new(RoundaboutConfig::paper(profile)).unwrap();
+        for seed in 0..20 {
+            let scene = env.reset(seed);
+            assert!(
+                scene.vehicles().iter().all(|v| matches!(
+                    env.network().branches_at_next_intersection(&v.route),
+                    0 | 2
+                )),
+                "every intersection of the roundabout has two branches"
+            );
+            let mut rng = SceneRng::seed_from_u64(seed);
+            let random = scene.with_random_routes(&mut rng);
+            random.validate().unwrap_or_else(|e| panic!("{profile:?} seed {seed} random: {e}"));
+            for k in [0, 1, 2, 3, 99, usize::MAX] {
+                let s = scene.with_route_branch(k);
+                s.validate().unwrap_or_else(|e| panic!("{profile:?} seed {seed} branch {k}: {e}"));
+                let same = scene.with_route_branch(k % 2);
+                let routes =
+                    |s: &traffic::Scene| s.vehicles().iter().map(|v| v.route).collect::<Vec<_>>();
+                assert_eq!(routes(&s), routes(&same), "branch {k} is branch {}", k % 2);
+                // And it steps.
+                let mut stepped = s.clone();
+                for _ in 0..15 {
+                    stepped.act();
+                    stepped.step(0.1).expect("a valid time step");
+                }
+                stepped
+                    .validate()
+                    .unwrap_or_else(|e| panic!("{profile:?} seed {seed} branch {k} stepped: {e}"));
+            }
+        }
+    }
 }
