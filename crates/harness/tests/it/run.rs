@@ -122,6 +122,55 @@ fn a_run_writes_records_manifest_and_summaries_that_agree() {
     assert_eq!(md.lines().filter(|l| l.starts_with('|')).count(), 2 + 3);
 }
 
+#[test]
+fn json_floats_parse_to_the_nearest_double() {
+    // Numbers that serde_json's default parser reads one ulp off (found by the tests below,
+    // without serde_json's float_roundtrip feature); std's parser is correctly rounded.
+    for text in [
+        "0.9301025776503603",
+        "0.9134536512455549",
+        "0.9148288879695379",
+        "3.8254364754667396",
+        "1.0683103974837171e-252",
+    ] {
+        let exact: f64 = text.parse().expect("a number");
+        let json: f64 = serde_json::from_str(text).expect("a JSON number");
+        assert_eq!(json.to_bits(), exact.to_bits(), "{text}");
+        assert_eq!(serde_json::to_string(&exact).expect("serialises"), text);
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+
+    /// A record's floats (rewards, return, time) read back to the bit.
+    #[test]
+    fn records_round_trip_bit_for_bit(
+        rewards in proptest::collection::vec(proptest::num::f64::NORMAL | proptest::num::f64::SUBNORMAL | proptest::num::f64::ZERO, 1..12),
+        time in 0.0f64..1e4,
+    ) {
+        let record = harness::EpisodeRecord {
+            agent: "A".into(),
+            episode: 1,
+            seed: 2,
+            fingerprint: "0123456789abcdef".into(),
+            total_return: rewards.iter().sum(),
+            crashed: false,
+            decisions: rewards.len(),
+            planning_seconds: time,
+            rewards,
+        };
+        let back: harness::EpisodeRecord =
+            serde_json::from_str(&serde_json::to_string(&record).expect("serialises")).expect("parses");
+        let bits = |r: &harness::EpisodeRecord| {
+            let mut b: Vec<u64> = r.rewards.iter().map(|x| x.to_bits()).collect();
+            b.extend([r.total_return.to_bits(), r.planning_seconds.to_bits()]);
+            b
+        };
+        proptest::prop_assert_eq!(bits(&back), bits(&record));
+    }
+}
+
 /// Splits one CSV row (RFC 4180 quoting).
 fn split_csv(row: &str) -> Vec<String> {
     let mut cells = vec![String::new()];

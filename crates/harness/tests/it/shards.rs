@@ -27,6 +27,31 @@ fn two_merged_shards_equal_the_unsharded_run() {
     assert!(report.is_complete(), "{}", report.status());
     assert_eq!(report.recorded, 27);
     assert_eq!(sorted_records(&out), sorted_records(&whole));
+    // Bit for bit: the merged records file (re-serialised from parsed records) has the same lines
+    // as the unsharded run's (serialised from the runner's values), and the rewards read back are
+    // the runner's, to the bit.
+    let lines = |dir: &std::path::Path| {
+        let mut l: Vec<String> = read(&dir.join("records.jsonl")).lines().map(Into::into).collect();
+        l.sort();
+        l
+    };
+    let (merged, unsharded) = (lines(&out), lines(&whole));
+    assert_eq!(merged.len(), unsharded.len());
+    for (m, u) in merged.iter().zip(&unsharded) {
+        assert_eq!(m, u, "a merged record differs from the unsharded run's");
+    }
+    for record in sorted_records(&out) {
+        let agent = config.agent(&record.agent).expect("an agent of the config");
+        let episode = harness::Episode {
+            agent,
+            profile: agent.profile_or(config.experiment.profile),
+            index: record.episode,
+            seed: record.seed,
+            decisions: config.experiment.decisions,
+        };
+        let bits = |r: &[f64]| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&record.rewards), bits(&FakeRunner::outcome(&episode).rewards));
+    }
     for name in ["summary.md", "summary.csv", "summary.json", "returns.svg"] {
         assert_eq!(read(&out.join(name)), read(&whole.join(name)), "{name}");
     }
