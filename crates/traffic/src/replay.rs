@@ -40,6 +40,10 @@ pub struct RecordedState {
     pub crashed: bool,
     /// Closest lane.
     pub lane: LaneIndex,
+    /// The pending collision displacement (1.12.1's `Vehicle.impact`, applied at the next step):
+    /// `None` when the record has no `impact` key (not compared), `Some(None)` when no impact is
+    /// pending, `Some(Some(d))` for a pending displacement `d`.
+    pub impact: Option<Option<DVec2>>,
 }
 
 /// A parsed recording.
@@ -80,13 +84,16 @@ pub struct StateErrors {
     pub heading: f64,
     /// Speed, m/s.
     pub speed: f64,
+    /// Pending impact displacement, m (either component; only where the recording and the replay
+    /// both have an impact pending).
+    pub impact: f64,
 }
 
 impl StateErrors {
-    /// The largest of the four (NaN if any is NaN).
+    /// The largest of the five (NaN if any is NaN).
     #[must_use]
     pub fn max(&self) -> f64 {
-        worse(worse(self.x, self.y), worse(self.heading, self.speed))
+        worse(worse(worse(self.x, self.y), worse(self.heading, self.speed)), self.impact)
     }
 }
 
@@ -121,6 +128,9 @@ pub struct ReplayReport {
     pub lane_mismatches: usize,
     /// Vehicle-frames whose crash flag differs.
     pub crash_mismatches: usize,
+    /// Vehicle-frames whose recorded `impact` is pending where the replay's is not, or the
+    /// other way round (records without the key are not compared).
+    pub impact_mismatches: usize,
     /// Rewards compared.
     pub rewards: usize,
     /// Rewards in the recording.
@@ -142,6 +152,7 @@ impl ReplayReport {
             && self.max_reward_error <= tolerance
             && self.lane_mismatches == 0
             && self.crash_mismatches == 0
+            && self.impact_mismatches == 0
             && self.vehicle_count_mismatches == 0
     }
 }
@@ -196,6 +207,20 @@ impl Ctx<'_> {
             return Err(self.bad(&p, format!("expected 2 numbers, found {}", a.len())));
         }
         Ok(DVec2::new(self.f64(&a[0], &format!("{p}[0]"))?, self.f64(&a[1], &format!("{p}[1]"))?))
+    }
+
+    /// An optional `[dx, dy]`: `None` when `key` is absent, `Some(None)` when it is null.
+    fn opt_vec2(
+        &self,
+        v: &Value,
+        path: &str,
+        key: &str,
+    ) -> Result<Option<Option<DVec2>>, TrafficError> {
+        match v.get(key) {
+            None => Ok(None),
+            Some(Value::Null) => Ok(Some(None)),
+            Some(_) => self.vec2(v, path, key).map(|d| Some(Some(d))),
+        }
     }
 
     fn floats<const N: usize>(&self, v: &Value, path: &str) -> Result<[f64; N], TrafficError> {
@@ -537,7 +562,7 @@ fn parse_initial(
             steering: ctx.opt_num(v, &path, "steering")?.unwrap_or(0.0),
             acceleration: ctx.opt_num(v, &path, "acceleration")?.unwrap_or(0.0),
             crashed: ctx.boolean(v, &path, "crashed")?,
-            impact: None,
+            impact: ctx.opt_vec2(v, &path, "impact")?.flatten(),
             lane,
             target_lane,
             target_speed: ctx.num(v, &path, "target_speed")?,
@@ -570,6 +595,7 @@ fn parse_state(
         speed: ctx.num(v, path, "speed")?,
         crashed: ctx.boolean(v, path, "crashed")?,
         lane: ctx.lane_index(net, ctx.get(v, path, "lane_index")?, &join(path, "lane_index"))?,
+        impact: ctx.opt_vec2(v, path, "impact")?,
     })
 }
 
@@ -760,6 +786,7 @@ impl Recording {
             max_error: StateErrors::default(),
             lane_mismatches: 0,
             crash_mismatches: 0,
+            impact_mismatches: 0,
             rewards: 0,
             recorded_rewards: self.rewards.len(),
             max_reward_error: 0.0,
@@ -831,6 +858,15 @@ fn compare(report: &mut ReplayReport, scene: &Scene, expected: Option<&Vec<Recor
         }
         if v.crashed != e.crashed {
             report.crash_mismatches += 1;
+        }
+        match (v.impact, e.impact) {
+            (_, None) | (None, Some(None)) => {}
+            (Some(a), Some(Some(b))) => {
+                let d = worse((a.x - b.x).abs(), (a.y - b.y).abs());
+                err.impact = worse(err.impact, d);
+                worst = worse(worst, d);
+            }
+            (Some(_), Some(None)) | (None, Some(Some(_))) => report.impact_mismatches += 1,
         }
     }
     if (worst > 1e-6 || worst.is_nan()) && report.first_divergent_frame.is_none() {

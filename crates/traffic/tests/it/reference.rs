@@ -110,3 +110,147 @@ fn a_circular_lane_with_a_huge_phase_replays_promptly() {
         assert!(took.as_secs_f64() < 1.0, "end_phase {end_phase}: {took:?}, {result:?}");
     }
 }
+
+mod impacts {
+    use std::sync::Arc;
+
+    use glam::DVec2;
+    use serde_json::{Value, json};
+    use traffic::{Behavior, Profile, RoadNetwork, Scene, SpeedGrid, Vehicle, replay_text};
+
+    /// A vehicle state in the recording schema (`vehicle_state`), with its pending impact.
+    fn state(net: &RoadNetwork, v: &Vehicle) -> Value {
+        let lane = |ix| {
+            let (from, to, id) = net.describe(ix);
+            json!([from, to, id])
+        };
+        json!({
+            "x": v.position.x, "y": v.position.y, "heading": v.heading, "speed": v.speed,
+            "crashed": v.crashed, "lane_index": lane(v.lane),
+            "target_lane_index": lane(v.target_lane), "target_speed": v.target_speed,
+            "timer": v.timer, "steering": v.steering, "acceleration": v.acceleration,
+            "impact": v.impact.map(|d| [d.x, d.y]),
+        })
+    }
+
+    /// A 1.12.1 straight-road scene in which the second step leaves an impact pending: a fast
+    /// car runs into a slow one. Returns the scene just after that step.
+    fn scene_with_a_pending_impact() -> Scene {
+        let net = Arc::new(RoadNetwork::straight_road(1, 1000.0, Some(30.0)));
+        let mut scene = Scene::new(net.clone(), Profile::V1_12, SpeedGrid::default(), 0);
+        for (x, speed) in [(20.0, 25.0), (29.0, 2.0)] {
+            let v =
+                Vehicle::new(&net, Profile::V1_12, DVec2::new(x, 0.0), 0.0, speed, Behavior::Idm);
+            scene.push(v).expect("a vehicle of the road");
+        }
+        for _ in 0..30 {
+            scene.act();
+            scene.step(1.0 / 15.0).expect("a valid time step");
+            if scene.vehicles().iter().any(|v| v.impact.is_some()) {
+                return scene;
+            }
+        }
+        panic!("no collision in 2 s")
+    }
+
+    /// The recording of `frames` frames from `start` (frame 0 = `start`), in the schema.
+    fn recording(start: &Scene, frames: usize) -> Value {
+        let net = start.network().clone();
+        let initial: Vec<Value> = start
+            .vehicles()
+            .iter()
+            .map(|v| {
+                let mut s = state(&net, v);
+                let p = &v.params;
+                s["params"] = json!({
+                    "class": "IDMVehicle", "DELTA": p.delta, "COMFORT_ACC_MAX": p.comfort_acc_max,
+                    "COMFORT_ACC_MIN": p.comfort_acc_min, "ACC_MAX": p.acc_max,
+                    "DISTANCE_WANTED": p.distance_wanted, "TIME_WANTED": p.time_wanted,
+                    "POLITENESS": p.politeness,
+                    "LANE_CHANGE_MIN_ACC_GAIN": p.lane_change_min_acc_gain,
+                    "LANE_CHANGE_MAX_BRAKING_IMPOSED": p.lane_change_max_braking_imposed,
+                    "LANE_CHANGE_DELAY": p.lane_change_delay,
+                    "enable_lane_change": v.enable_lane_change,
+                });
+                s
+            })
+            .collect();
+        let mut scene = start.clone();
+        let mut out = Vec::new();
+        for k in 0..=frames {
+            if k > 0 {
+                scene.act();
+                scene.step(1.0 / 15.0).expect("a valid time step");
+            }
+            let vehicles: Vec<Value> = scene.vehicles().iter().map(|v| state(&net, v)).collect();
+            out.push(json!({ "t": k as f64 / 15.0, "vehicles": vehicles }));
+        }
+        json!({
+            "name": "pending-impact",
+            "versions": { "highway-env": "1.12.1" },
+            "road": [{
+                "index": ["0", "1", 0], "kind": "straight", "width": 4.0, "speed_limit": 30.0,
+                "start": [0.0, 0.0], "end": [1000.0, 0.0],
+            }],
+            "initial": initial,
+            "dt": 1.0 / 15.0,
+            "frames": out,
+        })
+    }
+
+    #[test]
+    fn a_pending_impact_round_trips_through_a_recording() {
+        let start = scene_with_a_pending_impact();
+        let json = recording(&start, 10);
+        let text = json.to_string();
+        // Parsed back: the pending impacts are the scene's, to the bit.
+        let parsed = traffic::Recording::parse("impact.json", &text, None).expect("parses");
+        let impacts = |s: &Scene| {
+            s.vehicles()
+                .iter()
+                .map(|v| v.impact.map(|d| (d.x.to_bits(), d.y.to_bits())))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(impacts(&parsed.scene), impacts(&start));
+        assert!(impacts(&start).iter().any(Option::is_some));
+        // Frame 0 records them too.
+        let recorded: Vec<_> = parsed.frames[0].iter().map(|s| s.impact).collect();
+        let expected: Vec<_> = start.vehicles().iter().map(|v| Some(v.impact)).collect();
+        assert_eq!(recorded, expected);
+        // The replay applies them at the first step and matches every frame exactly.
+        let report = parsed.replay();
+        assert!(report.passes(0.0), "{report:?}");
+        assert_eq!(report.impact_mismatches, 0);
+
+        // Without the initial impact the replay diverges at frame 1.
+        let mut without = json.clone();
+        for v in without["initial"].as_array_mut().expect("initial") {
+            v.as_object_mut().expect("object").remove("impact");
+        }
+        let report = replay_text("no-impact.json", &without.to_string(), None).expect("parses");
+        assert_eq!(report.first_divergent_frame, Some(1), "{report:?}");
+        assert!(!report.passes(1e-6));
+
+        // A frame that records no pending impact where the replay has one is a mismatch, and
+        // frames without the key are not compared.
+        let mut wrong = json.clone();
+        for v in wrong["frames"][0]["vehicles"].as_array_mut().expect("vehicles") {
+            v["impact"] = Value::Null;
+        }
+        let report = replay_text("wrong.json", &wrong.to_string(), None).expect("parses");
+        assert!(report.impact_mismatches > 0 && !report.passes(1e-6), "{report:?}");
+        let mut unrecorded = json;
+        for f in unrecorded["frames"].as_array_mut().expect("frames") {
+            for v in f["vehicles"].as_array_mut().expect("vehicles") {
+                v.as_object_mut().expect("object").remove("impact");
+            }
+        }
+        let report = replay_text("unrecorded.json", &unrecorded.to_string(), None).expect("parses");
+        assert!(report.passes(0.0), "{report:?}");
+
+        // A malformed impact names its field.
+        let bad = text.replacen("\"impact\":[", "\"impact\":[\"x\",", 1);
+        let e = replay_text("bad.json", &bad, None).expect_err("bad impact");
+        assert!(e.to_string().contains("impact"), "{e}");
+    }
+}
