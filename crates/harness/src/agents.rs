@@ -270,7 +270,8 @@ impl Agent {
     /// [`Agent::models`] and [`Agent::interval_state`] then show what the planner was given.
     ///
     /// # Errors
-    /// [`AgentError::Plan`], [`AgentError::Prediction`] or [`AgentError::Irc`].
+    /// [`AgentError::Plan`], [`AgentError::Prediction`], [`AgentError::Irc`], or
+    /// [`AgentError::Traffic`] for an invalid behaviour box.
     pub fn decide(&mut self, scene: &Scene) -> Result<Plan, AgentError> {
         self.models.clear();
         self.states.clear();
@@ -282,15 +283,15 @@ impl Agent {
             }
             ModelSet::RandomBehaviour => {
                 self.models
-                    .push(scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box));
+                    .push(scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box)?);
             }
             ModelSet::RandomRoutesAndBehaviour => {
                 let routes = scene.with_random_routes(&mut self.rng);
                 self.models
-                    .push(routes.with_resampled_behaviors(&mut self.rng, &self.behaviour_box));
+                    .push(routes.with_resampled_behaviors(&mut self.rng, &self.behaviour_box)?);
             }
             ModelSet::RouteBranchesRandomBehaviour => {
-                let drawn = scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box);
+                let drawn = scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box)?;
                 self.models.extend([drawn.with_route_branch(0), drawn.with_route_branch(1)]);
             }
             // The interval agents' point scenes (below) are not models of a point planner.
@@ -423,6 +424,8 @@ pub fn render_episode(ep: &Episode<'_>) -> Result<String, AgentError> {
     let mut panels = Vec::new();
     let duration =
         u32::try_from(ep.decisions).map_err(|_| AgentError::TooManyDecisions(ep.decisions))?;
+    // The first error of a plan's simulation (the observer itself cannot return one).
+    let mut failure: Option<TrafficError> = None;
     let outcome = RoundaboutRunner.run_observed(ep, |view| {
         let mut overlay =
             Overlay { title: format!("decision {}", view.index + 1), ..Overlay::default() };
@@ -443,15 +446,23 @@ pub fn render_episode(ep: &Episode<'_>) -> Result<String, AgentError> {
         } else if let Some(model) = view.models.first() {
             let mut s = model.clone();
             for &a in view.plan {
-                simulate_decision(&mut s, a, FRAMES_PER_DECISION, DT, duration, |s| {
-                    if let Some(ego) = s.ego() {
-                        overlay.plan.push(ego.position);
-                    }
-                });
+                let simulated =
+                    simulate_decision(&mut s, a, FRAMES_PER_DECISION, DT, duration, |s| {
+                        if let Some(ego) = s.ego() {
+                            overlay.plan.push(ego.position);
+                        }
+                    });
+                if let Err(e) = simulated {
+                    failure.get_or_insert(e);
+                    break;
+                }
             }
         }
         panels.push((view.scene.clone(), overlay));
     })?;
+    if let Some(e) = failure {
+        return Err(e.into());
+    }
     let title = format!(
         "{}: episode {} (seed {}), return {:.2}{}",
         ep.agent.name,

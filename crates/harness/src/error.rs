@@ -29,13 +29,13 @@ pub enum ConfigError {
         /// The offending seed.
         seed: u64,
     },
-    /// A count above what one run can hold: episodes, decisions per episode, or a planner's
-    /// expansions per decision (each expansion stores one state per action and model).
+    /// A count above what one run can hold: episodes or decisions per episode (a budget too
+    /// large is [`ConfigError::BudgetTooLarge`]).
     #[error("{key} = {value}: expected at most {max} ({why})")]
     TooLarge {
-        /// The key (`experiment.episodes`, `experiment.decisions` or `agent "A".budget`).
+        /// The key (`experiment.episodes` or `experiment.decisions`).
         key: String,
-        /// The value given (for a budget, the expansions it converts to).
+        /// The value given.
         value: u64,
         /// The largest accepted value.
         max: u64,
@@ -101,8 +101,12 @@ pub enum ConfigError {
     /// `experiment.decisions = 0`.
     #[error("experiment.decisions = 0: an episode needs at least one decision")]
     ZeroDecisions,
-    /// An empty name, or a name with control characters.
-    #[error("{key} = {value:?}: expected a non-empty name without control characters")]
+    /// An empty name, a name with control characters, or one with leading or trailing
+    /// whitespace.
+    #[error(
+        "{key} = {value:?}: expected a non-empty name without control characters or leading or \
+         trailing whitespace"
+    )]
     InvalidName {
         /// The key (`experiment.name` or `agent.name`).
         key: String,
@@ -193,6 +197,26 @@ pub enum ConfigError {
         /// Actions per expansion in the authors' convention.
         actions: u64,
     },
+    /// A budget that converts to more than [`crate::MAX_EXPANSIONS`] expansions per decision.
+    #[error(
+        "agent {agent:?}.budget = {budget} (budget_unit = {unit:?}, {expansions} expansions per \
+         decision): expected at most {max_budget} in that unit ({max_expansions} expansions per \
+         decision; the tree keeps a state per action and model of each)"
+    )]
+    BudgetTooLarge {
+        /// The agent.
+        agent: String,
+        /// The budget as written in the config.
+        budget: u64,
+        /// Its unit's config name (`authors` or `expansions`).
+        unit: &'static str,
+        /// The expansions per decision it converts to.
+        expansions: u64,
+        /// The largest budget accepted in that unit.
+        max_budget: u64,
+        /// [`crate::MAX_EXPANSIONS`].
+        max_expansions: u64,
+    },
     /// A discount factor outside the open interval (0, 1), or NaN.
     #[error(
         "agent {agent:?}.gamma = {gamma}: expected a discount factor in the open interval (0, 1)"
@@ -255,6 +279,14 @@ pub enum HarnessError {
     /// `threads = 0`.
     #[error("threads = 0: expected at least one worker thread")]
     ZeroThreads,
+    /// More worker threads than [`crate::MAX_THREADS`].
+    #[error("threads = {threads}: expected at most {max} worker threads")]
+    TooManyThreads {
+        /// The requested count.
+        threads: usize,
+        /// The largest accepted count ([`crate::MAX_THREADS`]).
+        max: usize,
+    },
     /// rayon could not build the thread pool.
     #[error("could not build a pool of {threads} threads: {message}")]
     ThreadPool {
@@ -301,8 +333,20 @@ pub enum HarnessError {
     FolderLocked {
         /// The output folder.
         dir: PathBuf,
-        /// The process id in the lock file (0 if unreadable).
+        /// The process id in the lock file.
         pid: u32,
+    },
+    /// `run.lock` exists but does not hold a process id (empty, or not a number).
+    #[error(
+        "{}: run.lock holds \"{content}\", not the process id of a run: if no run is active, \
+         remove run.lock",
+        dir.display()
+    )]
+    InvalidLock {
+        /// The output folder.
+        dir: PathBuf,
+        /// The start of the lock file's text (at most 40 characters, escaped).
+        content: String,
     },
     /// `records.jsonl` exists but `run.json` does not.
     #[error(
@@ -330,6 +374,22 @@ pub enum HarnessError {
         line: usize,
         /// What is wrong.
         message: String,
+    },
+    /// A record of a records file was written under another config than the run's.
+    #[error(
+        "{}:{line}: record written under config fingerprint {found}, but this run's config has \
+         fingerprint {expected}: it belongs to another run",
+        path.display()
+    )]
+    RecordFingerprintMismatch {
+        /// The records file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// The run's config fingerprint.
+        expected: String,
+        /// The fingerprint in the record.
+        found: String,
     },
     /// The same (agent, episode) pair is recorded twice with different outcomes.
     #[error(

@@ -100,10 +100,24 @@ pub enum Progress {
     Hidden,
 }
 
+/// The most worker threads a run accepts ([`RunOptions::threads`], `--threads`). Episodes are
+/// CPU-bound, so threads beyond the cores only add memory and scheduling; the cap keeps a typo
+/// such as `--threads 100000` from spawning a hundred thousand threads.
+pub const MAX_THREADS: usize = 1024;
+
+/// Checks a worker-thread count: 1 to [`MAX_THREADS`].
+pub(crate) fn check_threads(threads: usize) -> Result<(), HarnessError> {
+    match threads {
+        0 => Err(HarnessError::ZeroThreads),
+        t if t > MAX_THREADS => Err(HarnessError::TooManyThreads { threads: t, max: MAX_THREADS }),
+        _ => Ok(()),
+    }
+}
+
 /// How to run (not part of the config: it does not change any result).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RunOptions {
-    /// Worker threads of the run's own rayon pool (at least 1).
+    /// Worker threads of the run's own rayon pool, 1 to [`MAX_THREADS`].
     pub threads: usize,
     /// Which episodes to run.
     pub shard: Shard,
@@ -112,10 +126,12 @@ pub struct RunOptions {
 }
 
 impl Default for RunOptions {
-    /// All available cores, the whole experiment, automatic progress.
+    /// All available cores (at most [`MAX_THREADS`]), the whole experiment, automatic progress.
     fn default() -> Self {
         Self {
-            threads: std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
+            threads: std::thread::available_parallelism()
+                .map_or(1, std::num::NonZero::get)
+                .min(MAX_THREADS),
             shard: Shard::ALL,
             progress: Progress::Auto,
         }
@@ -186,7 +202,8 @@ struct FolderLock {
 impl FolderLock {
     fn acquire(dir: &Path) -> Result<Self, HarnessError> {
         let path = dir.join(LOCK_FILE);
-        for _ in 0..3 {
+        let mut last_pid = None;
+        for attempt in 0..3 {
             match OpenOptions::new().write(true).create_new(true).open(&path) {
                 Ok(mut file) => {
                     file.write_all(format!("{}\n", std::process::id()).as_bytes())
@@ -194,12 +211,26 @@ impl FolderLock {
                     return Ok(Self { path });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let pid = std::fs::read_to_string(&path)
-                        .ok()
-                        .and_then(|t| t.trim().parse::<u32>().ok())
-                        .unwrap_or(0);
-                    let dead = pid != 0
-                        && pid != std::process::id()
+                    let bytes = match std::fs::read(&path) {
+                        Ok(b) => b,
+                        // Released between our open and our read: try again.
+                        Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+                        Err(e) => return Err(HarnessError::io(&path, e)),
+                    };
+                    let text = String::from_utf8_lossy(&bytes);
+                    let Some(pid) = text.trim().parse::<u32>().ok().filter(|&p| p != 0) else {
+                        if text.trim().is_empty() && attempt < 2 {
+                            // Just created by another run that has not written its id yet.
+                            std::thread::sleep(std::time::Duration::from_millis(50));
+                            continue;
+                        }
+                        return Err(HarnessError::InvalidLock {
+                            dir: dir.to_path_buf(),
+                            content: lock_excerpt(&text),
+                        });
+                    };
+                    last_pid = Some(pid);
+                    let dead = pid != std::process::id()
                         && Path::new("/proc/self").exists()
                         && !Path::new(&format!("/proc/{pid}")).exists();
                     if !dead {
@@ -211,8 +242,24 @@ impl FolderLock {
                 Err(e) => return Err(HarnessError::io(&path, e)),
             }
         }
-        Err(HarnessError::FolderLocked { dir: dir.to_path_buf(), pid: 0 })
+        // Three rounds lost to other runs taking the lock in between.
+        match last_pid {
+            Some(pid) => Err(HarnessError::FolderLocked { dir: dir.to_path_buf(), pid }),
+            None => {
+                Err(HarnessError::InvalidLock { dir: dir.to_path_buf(), content: String::new() })
+            }
+        }
     }
+}
+
+/// The start of a lock file's text for an error message: at most 40 characters, control
+/// characters escaped.
+fn lock_excerpt(text: &str) -> String {
+    let mut out: String = text.chars().take(40).flat_map(char::escape_debug).collect();
+    if text.chars().nth(40).is_some() {
+        out.push_str("...");
+    }
+    out
 }
 
 impl Drop for FolderLock {
@@ -313,7 +360,8 @@ fn finish(
 /// Runs the experiment `config` with `runner` into `out_dir`, resuming what is already there.
 ///
 /// * Writes `run.json` (the config's fingerprint and normalised TOML) on the first run; a later
-///   run into the same folder must have the same fingerprint.
+///   run into the same folder must have the same fingerprint, and so must every record already
+///   in `records.jsonl` ([`HarnessError::RecordFingerprintMismatch`] otherwise).
 /// * Reads `records.jsonl`, cuts away a truncated last line, and skips the (agent, episode)
 ///   pairs already recorded; runs the others of `options.shard` in parallel on a pool of
 ///   `options.threads` threads, appending one line per finished episode (flushed per line).
@@ -322,7 +370,8 @@ fn finish(
 ///   from the file, so a resumed run summarises exactly like an uninterrupted one.
 ///
 /// One run at a time per output folder: the run holds `run.lock` (see [`LOCK_FILE`]) and a
-/// second run into the folder fails with [`HarnessError::FolderLocked`]. To run shards in
+/// second run into the folder fails with [`HarnessError::FolderLocked`] (or
+/// [`HarnessError::InvalidLock`] if `run.lock` holds no process id). To run shards in
 /// parallel, give each its own folder and [`merge`] them.
 ///
 /// # Errors
@@ -336,13 +385,12 @@ pub fn run_experiment<R: EpisodeRunner>(
     options: &RunOptions,
 ) -> Result<RunReport, HarnessError> {
     config.validate()?;
-    if options.threads == 0 {
-        return Err(HarnessError::ZeroThreads);
-    }
+    check_threads(options.threads)?;
     std::fs::create_dir_all(out_dir).map_err(|e| HarnessError::io(out_dir, e))?;
     let _lock = FolderLock::acquire(out_dir)?;
     let loaded = open_output(out_dir, config)?;
     let reused = loaded.by_key.len();
+    let fingerprint = config.fingerprint();
     let e = &config.experiment;
     // Episode-major order, so that an interrupted run has every agent on its first episodes.
     let pending: Vec<(usize, u64)> = (0..e.episodes)
@@ -403,7 +451,7 @@ pub fn run_experiment<R: EpisodeRunner>(
                     message,
                 });
             }
-            writer.write(&EpisodeRecord::new(&agent.name, index, seed, outcome))?;
+            writer.write(&EpisodeRecord::new(&fingerprint, &agent.name, index, seed, outcome))?;
             bar.inc(1);
             Ok(())
         })
@@ -432,7 +480,8 @@ pub fn run_experiment<R: EpisodeRunner>(
 /// # Errors
 /// [`HarnessError::NothingToMerge`], [`HarnessError::MissingManifest`],
 /// [`HarnessError::MergeFingerprintMismatch`], [`HarnessError::ConflictingRecords`],
-/// [`HarnessError::OutputNotEmpty`], [`HarnessError::FolderLocked`], an invalid record or an
+/// [`HarnessError::OutputNotEmpty`], [`HarnessError::FolderLocked`],
+/// [`HarnessError::InvalidLock`], an invalid record or an
 /// I/O error.
 pub fn merge(inputs: &[PathBuf], out_dir: &Path) -> Result<RunReport, HarnessError> {
     let mut sources: Vec<(PathBuf, PathBuf)> = Vec::new(); // (folder, records file)

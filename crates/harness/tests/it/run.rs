@@ -34,6 +34,7 @@ fn a_run_writes_records_manifest_and_summaries_that_agree() {
                 "agent",
                 "episode",
                 "seed",
+                "fingerprint",
                 "return",
                 "crashed",
                 "decisions",
@@ -44,6 +45,7 @@ fn a_run_writes_records_manifest_and_summaries_that_agree() {
         let agent = obj["agent"].as_str().expect("agent is a string");
         let episode = obj["episode"].as_u64().expect("episode is an integer");
         assert_eq!(obj["seed"].as_u64(), Some(episode_seed(7, episode)));
+        assert_eq!(obj["fingerprint"].as_str(), Some(config.fingerprint().as_str()));
         let rewards: Vec<f64> = obj["rewards"]
             .as_array()
             .expect("array")
@@ -118,7 +120,55 @@ fn a_run_writes_records_manifest_and_summaries_that_agree() {
     assert!(md.contains("| 9.83 |") && md.contains("10.84 ± 0.16"), "{md}");
     assert!(table.contains("paper mean ± std") && table.contains("9.83"), "{table}");
     assert_eq!(md.lines().filter(|l| l.starts_with('|')).count(), 2 + 3);
-    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn json_floats_parse_to_the_nearest_double() {
+    // Numbers that serde_json's default parser reads one ulp off (found by the tests below,
+    // without serde_json's float_roundtrip feature); std's parser is correctly rounded.
+    for text in [
+        "0.9301025776503603",
+        "0.9134536512455549",
+        "0.9148288879695379",
+        "3.8254364754667396",
+        "1.0683103974837171e-252",
+    ] {
+        let exact: f64 = text.parse().expect("a number");
+        let json: f64 = serde_json::from_str(text).expect("a JSON number");
+        assert_eq!(json.to_bits(), exact.to_bits(), "{text}");
+        assert_eq!(serde_json::to_string(&exact).expect("serialises"), text);
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+
+    /// A record's floats (rewards, return, time) read back to the bit.
+    #[test]
+    fn records_round_trip_bit_for_bit(
+        rewards in proptest::collection::vec(proptest::num::f64::NORMAL | proptest::num::f64::SUBNORMAL | proptest::num::f64::ZERO, 1..12),
+        time in 0.0f64..1e4,
+    ) {
+        let record = harness::EpisodeRecord {
+            agent: "A".into(),
+            episode: 1,
+            seed: 2,
+            fingerprint: "0123456789abcdef".into(),
+            total_return: rewards.iter().sum(),
+            crashed: false,
+            decisions: rewards.len(),
+            planning_seconds: time,
+            rewards,
+        };
+        let back: harness::EpisodeRecord =
+            serde_json::from_str(&serde_json::to_string(&record).expect("serialises")).expect("parses");
+        let bits = |r: &harness::EpisodeRecord| {
+            let mut b: Vec<u64> = r.rewards.iter().map(|x| x.to_bits()).collect();
+            b.extend([r.total_return.to_bits(), r.planning_seconds.to_bits()]);
+            b
+        };
+        proptest::prop_assert_eq!(bits(&back), bits(&record));
+    }
 }
 
 /// Splits one CSV row (RFC 4180 quoting).
@@ -156,7 +206,6 @@ fn results_do_not_depend_on_the_thread_count() {
             read(&dir.join("summary.json")),
             read(&dir.join("returns.svg")),
         ));
-        std::fs::remove_dir_all(&dir).ok();
     }
     assert_eq!(outputs[0].0.len(), 30);
     assert_eq!(outputs[0], outputs[1]);
@@ -189,7 +238,6 @@ fn every_agent_faces_the_same_seeds_and_its_own_profile() {
             if name == "DROP" { harness::Profile::V1_12 } else { harness::Profile::V2018 };
         assert_eq!(*profile, expected);
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -210,7 +258,43 @@ fn resuming_with_another_config_names_both_fingerprints() {
         message.contains(&config.fingerprint()) && message.contains(&other.fingerprint()),
         "{message}"
     );
-    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn resuming_refuses_records_written_under_another_config() {
+    // Same agent names, episodes and seed; only one agent's γ differs, so the other run's records
+    // would pass every other check.
+    let config = small_config(3);
+    let mut other = config.clone();
+    other.agents[0].gamma = 0.95;
+    let (dir, foreign) = (temp_dir("mixed"), temp_dir("mixed-other"));
+    // Episodes 0 and 2 of this config; then a record of episode 1 from the other run, which
+    // nothing else would tell apart from one of this run.
+    let half = RunOptions { shard: "0/2".parse().expect("valid"), ..options(1) };
+    run_experiment(&config, &FakeRunner, &dir, &half).expect("run");
+    run_experiment(&other, &FakeRunner, &foreign, &options(1)).expect("run of the other config");
+    let own = read(&dir.join("records.jsonl"));
+    assert_eq!(own.lines().count(), 6);
+    let theirs = read(&foreign.join("records.jsonl"));
+    let line = theirs.lines().find(|l| l.contains("\"episode\":1,")).expect("episode 1");
+    std::fs::write(dir.join("records.jsonl"), format!("{own}{line}\n")).expect("write");
+    let e = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect_err("foreign record");
+    let HarnessError::RecordFingerprintMismatch { line: 7, expected, found, .. } = &e else {
+        panic!("{e:?}")
+    };
+    assert_eq!((expected.clone(), found.clone()), (config.fingerprint(), other.fingerprint()));
+    let message = e.to_string();
+    assert!(
+        message.contains(&config.fingerprint())
+            && message.contains(&other.fingerprint())
+            && message.contains(":7:"),
+        "{message}"
+    );
+    // The same for a merge of that folder and for a summary of it.
+    let e = harness::merge(&[dir.to_path_buf()], &temp_dir("mixed-merged")).expect_err("merge");
+    assert!(matches!(e, HarnessError::RecordFingerprintMismatch { line: 7, .. }), "{e:?}");
+    let e = summarize_dir(&dir).expect_err("summary");
+    assert!(matches!(e, HarnessError::RecordFingerprintMismatch { line: 7, .. }), "{e:?}");
 }
 
 #[test]
@@ -239,7 +323,6 @@ fn records_without_a_manifest_and_foreign_records_are_rejected() {
         assert!(matches!(&e, HarnessError::InvalidRecord { line: 10, .. }), "{e:?}");
         assert!(e.to_string().contains(needle) && e.to_string().contains(":10:"), "{e}");
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -275,6 +358,10 @@ fn runner_errors_bad_outcomes_shards_and_threads_are_reported() {
     let e = run_experiment(&config, &FakeRunner, &dir, &RunOptions { threads: 0, ..options(1) })
         .expect_err("0 threads");
     assert!(matches!(e, HarnessError::ZeroThreads), "{e:?}");
+    let many = RunOptions { threads: harness::MAX_THREADS + 1, ..options(1) };
+    let e = run_experiment(&config, &FakeRunner, &dir, &many).expect_err("too many threads");
+    assert!(matches!(e, HarnessError::TooManyThreads { threads: 1025, max: 1024 }), "{e:?}");
+    assert!(e.to_string().contains("threads = 1025: expected at most 1024"), "{e}");
     for bad in ["2/2", "3/1", "a/2", "1", "1/0", "-1/2", ""] {
         let e = bad.parse::<Shard>().expect_err("invalid shard");
         assert!(matches!(&e, HarnessError::InvalidShard { value } if value == bad), "{e:?}");
@@ -282,5 +369,4 @@ fn runner_errors_bad_outcomes_shards_and_threads_are_reported() {
     }
     assert!(matches!(Shard::new(2, 2), Err(HarnessError::InvalidShard { .. })));
     assert_eq!("1/3".parse::<Shard>().expect("valid").to_string(), "1/3");
-    std::fs::remove_dir_all(&dir).ok();
 }
