@@ -1,6 +1,7 @@
 //! Criterion benchmarks of the interval predictor on the roundabout (ego plus four linear
 //! vehicles): one frame and one decision (15 frames) of the interval scene, with the sound
-//! predictor and the compatibility observer, against the same steps of the point scene.
+//! predictor and the compatibility observer, against the same steps of the point scene; and
+//! one decision of a refined state (every vehicle's box split in two, 1 + 2n scenes).
 
 use std::hint::black_box;
 
@@ -56,6 +57,20 @@ fn steps(c: &mut Criterion) {
                 );
             });
         }
+        let mdp =
+            IntervalRoundabout::sound(env.clone(), ParamBox::nominal(profile)).expect("valid box");
+        let mut refined = mdp.refined_state(&scene).expect("refined state");
+        let tracked: Vec<usize> = refined.base().interval_vehicles().collect();
+        for j in tracked {
+            refined.refine_vehicle(j, 64).expect("refines");
+        }
+        c.bench_function(&format!("interval_refined_decision_{name}"), |b| {
+            b.iter_batched_ref(
+                || refined.clone(),
+                |s| black_box(mdp.predict_refined(s, black_box(MetaAction::Idle))),
+                BatchSize::SmallInput,
+            );
+        });
     }
 }
 
