@@ -1087,8 +1087,8 @@ fn in_box(b: &ParamBox, p: &LinearParams) -> bool {
         && (0..2).all(|k| b.lo.theta_b[k] <= p.theta_b[k] && p.theta_b[k] <= b.hi.theta_b[k])
 }
 
-/// What a refined run measured: (interval lower-bound sum, point return, pieces, piece-checks
-/// of the sample against the pieces holding its θ, the first failure).
+/// What a refined run measured: (interval lower-bound sum, point return, pieces, piece-frames
+/// of the sample checked against the pieces holding its θ, the first failure).
 struct RefinedRun {
     lower: f64,
     point: f64,
@@ -1100,7 +1100,9 @@ struct RefinedRun {
 /// Property 1 on a refined state: refined where the pieces report contacts along the actions
 /// (as the refining agent does, `rounds` times) and on `extra` random vehicles, then the
 /// discounted sum of the refined reward lower bounds against the point return of one sampled
-/// θ, with every piece whose box holds the sample checked to bound it after each decision.
+/// θ (vertices and interior points, per vehicle and component), with every piece whose box
+/// holds the sample checked to bound every vehicle at every frame of the 5 s, until the ego
+/// crashes.
 fn refined_run(profile: Profile, seed: u64, rounds: usize, extra: usize) -> RefinedRun {
     let gamma = 0.9;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005E_ED0F_AE1F);
@@ -1132,17 +1134,52 @@ fn refined_run(profile: Profile, seed: u64, rounds: usize, extra: usize) -> Refi
     let mut run =
         RefinedRun { lower: 0.0, point: 0.0, pieces: state.len(), checked: 0, failure: None };
     let (mut discount, mut interval_done, mut point_done) = (1.0, false, false);
+    let duration = env.config().duration;
     for &a in &actions {
+        // Every frame of the pieces that hold the sample's θ, stepped from the decision's start
+        // (before the refined state is), against the sample's frames.
+        // The bounds of frame f hold while no piece may have crashed the ego before it (a
+        // possible crash changes that piece's ego, and the refined state is terminal).
+        let mut piece_frames: Vec<(usize, Vec<Vec<StateBounds>>)> = Vec::new();
+        let mut valid = FRAMES_PER_DECISION as usize;
+        if !interval_done && !point_done {
+            for (k, piece) in state.scenes().enumerate() {
+                let holds = state.focus(k).is_none_or(|m| {
+                    piece.parameter_box(m).zip(thetas[m]).is_some_and(|(b, p)| in_box(&b, &p))
+                });
+                let mut s = piece.clone();
+                let (mut frames, mut frame) = (Vec::new(), 0);
+                s.step_decision_with(a, FRAMES_PER_DECISION, DT, duration, |s| {
+                    frame += 1;
+                    if holds {
+                        frames
+                            .push(tracked.iter().map(|&i| s.bounds(i).expect("bounds")).collect());
+                    }
+                    if s.possibly_crashed() {
+                        valid = valid.min(frame);
+                    }
+                });
+                if holds {
+                    piece_frames.push((k, frames));
+                }
+            }
+        }
         if !interval_done {
             let o = mdp.predict_refined(&mut state, a);
             run.lower += discount * o.reward_lower;
             interval_done = o.maybe_terminal;
         }
+        let mut sample_frames: Vec<Vec<Vehicle>> = Vec::new();
         if !point_done {
             sample.ego_act(a);
             for _ in 0..FRAMES_PER_DECISION {
                 sample.act();
                 sample.step(DT).expect("a valid time step");
+                if ego_crashed(&sample) {
+                    // (The bounds hold until the ego crashes: a terminal state.)
+                    break;
+                }
+                sample_frames.push(tracked.iter().map(|&i| sample.vehicles()[i]).collect());
                 if profile == Profile::V2018 && ego_crashed(&sample) {
                     break;
                 }
@@ -1151,25 +1188,17 @@ fn refined_run(profile: Profile, seed: u64, rounds: usize, extra: usize) -> Refi
             point_done = ego_crashed(&sample);
         }
         discount *= gamma;
-        if interval_done || point_done {
-            // (The bounds hold until a trajectory may have crashed.)
-            continue;
-        }
-        for (k, piece) in state.scenes().enumerate() {
-            let holds = state.focus(k).is_none_or(|m| {
-                piece.parameter_box(m).zip(thetas[m]).is_some_and(|(b, p)| in_box(&b, &p))
-            });
-            if !holds {
-                continue;
-            }
-            run.checked += 1;
-            for &i in &tracked {
-                let b = piece.bounds(i).expect("interval vehicle");
-                if !b.contains(&sample.vehicles()[i]) && run.failure.is_none() {
-                    run.failure = Some(format!(
-                        "{profile:?} seed {seed}: piece {k} (focus {:?}) misses vehicle {i}",
-                        state.focus(k)
-                    ));
+        for (k, frames) in &piece_frames {
+            for (f, (bounds, vehicles)) in frames.iter().zip(&sample_frames).take(valid).enumerate()
+            {
+                run.checked += 1;
+                for ((b, v), &i) in bounds.iter().zip(vehicles).zip(&tracked) {
+                    if !b.contains(v) && run.failure.is_none() {
+                        run.failure = Some(format!(
+                            "{profile:?} seed {seed}: piece {k} (focus {:?}) misses vehicle {i} at frame {f}",
+                            state.focus(*k)
+                        ));
+                    }
                 }
             }
         }
@@ -1178,7 +1207,7 @@ fn refined_run(profile: Profile, seed: u64, rounds: usize, extra: usize) -> Refi
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 10_000, ..ProptestConfig::default() })]
 
     /// Property 1 on refined states: the minimum over the pieces of the reward lower bounds,
     /// summed, never exceeds the point return of the same actions with any θ ∈ Θ, and every
@@ -1212,5 +1241,5 @@ fn refinement_happens_and_keeps_the_lower_bound() {
         }
     }
     assert_eq!(refined, 120, "every run refines at least one vehicle (the extra one)");
-    assert!(checked > 500, "{checked} piece-checks");
+    assert!(checked > 5000, "{checked} piece-frames checked");
 }
