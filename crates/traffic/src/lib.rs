@@ -21,7 +21,12 @@
 //!   authors' M = 2 route models), [`Scene::with_random_routes`] (the nominal agent),
 //!   [`Scene::with_resampled_behaviors`] and [`Scene::true_parameters`] (oracle);
 //! * **parity** — [`Recording`] / [`replay_text`]: parse a reference recording, replay it and
-//!   report the maximum errors ([`ReplayReport`]); `cargo xtask replay FILE...` wraps it.
+//!   report the maximum errors ([`ReplayReport`]); `cargo xtask replay FILE...` wraps it;
+//! * **interval prediction** — [`IntervalScene`]: the other vehicles bounded for every θ in a
+//!   box, by the sound predictor or highway-env's observers ([`Predictor`]);
+//!   [`IntervalRoundabout`] ([`IntervalRoundabout::sound`], [`IntervalRoundabout::authors`]):
+//!   one decision's reward lower bound, what IRC plans on; [`RefinedScene`]: per-vehicle
+//!   refinement of Θ, a reward bound that is the minimum over its pieces.
 //!
 //! # The two profiles
 //!
