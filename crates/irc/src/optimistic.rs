@@ -52,8 +52,9 @@ where
 /// Optimistic planning (OPD, Hren & Munos 2008) on the interval MDP, as a [`PolicySearch`].
 ///
 /// The returned policy is the planner's best action sequence (the max-u path), and its
-/// surrogate value is re-evaluated with [`evaluate`] so that it carries the downward rounding
-/// that makes Property 1 exact. The search owns its planner (hull type `H`, action type `A`),
+/// surrogate value (the minimum over the initial hulls) is re-evaluated with
+/// [`robust_value`](crate::robust_value), so that it carries the downward rounding that makes
+/// Property 1 exact. The search owns its planner (hull type `H`, action type `A`),
 /// so its tree's buffers are reused from one search to the next.
 pub struct OptimisticSearch<H, A> {
     planner: Planner<H, A>,
