@@ -1,4 +1,4 @@
-//! Planner settings: discount, budget, leaf-selection rule and terminal-leaf policy.
+//! Planner settings: discount, budget, leaf-selection rule and terminal rule.
 
 use crate::PlanError;
 
@@ -70,24 +70,54 @@ pub enum LeafSelection {
     Scan,
 }
 
-/// What to do with a leaf that is terminal in every model.
+/// How terminal states are treated: stepped again like any other (the authors' rule) or
+/// absorbing, and in the absorbing case whether a leaf terminal in every model is still expanded.
 ///
-/// In both cases a model is **absorbing** once terminal: the planner stops stepping it, and the
-/// rest of that path earns 0 under that model (its b-value carries no optimism bonus, exactly as
-/// in rl-agents, where `b = u` for a terminal leaf). This keeps u ≤ v ≤ b and the monotonicity
-/// of the paper's lemma true whatever rewards the MDP would report after a terminal state.
+/// In every mode a leaf's bound under a model whose last transition was terminal carries no
+/// optimism bonus (`b = u` for that model, as in rl-agents), and the action set of a node is
+/// the one its non-terminal models agree on (model 0's when every model is terminal there).
+///
+/// **Which properties hold.** Write `v` for the robust value of the best continuation when
+/// terminal states are absorbing (the rest of the path earns 0), and `v⁺` for the same when the
+/// MDP is stepped past terminal states and every reward counts.
+/// * [`Absorb`](Self::Absorb) and [`Skip`](Self::Skip): `u ≤ v ≤ b` at every node, u only grows
+///   and b only shrinks as the tree grows, and the regret bound of the crate docs holds.
+/// * [`Step`](Self::Step): `u ≤ v⁺` and `v ≤ b` at every node, and u only grows. But b is no
+///   upper bound of `v⁺` and can grow (a terminal leaf with b = u gets children that earn more),
+///   so the ordering `u ≤ v ≤ b` and the regret bound are lost: the values of a path that went
+///   through a crash keep adding the rewards the MDP reports after it.
+///
+/// Table 1 uses [`Step`](Self::Step), the default: the harness's agents are built with
+/// [`PlannerConfig::new`], and `Step` is what the authors' code (rl-agents, at paper time and at
+/// HEAD) does, so it is the rule under which the published numbers were produced.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum TerminalLeaves {
-    /// The authors' behaviour (rl-agents at paper time and at HEAD): a terminal leaf stays a
-    /// candidate and is expanded when its b = u is the largest, its children being terminal too
-    /// and worth the same. It spends expansions on a part of the tree whose value is already
-    /// known, but it is what the published numbers were produced with. The default.
+    /// The authors' rule (rl-agents): a terminal state is expanded like any other. A terminal leaf
+    /// stays a candidate and is expanded when its b = u is the largest; its children are stepped
+    /// by the MDP from the terminal state, whatever that returns, and earn their rewards (in
+    /// highway-env a crash persists, so each child earns the collision reward again: 0.2 per step
+    /// under the normalised roundabout reward, about 1.588 over 15 levels with γ = 0.9). In a node
+    /// that is terminal in some models only, those models are stepped too. The default.
     #[default]
-    Expand,
-    /// A leaf that is terminal in every model is never expanded (its value is exact). If every
-    /// leaf is closed, the planner stops before the budget is spent; [`crate::Decision`] reports
-    /// the expansions actually made. The regret bound still holds (see the crate docs).
+    Step,
+    /// A model is absorbing once terminal: it is not stepped again and the rest of the path earns
+    /// 0 under it. A leaf terminal in every model is still expanded when its b = u is the
+    /// largest, and its children repeat its value; this spends expansions on a part of the tree
+    /// whose value is already known.
+    Absorb,
+    /// Absorbing as [`Absorb`](Self::Absorb), and a leaf that is terminal in every model is never
+    /// expanded (its value is exact). If every leaf is closed, the planner stops before the
+    /// budget is spent; [`crate::Decision`] reports the expansions actually made.
     Skip,
+}
+
+impl TerminalLeaves {
+    /// Whether a model stops being stepped once terminal ([`Absorb`](Self::Absorb) and
+    /// [`Skip`](Self::Skip)).
+    #[must_use]
+    pub fn is_absorbing(self) -> bool {
+        !matches!(self, Self::Step)
+    }
 }
 
 /// The planner's settings.
@@ -99,13 +129,13 @@ pub struct PlannerConfig {
     pub budget: Budget,
     /// How the leaf to expand is found (both rules give the same tree).
     pub leaf_selection: LeafSelection,
-    /// What to do with leaves that are terminal in every model.
+    /// How terminal states are treated (stepped again or absorbing).
     pub terminal_leaves: TerminalLeaves,
 }
 
 impl PlannerConfig {
     /// Settings with the given discount and budget, a heap for leaf selection and the authors'
-    /// terminal-leaf behaviour.
+    /// terminal rule, [`TerminalLeaves::Step`].
     #[must_use]
     pub fn new(gamma: f64, budget: Budget) -> Self {
         Self {
@@ -123,7 +153,7 @@ impl PlannerConfig {
         self
     }
 
-    /// The same settings with another terminal-leaf policy.
+    /// The same settings with another terminal rule.
     #[must_use]
     pub fn with_terminal_leaves(mut self, terminal_leaves: TerminalLeaves) -> Self {
         self.terminal_leaves = terminal_leaves;

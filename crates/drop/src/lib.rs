@@ -21,12 +21,14 @@
 //! chosen after the action sequence is fixed, as in the robust objective
 //! `max_π min_m R^m_π`. Taking the min of per-model backed-up values instead (`min_m u^m_i`)
 //! is wrong (the paper's Remark; `tests/it/remark.rs` has the counterexample). With these
-//! values, `u_i ≤ v_i ≤ b_i` for every node, where `v_i` is the exact robust value of the best
-//! continuation of `i`; u only grows and b only shrinks as the tree grows.
+//! values and absorbing terminal states, `u_i ≤ v_i ≤ b_i` for every node, where `v_i` is the
+//! exact robust value of the best continuation of `i`; u only grows and b only shrinks as the
+//! tree grows (see [Terminal states](#terminal-states) for the authors' rule, the default).
 //!
 //! Each round expands the leaf with the largest robust b-value; when the budget is spent, the
-//! planner plays the root child with the largest robust u-value. Its simple regret
-//! `v − v_a` is at most `γ^{d_n} / (1 − γ)`, `d_n` the largest depth of an expanded node.
+//! planner plays the root child with the largest robust u-value. With absorbing terminals, its
+//! simple regret `v − v_a` is at most `γ^{d_n} / (1 − γ)`, `d_n` the largest depth of an
+//! expanded node.
 //!
 //! With M = 1 every min is over one value, and the planner is exactly OPD.
 //!
@@ -107,13 +109,22 @@
 //!
 //! # Terminal states
 //!
-//! A model is absorbing once terminal: it is not stepped further and earns nothing more, so a
-//! node terminal in a model gets no optimism bonus from it, and the ordering `u ≤ v ≤ b` holds
-//! whatever the MDP would report past a terminal state. A leaf terminal in every model is
-//! either still expanded when its b = u is the largest (the authors' behaviour,
-//! [`TerminalLeaves::Expand`], default) or never expanded ([`TerminalLeaves::Skip`]). The regret
-//! bound holds for both: if a closed leaf has the largest b, then the root's b equals its u and
-//! the returned action is exactly optimal.
+//! A node terminal in a model gets no optimism bonus from it (`b = u` under that model, as in
+//! rl-agents). What happens below it is [`TerminalLeaves`]:
+//!
+//! * [`TerminalLeaves::Step`] (default, the authors' rule and the one Table 1 uses): a terminal
+//!   state is expanded like any other. A terminal leaf with the largest b is expanded, its
+//!   children are stepped by the MDP from the terminal state and earn the rewards it reports.
+//!   Then `u ≤ v⁺` (the robust value when every reward past a terminal state counts), `v ≤ b`
+//!   (the robust value with absorbing terminals) and u only grows; b may grow, and `u ≤ v ≤ b`
+//!   and the regret bound no longer hold.
+//! * [`TerminalLeaves::Absorb`]: a model is absorbing once terminal, it is not stepped further
+//!   and earns nothing more, so `u ≤ v ≤ b` holds whatever the MDP would report past a terminal
+//!   state. A leaf terminal in every model is still expanded, its children repeating its value.
+//! * [`TerminalLeaves::Skip`]: absorbing, and a leaf terminal in every model is never expanded.
+//!
+//! The regret bound holds for both absorbing rules: if a closed leaf has the largest b, then
+//! the root's b equals its u and the returned action is exactly optimal.
 //!
 //! # Cost and memory
 //!

@@ -354,8 +354,8 @@ impl<S: Clone, A: Copy + Eq + std::fmt::Debug> Planner<S, A> {
             }
         }
         if reference.is_none() {
-            // Terminal in every model: absorbing, so the children only repeat this node's
-            // values. Their actions are model 0's; with none, the leaf is closed.
+            // Terminal in every model: the children's actions are model 0's; with none, the leaf
+            // is closed. (Absorbing, the children only repeat this node's values.)
             let state = self.arena.states[base].as_ref().expect(OPEN_LEAF);
             models[0].mdp.actions(state, &mut self.actions);
             if self.actions.is_empty() {
@@ -374,6 +374,7 @@ impl<S: Clone, A: Copy + Eq + std::fmt::Debug> Planner<S, A> {
         let discount = self::discount(gamma, depth);
         let bonus = self::discount(gamma, depth + 1) / (1.0 - gamma);
         let drop_closed_states = self.config.terminal_leaves == TerminalLeaves::Skip;
+        let absorbing = self.config.terminal_leaves.is_absorbing();
         let child_depth = self.arena.nodes[leaf].depth + 1;
         for (k, &action) in self.actions.iter().enumerate() {
             let last = k + 1 == k_count;
@@ -385,7 +386,7 @@ impl<S: Clone, A: Copy + Eq + std::fmt::Debug> Planner<S, A> {
                 // The last child takes the parent's state, which is no longer needed.
                 let mut state =
                     if last { self.arena.states[p].take() } else { self.arena.states[p].clone() };
-                let (sum, terminal) = if parent_terminal {
+                let (sum, terminal) = if parent_terminal && absorbing {
                     (parent_sum, true)
                 } else {
                     let s = state.as_mut().expect(OPEN_LEAF);
@@ -525,9 +526,11 @@ mod tests {
     }
 
     #[test]
-    fn terminal_children_keep_no_bonus_and_stop_earning() {
+    fn absorbed_terminal_children_keep_no_bonus_and_stop_earning() {
         let toy = Toy { pay: 1.0, horizon: 1 };
-        let mut p = planner(3);
+        let config = PlannerConfig::new(0.5, Budget::Expansions(3))
+            .with_terminal_leaves(TerminalLeaves::Absorb);
+        let mut p = Planner::new(config).expect("valid");
         p.plan(&[Model::new(&toy, &0)]).expect("plans");
         let tree = p.tree();
         for node in tree.nodes().skip(1) {
@@ -538,6 +541,23 @@ mod tests {
         let grandchildren: Vec<_> =
             tree.node(2).expect("child").children().map(|c| c.u()).collect();
         assert_eq!(grandchildren, [1.0, 1.0]);
+    }
+
+    #[test]
+    fn stepped_terminal_children_keep_no_bonus_and_earn_again() {
+        let toy = Toy { pay: 1.0, horizon: 1 };
+        let mut p = planner(2);
+        assert_eq!(p.config().terminal_leaves, TerminalLeaves::Step);
+        p.plan(&[Model::new(&toy, &0)]).expect("plans");
+        let tree = p.tree();
+        for node in tree.nodes().skip(1) {
+            assert!(node.is_terminal());
+            assert_eq!(node.u(), node.b());
+        }
+        // The best terminal leaf (u = 1) was stepped again: 1 + γ · 0.5 and 1 + γ · 1.
+        let grandchildren: Vec<_> =
+            tree.node(2).expect("child").children().map(|c| c.u()).collect();
+        assert_eq!(grandchildren, [1.25, 1.5]);
     }
 
     #[test]

@@ -2,8 +2,8 @@
 //!
 //! Node `i` has `M` per-model slots stored contiguously at `i * M .. (i + 1) * M` in flat
 //! vectors: the model's state (kept only while the node may still be expanded), the discounted
-//! reward sum along the path under that model, and whether the model has reached a terminal
-//! state on that path. The children of a node are created together and therefore occupy a
+//! reward sum along the path under that model, and whether the model is in a terminal state
+//! there (see [`crate::TerminalLeaves`]). The children of a node are created together and therefore occupy a
 //! contiguous index range, so a node stores only its first child and their number.
 
 /// Marks the root's missing parent.
@@ -27,7 +27,7 @@ pub(crate) struct Node<A> {
     pub(crate) b: f64,
     /// The action leading to this node; `None` for the root.
     pub(crate) action: Option<A>,
-    /// Terminal in every model.
+    /// Terminal in every model (see [`NodeRef::is_terminal`]).
     pub(crate) terminal: bool,
 }
 
@@ -125,7 +125,8 @@ impl<'p, A: Copy> Tree<'p, A> {
         (0..self.nodes.len()).map(move |index| NodeRef { tree, index })
     }
 
-    /// The leaves in index order: the authors' leaves list (for [`crate::TerminalLeaves::Expand`]).
+    /// The leaves in index order: the authors' leaves list (when no leaf is skipped, i.e. for
+    /// every rule but [`crate::TerminalLeaves::Skip`]).
     pub fn leaves(&self) -> impl Iterator<Item = NodeRef<'p, A>> + 'p {
         self.nodes().filter(NodeRef::is_leaf)
     }
@@ -179,7 +180,10 @@ impl<'p, A: Copy> NodeRef<'p, A> {
         self.raw().n_children == 0
     }
 
-    /// Whether every model has reached a terminal state on the path to this node.
+    /// Whether the node is terminal in every model: with absorbing terminals
+    /// ([`crate::TerminalLeaves::is_absorbing`]), every model has reached a terminal state on the
+    /// path to it; with [`crate::TerminalLeaves::Step`], every model's last transition, into this
+    /// node, was terminal.
     #[must_use]
     pub fn is_terminal(&self) -> bool {
         self.raw().terminal
@@ -192,8 +196,8 @@ impl<'p, A: Copy> NodeRef<'p, A> {
         (m < self.tree.models).then(|| self.tree.sums[self.index * self.tree.models + m])
     }
 
-    /// Whether model `m` has reached a terminal state on the path to this node (`None` if there
-    /// is no such model).
+    /// Whether the node is terminal in model `m`, in the sense of [`NodeRef::is_terminal`]
+    /// (`None` if there is no such model).
     #[must_use]
     pub fn model_terminal(&self, m: usize) -> Option<bool> {
         (m < self.tree.models).then(|| self.tree.terminal[self.index * self.tree.models + m])

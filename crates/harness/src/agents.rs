@@ -213,6 +213,9 @@ impl Agent {
     /// [`AgentError::Plan`] or [`AgentError::Prediction`] for an invalid configuration.
     pub fn new(ep: &Episode<'_>, env: &Roundabout) -> Result<Self, AgentError> {
         let expansions = usize::try_from(ep.agent.budget.expansions()).unwrap_or(usize::MAX);
+        // `PlannerConfig::new` has the authors' terminal rule (`TerminalLeaves::Step`: a crashed
+        // or timed-out copy is stepped again when expanded, as in rl-agents), so Table 1 runs
+        // under the rule of the paper's code; IRC's search below takes the same configuration.
         let planner =
             Planner::new(PlannerConfig::new(ep.agent.gamma, DropBudget::Expansions(expansions)))?;
         let behaviour_box = ParamBox::nominal(traffic_profile(ep.profile));

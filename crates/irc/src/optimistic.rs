@@ -2,14 +2,18 @@
 //!
 //! [`IntervalMdp`] views an [`IntervalSystem`] with finite actions as a deterministic MDP whose
 //! state is the predicted hull and whose reward is the reward lower bound over it. A
-//! possibly-terminal hull is terminal, and the planner treats terminal states as absorbing with
-//! zero reward, so every path's discounted sum is the surrogate value of that action sequence.
+//! possibly-terminal hull is terminal. With absorbing terminal states
+//! ([`TerminalLeaves::Absorb`], what [`OptimisticSearch::new`] uses) every path's discounted sum
+//! is the surrogate value of that action sequence. With the authors' rule
+//! ([`TerminalLeaves::Step`], the planner's default, which the harness's IRC agent uses as rl-agents
+//! does) a terminal hull is predicted further and its rewards still count, so path sums can exceed
+//! the surrogate; the returned [`SearchOutcome::surrogate`] is re-evaluated in either case.
 //! OPD on that MDP (the `drop` planner with one model) is then a policy search over open-loop
 //! sequences: its robust u-value at the root is the best surrogate value found. With several
 //! initial hulls (the pieces of the uncertainty), each hull is one of DROP's models, and the
 //! minimum over models of a path's discounted sum is the robust surrogate of that sequence.
 
-use drop::{Budget, Model, Planner, PlannerConfig};
+use drop::{Budget, Model, Planner, PlannerConfig, TerminalLeaves};
 use mdp::{DeterministicMdp, Outcome};
 
 use crate::{
@@ -60,12 +64,17 @@ pub struct OptimisticSearch<H, A> {
 }
 
 impl<H: Clone, A: Copy + Eq + std::fmt::Debug> OptimisticSearch<H, A> {
-    /// Optimistic planning with discount `gamma` and `expansions` node expansions.
+    /// Optimistic planning with discount `gamma`, `expansions` node expansions and absorbing
+    /// terminal states ([`TerminalLeaves::Absorb`]), so that the planner's path sums are
+    /// surrogate values.
     ///
     /// # Errors
     /// [`IrcError::Planner`] if `gamma` is outside (0, 1) or `expansions` is 0.
     pub fn new(gamma: f64, expansions: usize) -> Result<Self, IrcError> {
-        Self::with_config(PlannerConfig::new(gamma, Budget::Expansions(expansions)))
+        Self::with_config(
+            PlannerConfig::new(gamma, Budget::Expansions(expansions))
+                .with_terminal_leaves(TerminalLeaves::Absorb),
+        )
     }
 
     /// Optimistic planning with a full planner configuration (authors' budget, tie-breaking, …).

@@ -125,7 +125,11 @@ pub(crate) fn cases(max_models: usize, max_budget: usize) -> impl Strategy<Value
                 proptest::collection::vec(model, m),
                 prop_oneof![Just(0.5), Just(0.8), Just(0.9), 0.05..0.99f64],
                 1..=max_budget,
-                prop_oneof![Just(TerminalLeaves::Expand), Just(TerminalLeaves::Skip)],
+                prop_oneof![
+                    Just(TerminalLeaves::Step),
+                    Just(TerminalLeaves::Absorb),
+                    Just(TerminalLeaves::Skip)
+                ],
             )
                 .prop_map(move |(mdps, gamma, budget, terminal_leaves)| Case {
                     k,
@@ -138,12 +142,14 @@ pub(crate) fn cases(max_models: usize, max_budget: usize) -> impl Strategy<Value
         })
 }
 
-/// Per-model sums and terminal flags after following `path` from the root (absorbing terminals).
-fn follow(case: &Case, path: &[usize]) -> (Vec<Pos>, Vec<f64>, Vec<bool>) {
+/// Per-model sums and terminal flags after following `path` from the root, with absorbing
+/// terminals (a terminal model is not stepped again) or, if not `absorbing`, stepping every model
+/// at every step (the flag is then the last transition's).
+fn follow(case: &Case, path: &[usize], absorbing: bool) -> (Vec<Pos>, Vec<f64>, Vec<bool>) {
     let m = case.mdps.len();
     let (mut states, mut sums, mut terms) = (vec![ROOT.clone(); m], vec![0.0; m], vec![false; m]);
     for (t, &a) in path.iter().enumerate() {
-        advance(case, t, a, &mut states, &mut sums, &mut terms);
+        advance(case, t, a, &mut states, &mut sums, &mut terms, absorbing);
     }
     (states, sums, terms)
 }
@@ -155,10 +161,11 @@ fn advance(
     states: &mut [Pos],
     sums: &mut [f64],
     terms: &mut [bool],
+    absorbing: bool,
 ) {
     let discount = drop::discount(case.gamma, t);
     for (i, mdp) in case.mdps.iter().enumerate() {
-        if !terms[i] {
+        if !(terms[i] && absorbing) {
             let outcome = mdp.step(&mut states[i], a);
             sums[i] += discount * outcome.reward;
             terms[i] = outcome.terminal;
@@ -170,22 +177,38 @@ fn min(values: &[f64]) -> f64 {
     values.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
-/// The exact robust value of the node `path`: the max over all continuations of the min over
-/// models of the discounted return, by brute force over action sequences up to the horizon.
+/// The exact robust value `v` of the node `path` with absorbing terminals: the max over all
+/// continuations of the min over models of the discounted return, by brute force over action
+/// sequences up to the horizon.
 pub(crate) fn exact_value(case: &Case, path: &[usize]) -> f64 {
-    let (states, sums, terms) = follow(case, path);
-    best(case, path.len(), &states, &sums, &terms)
+    let (states, sums, terms) = follow(case, path, true);
+    best(case, path.len(), &states, &sums, &terms, true)
 }
 
-fn best(case: &Case, depth: usize, states: &[Pos], sums: &[f64], terms: &[bool]) -> f64 {
-    if depth >= case.horizon || terms.iter().all(|&t| t) {
+/// The exact robust value `v⁺` of the node `path` when every model is stepped past its terminal
+/// states and every reward counts ([`TerminalLeaves::Step`]'s sums). Past the horizon every
+/// transition pays 0, so the horizon still bounds the search.
+pub(crate) fn stepped_value(case: &Case, path: &[usize]) -> f64 {
+    let (states, sums, terms) = follow(case, path, false);
+    best(case, path.len(), &states, &sums, &terms, false)
+}
+
+fn best(
+    case: &Case,
+    depth: usize,
+    states: &[Pos],
+    sums: &[f64],
+    terms: &[bool],
+    absorbing: bool,
+) -> f64 {
+    if depth >= case.horizon || (absorbing && terms.iter().all(|&t| t)) {
         return min(sums);
     }
     (0..case.k)
         .map(|a| {
             let (mut s, mut u, mut t) = (states.to_vec(), sums.to_vec(), terms.to_vec());
-            advance(case, depth, a, &mut s, &mut u, &mut t);
-            best(case, depth + 1, &s, &u, &t)
+            advance(case, depth, a, &mut s, &mut u, &mut t, absorbing);
+            best(case, depth + 1, &s, &u, &t, absorbing)
         })
         .fold(f64::NEG_INFINITY, f64::max)
 }
@@ -207,8 +230,9 @@ pub(crate) struct Reference {
 /// order expanded, children appended in action order, and the first root action with the largest
 /// backed-up u returned (the u of a subtree is the max of its leaves' u).
 pub(crate) fn reference_plan(case: &Case) -> Reference {
+    let absorbing = case.terminal_leaves.is_absorbing();
     let values = |path: &[usize]| {
-        let (_, sums, terms) = follow(case, path);
+        let (_, sums, terms) = follow(case, path, absorbing);
         let bonus = drop::discount(case.gamma, path.len()) / (1.0 - case.gamma);
         let u = min(&sums);
         let b = min(&sums

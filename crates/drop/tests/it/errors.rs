@@ -1,6 +1,6 @@
 //! Every error a caller can cause is reported as a value naming what was wrong.
 
-use drop::{Budget, Model, PlanError, Planner, PlannerConfig, PlannerFor};
+use drop::{Budget, Model, PlanError, Planner, PlannerConfig, PlannerFor, TerminalLeaves};
 use mdp::{DeterministicMdp, Outcome};
 
 /// Offers `shallow` actions above `switch` depth and `deep` ones from it on; pays `pay` on every
@@ -43,6 +43,11 @@ impl DeterministicMdp for Scripted {
 
 fn planner(n: usize) -> PlannerFor<Scripted> {
     Planner::new(PlannerConfig::new(0.8, Budget::Expansions(n))).expect("valid config")
+}
+
+fn planner_with(n: usize, rule: TerminalLeaves) -> PlannerFor<Scripted> {
+    let config = PlannerConfig::new(0.8, Budget::Expansions(n)).with_terminal_leaves(rule);
+    Planner::new(config).expect("valid config")
 }
 
 #[test]
@@ -112,7 +117,8 @@ fn the_same_actions_in_another_order_are_accepted_in_model_0_order() {
 
 #[test]
 fn terminal_models_are_not_asked_for_actions() {
-    // Model 1 is terminal from depth 1 and then offers other actions: absorbing, so no error.
+    // Model 1 is terminal from depth 1 and then offers other actions: under every terminal rule
+    // the action set is model 0's, so no error.
     let a = Scripted::plain();
     let b = Scripted {
         switch: 1,
@@ -121,19 +127,27 @@ fn terminal_models_are_not_asked_for_actions() {
         terminal_at: 1,
         ..Scripted::plain()
     };
-    let d = planner(10).plan(&[Model::new(&a, &0), Model::new(&b, &0)]).expect("plans");
-    assert_eq!(d.expansions, 10);
-    // Model 1 earned only the first transition's 0.5 on every path.
-    assert!(planner_tree_sums_of_model_1_are_frozen(&a, &b));
-}
-
-fn planner_tree_sums_of_model_1_are_frozen(a: &Scripted, b: &Scripted) -> bool {
-    let mut p = planner(10);
-    p.plan(&[Model::new(a, &0), Model::new(b, &0)]).expect("plans");
-    p.tree()
-        .nodes()
-        .skip(1)
-        .all(|n| n.model_sum(1) == Some(0.5) && n.model_terminal(1) == Some(true))
+    let models = [Model::new(&a, &0), Model::new(&b, &0)];
+    let mut p = planner_with(10, TerminalLeaves::Absorb);
+    assert_eq!(p.plan(&models).expect("plans").expansions, 10);
+    // Absorbing: model 1 earned only the first transition's 0.5 on every path.
+    assert!(
+        p.tree()
+            .nodes()
+            .skip(1)
+            .all(|n| n.model_sum(1) == Some(0.5) && n.model_terminal(1) == Some(true))
+    );
+    // The authors' rule: model 1 is stepped with model 0's actions and earns 0.5 at every step,
+    // like model 0.
+    let mut p = planner_with(10, TerminalLeaves::Step);
+    assert_eq!(p.plan(&models).expect("plans").expansions, 10);
+    assert!(
+        p.tree()
+            .nodes()
+            .skip(1)
+            .all(|n| n.model_sum(1) == n.model_sum(0) && n.model_terminal(1) == Some(true))
+    );
+    assert!(p.tree().nodes().any(|n| n.model_sum(1) > Some(0.5)));
 }
 
 #[test]

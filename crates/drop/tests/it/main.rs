@@ -8,3 +8,4 @@ mod errors;
 mod properties;
 mod reference;
 mod remark;
+mod terminal;

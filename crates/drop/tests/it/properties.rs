@@ -1,10 +1,12 @@
 //! The paper's Lemma (robust values ordering), Theorem (regret bound) and consistency, checked
-//! against brute-force robust values on random finite deterministic MDPs.
+//! against brute-force robust values on random finite deterministic MDPs, for each terminal rule:
+//! the absorbing rules keep all of them; the authors' stepping rule keeps `u ≤ v⁺`, `v ≤ b` and
+//! a growing u (see `drop::TerminalLeaves`).
 
 use drop::{Budget, LeafSelection, Planner, PlannerConfig, PlannerFor, TerminalLeaves};
 use proptest::prelude::*;
 
-use crate::common::{Case, TOL, cases, exact_value, internal_size};
+use crate::common::{Case, TOL, cases, exact_value, internal_size, stepped_value};
 
 fn planner(case: &Case, budget: usize) -> PlannerFor<crate::common::TableMdp> {
     let config = PlannerConfig::new(case.gamma, Budget::Expansions(budget))
@@ -15,7 +17,14 @@ fn planner(case: &Case, budget: usize) -> PlannerFor<crate::common::TableMdp> {
 fn check_regret_bound(case: &Case) -> Result<(), TestCaseError> {
     let mut planner = planner(case, case.budget);
     let decision = planner.plan(&case.models()).expect("plans");
+    prop_assert!(decision.depth < decision.expansions);
     let v = exact_value(case, &[]);
+    if !case.terminal_leaves.is_absorbing() {
+        // Stepping past terminal states, the bound is lost; the root's values still bracket.
+        let v_plus_a = stepped_value(case, &[decision.action]);
+        prop_assert!(decision.u <= v_plus_a + TOL && v <= decision.b + TOL);
+        return Ok(());
+    }
     let v_a = exact_value(case, &[decision.action]);
     let bound = drop::discount(case.gamma, decision.depth) / (1.0 - case.gamma);
     prop_assert!(
@@ -25,7 +34,6 @@ fn check_regret_bound(case: &Case) -> Result<(), TestCaseError> {
         decision.depth
     );
     prop_assert!(decision.u <= v_a + TOL && v <= decision.b + TOL);
-    prop_assert!(decision.depth < decision.expansions);
     Ok(())
 }
 
@@ -33,7 +41,9 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(2500))]
 
     /// Lemma: for t < n and every node i of the tree at time t,
-    /// u_i(t) ≤ u_i(n) ≤ v_i ≤ b_i(n) ≤ b_i(t), with v_i the brute-force robust value.
+    /// u_i(t) ≤ u_i(n) ≤ v_i ≤ b_i(n) ≤ b_i(t), with v_i the brute-force robust value
+    /// (absorbing terminals). Stepping past terminal states (the authors' rule), what remains is
+    /// u_i(t) ≤ u_i(n) ≤ v⁺_i (every reward counted), v_i ≤ b_i(t) and u_i(t) ≤ b_i(t).
     #[test]
     fn lemma_robust_values_ordering(case in cases(4, 60)) {
         let mut planner = planner(&case, case.budget);
@@ -44,15 +54,24 @@ proptest! {
             .expect("plans");
         prop_assert_eq!(snapshots.len(), decision.expansions);
         let tree = planner.tree();
+        let absorbing = case.terminal_leaves.is_absorbing();
         let exact: Vec<f64> = tree.nodes().map(|n| exact_value(&case, &n.path())).collect();
+        let stepped: Vec<f64> = tree.nodes().map(|n| stepped_value(&case, &n.path())).collect();
         for (t, snapshot) in snapshots.iter().enumerate() {
             for (i, &(u, b)) in snapshot.iter().enumerate() {
-                let v = exact[i];
-                prop_assert!(u <= v + TOL && v <= b + TOL, "round {t}, node {i}: u {u}, v {v}, b {b}");
+                let (v, v_plus) = (exact[i], stepped[i]);
+                prop_assert!(v <= b + TOL && u <= b, "round {t}, node {i}: u {u}, v {v}, b {b}");
+                if absorbing {
+                    prop_assert!(u <= v + TOL, "round {t}, node {i}: u {u}, v {v}, b {b}");
+                } else {
+                    prop_assert!(u <= v_plus + TOL, "round {t}, node {i}: u {u}, v+ {v_plus}");
+                }
                 if let Some(next) = snapshots.get(t + 1) {
                     let (u_next, b_next) = next[i];
                     prop_assert!(u <= u_next, "round {t}, node {i}: u decreased {u} -> {u_next}");
-                    prop_assert!(b_next <= b + TOL, "round {t}, node {i}: b increased {b} -> {b_next}");
+                    if absorbing {
+                        prop_assert!(b_next <= b + TOL, "round {t}, node {i}: b increased {b} -> {b_next}");
+                    }
                 }
             }
         }
@@ -74,14 +93,18 @@ proptest! {
         check_regret_bound(&case)?;
     }
 
-    /// Consistency: with the horizon terminal and a budget that can expand every non-terminal
-    /// node, the returned action is exactly robust-optimal and u = v = b at the root.
+    /// Consistency (absorbing terminals): with the horizon terminal and a budget that can expand
+    /// every non-terminal node, the returned action is exactly robust-optimal and u = v = b at
+    /// the root.
     #[test]
     fn enough_budget_finds_the_robust_optimum(mut case in cases(4, 1)) {
+        if !case.terminal_leaves.is_absorbing() {
+            case.terminal_leaves = TerminalLeaves::Absorb;
+        }
         for mdp in &mut case.mdps {
             mdp.terminal_at_horizon = true;
         }
-        // Expand mode needs one expansion more: a terminal leaf is only chosen once it has the
+        // Absorb mode needs one expansion more: a terminal leaf is only chosen once it has the
         // largest b, which makes the root exact.
         let budget = internal_size(case.k, case.horizon) + 1;
         let mut planner = planner(&case, budget);
@@ -96,13 +119,17 @@ proptest! {
         }
     }
 
-    /// The regret bound shrinks with the budget: doubling it never makes the depth smaller.
+    /// The regret bound shrinks with the budget: doubling it never makes the depth smaller, nor
+    /// u, and with absorbing terminals it never makes b larger.
     #[test]
     fn depth_grows_with_the_budget(case in cases(3, 40)) {
         let small = planner(&case, case.budget).plan(&case.models()).expect("plans");
         let large = planner(&case, 2 * case.budget).plan(&case.models()).expect("plans");
         prop_assert!(large.depth >= small.depth);
-        prop_assert!(large.u >= small.u && large.b <= small.b + TOL, "{small:?} then {large:?}");
+        prop_assert!(large.u >= small.u, "{small:?} then {large:?}");
+        if case.terminal_leaves.is_absorbing() {
+            prop_assert!(large.b <= small.b + TOL, "{small:?} then {large:?}");
+        }
     }
 
     /// The heap and the authors' list scan grow identical trees.
