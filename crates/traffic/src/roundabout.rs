@@ -444,12 +444,17 @@ impl Roundabout {
     /// The ego's available actions in the env's order: IDLE, LANE_LEFT / LANE_RIGHT if that side
     /// lane of the ego's current lane is reachable, FASTER unless at the top speed, SLOWER unless
     /// at the bottom.
+    ///
+    /// Lanes are looked up in the scene's own network ([`Scene::network`]), so a scene whose
+    /// roads are numbered differently from this roundabout's (one parsed with
+    /// [`crate::Recording::parse`], say) gets the action set of its own geometry.
     pub fn available_actions(&self, scene: &Scene, out: &mut Vec<MetaAction>) {
         out.push(MetaAction::Idle);
         let Some(ego) = scene.ego() else { return };
-        let (sides, n) = self.network.side_lanes(ego.lane);
+        let network = scene.network();
+        let (sides, n) = network.side_lanes(ego.lane);
         for &side in &sides[..n] {
-            if self.network.lane(side).is_reachable_from(ego.position) {
+            if network.lane(side).is_reachable_from(ego.position) {
                 out.push(if side.id < ego.lane.id {
                     MetaAction::LaneLeft
                 } else {

@@ -465,3 +465,43 @@ fn every_route_branch_gives_a_valid_scene() {
         }
     }
 }
+
+/// A parsed scene numbers its roads in file order; the action set must come from its own
+/// network, equal to that of the same scene on the roundabout's network.
+#[test]
+fn a_parsed_scene_gets_the_action_sets_of_its_own_roads() {
+    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V2018)).expect("valid");
+    let recording = c_file(Profile::V2018);
+    let (parsed_net, own_net) = (recording.scene.network().clone(), env.network().clone());
+    // The file lists `ex → exs` right after `ex → ee`: its road numbers differ from the
+    // roundabout's, on the ring as on the ego's entry.
+    let renumbered = |from: &str, to: &str| {
+        parsed_net.road_index(from, to).expect("parsed")
+            != own_net.road_index(from, to).expect("own")
+    };
+    assert!(renumbered("ex", "exs") && renumbered("ser", "ses") && renumbered("sx", "se"));
+
+    let mut scene = recording.scene.clone();
+    let (mut parsed, mut twin_actions) = (Vec::new(), Vec::new());
+    let mut lane_changes_offered = 0;
+    for (k, &action) in recording.actions.iter().enumerate() {
+        // The same scene built on the roundabout's network: the ego's lanes renamed into it.
+        let mut twin = env.reset(0);
+        let mut ego = *scene.ego().expect("ego");
+        for lane in [&mut ego.lane, &mut ego.target_lane] {
+            let (from, to, id) = parsed_net.describe(*lane);
+            *lane = own_net.lane_index(&from, &to, id).expect("same roads");
+        }
+        twin.vehicles_mut()[0] = ego;
+        parsed.clear();
+        twin_actions.clear();
+        env.actions(&scene, &mut parsed);
+        env.actions(&twin, &mut twin_actions);
+        assert_eq!(parsed, twin_actions, "decision {k}");
+        lane_changes_offered += parsed.iter().filter(|a| a.is_lane_change()).count();
+        if checked_step(&env, &mut scene, action).expect("in range").terminal {
+            break;
+        }
+    }
+    assert!(lane_changes_offered > 0, "the run offers lane changes somewhere");
+}
