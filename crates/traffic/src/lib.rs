@@ -85,6 +85,74 @@
 //! assert!(std::sync::Arc::ptr_eq(stay.network(), scene.network()));
 //! # Ok::<(), traffic::TrafficError>(())
 //! ```
+//!
+//! # Planning on the roundabout
+//!
+//! The whole path of the paper's experiment, with the planners of the `drop` and `irc` crates:
+//! reset the roundabout, plan with OPD (one model: the true scene), DROP (the authors' two
+//! route-branch models) and IRC (optimistic planning on interval predictions over the behaviour
+//! box Θ), then step the scene with the chosen action.
+//!
+//! ```
+//! use drop::{Budget, Model, Planner, PlannerConfig};
+//! use irc::{FiniteActions, IntervalSystem, OptimisticSearch, PolicySearch, StepBound};
+//! use mdp::{DeterministicMdp, checked_step};
+//! use traffic::{IntervalRoundabout, IntervalScene, MetaAction, ParamBox, Profile};
+//! use traffic::{Roundabout, RoundaboutConfig};
+//!
+//! let env = Roundabout::new(RoundaboutConfig::paper(Profile::V2018))?;
+//! let mut scene = env.reset(7);
+//! let mut available = Vec::new();
+//! env.actions(&scene, &mut available);
+//!
+//! // OPD and DROP: the authors' budget 75 with 5 actions is 15 expansions, γ = 0.9.
+//! let config = PlannerConfig::new(0.9, Budget::Authors { budget: 75, n_actions: 5 });
+//! let mut planner = Planner::new(config)?;
+//! let opd = planner.plan(&[Model::new(&env, &scene)])?;
+//! let (stay, leave) = (scene.with_route_branch(0), scene.with_route_branch(1));
+//! let robust = planner.plan(&[Model::new(&env, &stay), Model::new(&env, &leave)])?;
+//! for d in [&opd, &robust] {
+//!     assert!(available.contains(&d.action) && d.expansions == 15);
+//!     assert!(0.0 <= d.u && d.u <= d.b && d.b <= 1.0 / (1.0 - 0.9));
+//! }
+//!
+//! // IRC: `irc`'s traits on a local wrapper of the interval roundabout.
+//! struct Sound(IntervalRoundabout);
+//! impl IntervalSystem for Sound {
+//!     type Hull = IntervalScene;
+//!     type Action = MetaAction;
+//!     fn predict(&self, hull: &mut IntervalScene, action: MetaAction) -> StepBound {
+//!         let step = self.0.predict(hull, action);
+//!         StepBound { reward_lower: step.reward_lower, maybe_terminal: step.maybe_terminal }
+//!     }
+//! }
+//! impl FiniteActions for Sound {
+//!     fn actions(&self, hull: &IntervalScene, out: &mut Vec<MetaAction>) {
+//!         self.0.actions(hull, out);
+//!     }
+//! }
+//! let system = Sound(IntervalRoundabout::sound(env.clone(), ParamBox::nominal(Profile::V2018))?);
+//! let found = OptimisticSearch::new(0.9, 15)?.search(&system, &system.0.interval_state(&scene)?)?;
+//! let plan = found.policy.actions();
+//! assert!(available.contains(&plan[0]));
+//! // Property 1: the surrogate bounds the true scene's return of that sequence from below (its
+//! // behaviour parameters lie in Θ).
+//! let (mut true_scene, mut value, mut discount) = (scene.clone(), 0.0, 1.0);
+//! for &action in plan {
+//!     let outcome = env.step(&mut true_scene, action);
+//!     value += discount * outcome.reward;
+//!     discount *= 0.9;
+//!     if outcome.terminal {
+//!         break;
+//!     }
+//! }
+//! assert!(0.0 < found.surrogate && found.surrogate <= value, "{} vs {value}", found.surrogate);
+//!
+//! // Play the robust decision.
+//! let outcome = checked_step(&env, &mut scene, robust.action)?;
+//! assert!(!outcome.terminal && scene.decisions() == 1);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod error;
 mod lane;
