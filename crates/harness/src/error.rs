@@ -324,29 +324,17 @@ pub enum HarnessError {
         /// Its fingerprint.
         found: String,
     },
-    /// Another live process is running into the same output folder.
+    /// Another run holds the output folder's lock (`run.lock`).
     #[error(
-        "{}: another run (process {pid}) holds run.lock; wait for it, use another folder, or \
-         remove run.lock if no run is active",
-        dir.display()
+        "{}: another run{} holds run.lock; wait for it or use another folder",
+        dir.display(),
+        pid.map(|p| format!(" (process {p})")).unwrap_or_default()
     )]
     FolderLocked {
         /// The output folder.
         dir: PathBuf,
-        /// The process id in the lock file.
-        pid: u32,
-    },
-    /// `run.lock` exists but does not hold a process id (empty, or not a number).
-    #[error(
-        "{}: run.lock holds \"{content}\", not the process id of a run: if no run is active, \
-         remove run.lock",
-        dir.display()
-    )]
-    InvalidLock {
-        /// The output folder.
-        dir: PathBuf,
-        /// The start of the lock file's text (at most 40 characters, escaped).
-        content: String,
+        /// The holder's process id, as it wrote it into `run.lock` (`None` if it has not yet).
+        pid: Option<u32>,
     },
     /// `records.jsonl` exists but `run.json` does not.
     #[error(

@@ -64,7 +64,7 @@
 //!
 //! * `run.json`: the [`Manifest`] (format version, config fingerprint, normalised config TOML).
 //! * `records.jsonl`: one [`EpisodeRecord`] per line, in completion order.
-//! * `run.lock`: only while a run is active (holds its process id).
+//! * `run.lock`: only while a run is active (locked by it, and holding its process id).
 //! * `summary.md`, `summary.csv`, `summary.json`, `returns.svg`: only for a complete run.
 
 mod agents;

@@ -4,8 +4,8 @@
 
 use std::collections::BTreeMap;
 use std::fmt;
-use std::fs::OpenOptions;
-use std::io::{IsTerminal as _, Write as _};
+use std::fs::{File, OpenOptions, TryLockError};
+use std::io::{IsTerminal as _, Read as _, Write as _};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::sync::Mutex;
@@ -190,80 +190,75 @@ impl RunReport {
 /// File name of the lock an active run holds in its output folder (it contains the process id).
 pub const LOCK_FILE: &str = "run.lock";
 
-/// The lock of an output folder, released (removed) on drop.
-///
-/// Taken with `create_new`, so two processes cannot both hold it. A lock whose process is gone
-/// (a run killed with SIGKILL) is stale: on Linux, where `/proc/<pid>` tells whether a process is
-/// alive, it is taken over; elsewhere the error says to remove it.
+/// The lock of an output folder: an exclusive [`File::try_lock`] on `run.lock`, which the
+/// operating system releases when the file is closed, so also when the process dies (even by
+/// SIGKILL). A `run.lock` left behind without a lock on it is therefore free to take, whatever
+/// it holds. The holder writes its process id into the file for the error message of a second
+/// run, and removes the file on drop.
+#[derive(Debug)]
 struct FolderLock {
     path: PathBuf,
+    /// Holds the lock while open.
+    _file: File,
 }
 
 impl FolderLock {
     fn acquire(dir: &Path) -> Result<Self, HarnessError> {
         let path = dir.join(LOCK_FILE);
-        let mut last_pid = None;
-        for attempt in 0..3 {
-            match OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(mut file) => {
-                    file.write_all(format!("{}\n", std::process::id()).as_bytes())
-                        .map_err(|e| HarnessError::io(&path, e))?;
-                    return Ok(Self { path });
+        // A holder removes the file before it releases the lock, so the file we locked may have
+        // been unlinked in between (a third run then creates and locks a new one): try again.
+        for _ in 0..3 {
+            let mut file = OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)
+                .map_err(|e| HarnessError::io(&path, e))?;
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(TryLockError::WouldBlock) => {
+                    let mut text = String::new();
+                    // The holder may not have written its id yet: then no id is named.
+                    let _ = file.read_to_string(&mut text);
+                    let pid = text.trim().parse::<u32>().ok().filter(|&p| p != 0);
+                    return Err(HarnessError::FolderLocked { dir: dir.to_path_buf(), pid });
                 }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let bytes = match std::fs::read(&path) {
-                        Ok(b) => b,
-                        // Released between our open and our read: try again.
-                        Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-                        Err(e) => return Err(HarnessError::io(&path, e)),
-                    };
-                    let text = String::from_utf8_lossy(&bytes);
-                    let Some(pid) = text.trim().parse::<u32>().ok().filter(|&p| p != 0) else {
-                        if text.trim().is_empty() && attempt < 2 {
-                            // Just created by another run that has not written its id yet.
-                            std::thread::sleep(std::time::Duration::from_millis(50));
-                            continue;
-                        }
-                        return Err(HarnessError::InvalidLock {
-                            dir: dir.to_path_buf(),
-                            content: lock_excerpt(&text),
-                        });
-                    };
-                    last_pid = Some(pid);
-                    let dead = pid != std::process::id()
-                        && Path::new("/proc/self").exists()
-                        && !Path::new(&format!("/proc/{pid}")).exists();
-                    if !dead {
-                        return Err(HarnessError::FolderLocked { dir: dir.to_path_buf(), pid });
-                    }
-                    // Stale: its process is gone. Remove it and try again.
-                    let _ = std::fs::remove_file(&path);
-                }
-                Err(e) => return Err(HarnessError::io(&path, e)),
+                Err(TryLockError::Error(e)) => return Err(HarnessError::io(&path, e)),
             }
-        }
-        // Three rounds lost to other runs taking the lock in between.
-        match last_pid {
-            Some(pid) => Err(HarnessError::FolderLocked { dir: dir.to_path_buf(), pid }),
-            None => {
-                Err(HarnessError::InvalidLock { dir: dir.to_path_buf(), content: String::new() })
+            if !still_at(&file, &path) {
+                continue;
             }
+            file.set_len(0)
+                .and_then(|()| file.write_all(format!("{}\n", std::process::id()).as_bytes()))
+                .map_err(|e| HarnessError::io(&path, e))?;
+            return Ok(Self { path, _file: file });
         }
+        Err(HarnessError::FolderLocked { dir: dir.to_path_buf(), pid: None })
     }
 }
 
-/// The start of a lock file's text for an error message: at most 40 characters, control
-/// characters escaped.
-fn lock_excerpt(text: &str) -> String {
-    let mut out: String = text.chars().take(40).flat_map(char::escape_debug).collect();
-    if text.chars().nth(40).is_some() {
-        out.push_str("...");
+/// Whether `path` still names the open `file` (it was not removed or replaced since it was
+/// opened). Where the file's identity cannot be read, it is assumed to.
+fn still_at(file: &File, path: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt as _;
+        match (file.metadata(), std::fs::metadata(path)) {
+            (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+            _ => false,
+        }
     }
-    out
+    #[cfg(not(unix))]
+    {
+        let _ = (file, path);
+        true
+    }
 }
 
 impl Drop for FolderLock {
     fn drop(&mut self) {
+        // Removed while still locked (the file closes after this), see `acquire`.
         let _ = std::fs::remove_file(&self.path);
     }
 }
@@ -369,10 +364,10 @@ fn finish(
 ///   `summary.json` and `returns.svg` (each atomically), computed from the records as read back
 ///   from the file, so a resumed run summarises exactly like an uninterrupted one.
 ///
-/// One run at a time per output folder: the run holds `run.lock` (see [`LOCK_FILE`]) and a
-/// second run into the folder fails with [`HarnessError::FolderLocked`] (or
-/// [`HarnessError::InvalidLock`] if `run.lock` holds no process id). To run shards in
-/// parallel, give each its own folder and [`merge`] them.
+/// One run at a time per output folder: the run holds a lock on `run.lock` (see [`LOCK_FILE`]),
+/// released when it ends or its process dies, and a second run into the folder meanwhile fails
+/// with [`HarnessError::FolderLocked`]. To run shards in parallel, give each its own folder and
+/// [`merge`] them.
 ///
 /// # Errors
 /// An invalid config, shard or thread count; an output folder of another config; an invalid
@@ -480,8 +475,7 @@ pub fn run_experiment<R: EpisodeRunner>(
 /// # Errors
 /// [`HarnessError::NothingToMerge`], [`HarnessError::MissingManifest`],
 /// [`HarnessError::MergeFingerprintMismatch`], [`HarnessError::ConflictingRecords`],
-/// [`HarnessError::OutputNotEmpty`], [`HarnessError::FolderLocked`],
-/// [`HarnessError::InvalidLock`], an invalid record or an
+/// [`HarnessError::OutputNotEmpty`], [`HarnessError::FolderLocked`], an invalid record or an
 /// I/O error.
 pub fn merge(inputs: &[PathBuf], out_dir: &Path) -> Result<RunReport, HarnessError> {
     let mut sources: Vec<(PathBuf, PathBuf)> = Vec::new(); // (folder, records file)

@@ -76,54 +76,44 @@ fn an_incomplete_run_says_so_and_leaves_no_summary() {
 }
 
 #[test]
-fn a_live_lock_blocks_a_second_run_and_a_stale_one_is_taken_over() {
+fn a_held_lock_blocks_a_second_run_and_a_released_one_does_not() {
     let config = small_config(2);
     let dir = temp_dir("lock");
     std::fs::create_dir_all(&dir).expect("mkdir");
-    // A lock held by a live process (this one, as if another run of it were active).
-    std::fs::write(dir.join(harness::LOCK_FILE), format!("{}\n", std::process::id()))
-        .expect("write");
+    // A lock held by a live file, as another run holds it.
+    let lock_path = dir.join(harness::LOCK_FILE);
+    let mut held = std::fs::File::create(&lock_path).expect("create");
+    held.try_lock().expect("free");
     let e = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect_err("locked");
     assert!(
-        matches!(&e, HarnessError::FolderLocked { pid, .. } if *pid == std::process::id()),
+        matches!(&e, HarnessError::FolderLocked { dir: d, pid: None } if d.as_path() == &*dir),
         "{e:?}"
     );
-    assert!(e.to_string().contains("run.lock"), "{e}");
+    let message = e.to_string();
+    assert!(
+        message.contains(&dir.display().to_string())
+            && message.contains("another run holds run.lock"),
+        "{message}"
+    );
+    // With the holder's process id written, the message names it.
+    writeln!(held, "4242").expect("write");
+    let e = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect_err("locked");
+    assert!(matches!(&e, HarnessError::FolderLocked { pid: Some(4242), .. }), "{e:?}");
+    assert!(e.to_string().contains("another run (process 4242) holds run.lock"), "{e}");
     assert!(!dir.join("records.jsonl").exists(), "a blocked run writes nothing");
 
-    // A lock file that holds no process id is reported as such (not as "process 0"), and left.
-    for (garbage, shown) in
-        [("garbage\n", "garbage\\n"), ("0\n", "0\\n"), ("", ""), ("\u{e9}\u{1}x", "\u{e9}\\u{1}x")]
-    {
-        std::fs::write(dir.join(harness::LOCK_FILE), garbage).expect("write");
-        let e = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect_err("garbage lock");
-        assert!(
-            matches!(&e, HarnessError::InvalidLock { content, .. } if content == shown),
-            "{e:?}"
-        );
-        let message = e.to_string();
-        assert!(
-            message.contains(&format!("run.lock holds \"{shown}\", not the process id"))
-                && !message.contains("process 0"),
-            "{message}"
-        );
-        assert!(dir.join(harness::LOCK_FILE).exists());
+    // Closing the file releases the lock (as the death of its process does): the file left
+    // behind, whatever it holds, does not block the next run.
+    drop(held);
+    assert!(lock_path.exists());
+    let report = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect("released");
+    assert!(report.is_complete());
+    assert!(!lock_path.exists(), "the lock is released after the run");
+    for leftover in ["garbage\n", "0\n", "", "4294967295\n"] {
+        std::fs::write(&lock_path, leftover).expect("write");
+        run_experiment(&config, &FakeRunner, &dir, &options(1)).expect("unlocked leftover");
+        assert!(!lock_path.exists());
     }
-    let long = "x".repeat(100);
-    std::fs::write(dir.join(harness::LOCK_FILE), &long).expect("write");
-    let e = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect_err("garbage lock");
-    assert!(e.to_string().contains(&format!("\"{}...\"", "x".repeat(40))), "{e}");
-
-    // Where liveness can be checked (/proc), a lock whose process is gone is stale.
-    if std::path::Path::new("/proc/self").exists() {
-        std::fs::write(dir.join(harness::LOCK_FILE), "4294967295\n").expect("write");
-        let report = run_experiment(&config, &FakeRunner, &dir, &options(1)).expect("stale lock");
-        assert!(report.is_complete());
-    } else {
-        std::fs::remove_file(dir.join(harness::LOCK_FILE)).expect("rm");
-        run_experiment(&config, &FakeRunner, &dir, &options(1)).expect("unlocked");
-    }
-    assert!(!dir.join(harness::LOCK_FILE).exists(), "the lock is released after the run");
     // Also after a failing run.
     let failing = |_: &harness::Episode<'_>| -> Result<harness::EpisodeOutcome, std::io::Error> {
         Err(std::io::Error::other("boom"))
