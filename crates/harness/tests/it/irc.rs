@@ -29,7 +29,7 @@ impl DeterministicMdp for Direct<'_> {
 #[test]
 fn irc_through_robust_control_decides_as_the_planner_on_the_interval_states() {
     let config = ExperimentConfig::builtin("table1").expect("built-in config");
-    let mut compared = 0;
+    let (mut compared, mut tight) = (0, 0);
     for models in [ModelSet::IntervalBehaviour, ModelSet::SoundIntervalBehaviour] {
         let agent = config.agents.iter().find(|a| a.models == models).expect("an IRC agent");
         for profile in [Profile::V2018, Profile::V1_12] {
@@ -62,8 +62,14 @@ fn irc_through_robust_control_decides_as_the_planner_on_the_interval_states() {
                     assert_eq!(plan.sequence, direct.sequence);
                     assert_eq!(plan.expansions, direct.expansions);
                     // The surrogate, re-evaluated with downward rounding, is at most the
-                    // planner's u-value (the same sum, rounded to nearest) and within 1e-12.
-                    assert!(plan.value <= direct.u && direct.u - plan.value < 1e-12);
+                    // planner's u-value. With the authors' terminal rule the planner still counts
+                    // the rewards after a possibly terminal step, which the surrogate counts as
+                    // 0; on a sequence without one they are the same sum, within 1e-12.
+                    assert!(plan.value <= direct.u, "{} > {}", plan.value, direct.u);
+                    if !crosses_a_terminal_node(&planner, &direct.sequence) {
+                        assert!(direct.u - plan.value < 1e-12, "{} vs {}", plan.value, direct.u);
+                        tight += 1;
+                    }
                     compared += 1;
                     if checked_step(&env, &mut scene, plan.action).expect("steps").terminal {
                         break;
@@ -73,4 +79,20 @@ fn irc_through_robust_control_decides_as_the_planner_on_the_interval_states() {
         }
     }
     assert!(compared >= 24, "{compared} decisions compared");
+    assert!(tight >= compared / 2, "{tight} of {compared} decisions without a terminal step");
+}
+
+/// Whether the path of `sequence` in the planner's tree has a terminal node before its end.
+fn crosses_a_terminal_node(
+    planner: &drop::PlannerFor<Direct<'_>>,
+    sequence: &[MetaAction],
+) -> bool {
+    let tree = planner.tree();
+    let mut node = tree.root().expect("root");
+    let mut crossed = false;
+    for (k, &action) in sequence.iter().enumerate() {
+        node = node.children().find(|c| c.action() == Some(action)).expect("on the tree");
+        crossed |= k + 1 < sequence.len() && node.is_terminal();
+    }
+    crossed
 }
