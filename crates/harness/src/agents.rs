@@ -30,7 +30,9 @@
 
 use std::time::Instant;
 
-use drop::{Budget as DropBudget, Model, PlanError, Planner, PlannerConfig, PlannerFor};
+use drop::{
+    Budget as DropBudget, Model, PlanError, Planner, PlannerConfig, PlannerFor, TerminalLeaves,
+};
 use irc::{IrcError, OptimisticSearch, robust_control};
 use mdp::{MdpError, checked_step};
 use traffic::{
@@ -213,6 +215,9 @@ impl Agent {
     /// [`AgentError::Plan`] or [`AgentError::Prediction`] for an invalid configuration.
     pub fn new(ep: &Episode<'_>, env: &Roundabout) -> Result<Self, AgentError> {
         let expansions = usize::try_from(ep.agent.budget.expansions()).unwrap_or(usize::MAX);
+        // `PlannerConfig::new` has the authors' terminal rule (`TerminalLeaves::Step`: a crashed
+        // or timed-out copy is stepped again when expanded, as in rl-agents), so Table 1 runs
+        // under the rule of the paper's code; IRC's search below takes the same configuration.
         let planner =
             Planner::new(PlannerConfig::new(ep.agent.gamma, DropBudget::Expansions(expansions)))?;
         let behaviour_box = ParamBox::nominal(traffic_profile(ep.profile));
@@ -233,21 +238,26 @@ impl Agent {
             | ModelSet::RandomRoutesAndBehaviour
             | ModelSet::RouteBranchesRandomBehaviour => None,
         };
+        // The authors' interval planner steps a possibly crashed state again, as their
+        // deterministic planner does (`TerminalLeaves::Step`, the planner's default); on the
+        // sound predictor nothing is known after a possible crash, so the search counts 0
+        // from there (`Absorb`): its tree values are then the surrogate itself.
+        let search_config = match ep.agent.models {
+            ModelSet::IntervalBehaviour => *planner.config(),
+            _ => planner.config().with_terminal_leaves(TerminalLeaves::Absorb),
+        };
         let (interval, refined) = match (mdp, ep.agent.refine) {
             (Some(mdp), Some(settings)) => (
                 None,
                 Some(Refiner {
                     system: RoundaboutSystem::new(mdp),
-                    search: OptimisticSearch::with_config(*planner.config())?,
+                    search: OptimisticSearch::with_config(search_config)?,
                     settings,
                     state: None,
                 }),
             ),
             (Some(mdp), None) => (
-                Some((
-                    RoundaboutSystem::new(mdp),
-                    OptimisticSearch::with_config(*planner.config())?,
-                )),
+                Some((RoundaboutSystem::new(mdp), OptimisticSearch::with_config(search_config)?)),
                 None,
             ),
             (None, _) => (None, None),
