@@ -11,7 +11,9 @@ use std::f64::consts::PI;
 use glam::DVec2;
 use interval::{n, p};
 
-use super::StateBounds;
+use super::interval_scene::{IntervalScene, VehicleModel};
+use super::lpv::{LpvInputs, LpvPair};
+use super::{FrameDecision, StateBounds};
 use crate::lane::{Lane, wrap_to_pi};
 use crate::profile::{DriverParams, ParamBox, Profile};
 use crate::vehicle::{LENGTH, Vehicle};
@@ -220,6 +222,60 @@ pub(crate) fn partial_step(
         y: [lo.y[0], hi.y[1]],
         heading,
         speed: [lo.speed[0], hi.speed[1]],
+    }
+}
+
+impl IntervalScene {
+    pub(super) fn compat_frame(&mut self, dt: f64) {
+        let profile = self.nominal.profile();
+        let net = self.nominal.network().clone();
+        // The road as each interval vehicle sees it when it steps: the vehicles before it in
+        // the list have already stepped (`Road.step` steps them in order).
+        let mut view = self.nominal.clone();
+        for i in 0..view.vehicles().len() {
+            if let Some(k) = self.tracked.iter().position(|t| t.index == i) {
+                let v = view.vehicles()[i];
+                let (t_bounds, t_theta) = (self.tracked[k].bounds, self.tracked[k].theta);
+                let front = view.neighbours_unchecked(i, v.lane).0;
+                let front_bounds = front.map(|j| {
+                    self.tracked_bounds(j)
+                        .unwrap_or_else(|| StateBounds::point(&view.vehicles()[j]))
+                });
+                let bounds = if v.crashed {
+                    StateBounds::point(&v)
+                } else if let VehicleModel::Lpv(lpv) = &mut self.tracked[k].model {
+                    if lpv.as_ref().is_none_or(|l| l.target() != v.target_lane) {
+                        let input = LpvInputs {
+                            nominal: &v,
+                            lane: net.lane(v.lane),
+                            target: net.lane(v.target_lane),
+                            front: front
+                                .zip(front_bounds)
+                                .map(|(j, b)| (b, view.vehicles()[j].speed)),
+                            theta: &t_theta,
+                        };
+                        *lpv = Some(Box::new(LpvPair::new(&t_bounds, &input)));
+                    }
+                    lpv.as_mut().map_or(t_bounds, |l| l.step(dt, net.lane(v.target_lane)))
+                } else {
+                    let input = ObserverInputs {
+                        nominal: &v,
+                        lane: net.lane(v.lane),
+                        target: net.lane(v.target_lane),
+                        front: front_bounds,
+                        theta: &t_theta,
+                        params: &v.params,
+                    };
+                    partial_step(&t_bounds, &input, dt, profile)
+                };
+                let tr = &mut self.tracked[k];
+                tr.bounds = bounds;
+                tr.decision = FrameDecision::nominal(&v);
+            }
+            let v = &mut view.vehicles_mut()[i];
+            v.step(dt, &net, profile);
+        }
+        self.nominal.step_unchecked(dt);
     }
 }
 

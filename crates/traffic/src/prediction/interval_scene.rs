@@ -1,135 +1,97 @@
 //! The interval scene: the ego and any point vehicles exact, the other vehicles as interval
-//! vehicles around their nominal trajectories; frame and decision stepping, and the
-//! deterministic MDP a robust planner runs on.
+//! vehicles around their nominal trajectories, each with the state its predictor keeps
+//! (`VehicleModel`: the sound box predictor's in `sound_scene`, the observers' in `compat` and
+//! `lpv`); frame and decision stepping, the collision test against the ego, and the interval
+//! roundabout a robust planner runs on.
 
 use interval::Interval;
 
-use super::collision::{
-    CollisionTest, possible_collision, rectangles_may_touch, worst_case_collision,
-};
-use super::compat::{ObserverInputs, partial_step};
-use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
-use super::geometry;
-use super::local::{self, Local};
-use super::lpv::{LpvInputs, LpvPair};
-use super::segment;
-use super::sound::{self, SoundBox, ThetaBox};
+use super::collision::{CollisionTest, possible_collision, worst_case_collision};
+use super::decide::Agent;
+use super::lpv::LpvPair;
+use super::sound::{SoundBox, ThetaBox};
+use super::sound_scene::{SoundVehicle, with_buf};
 use super::{FrameDecision, PredictionError, Predictor, StateBounds};
 use crate::lane::VEHICLE_LENGTH;
-use crate::network::{LaneIndex, Route};
 use crate::profile::{DriverParams, LinearParams, ParamBox, Profile};
 use crate::roundabout::{DT, FRAMES_PER_DECISION, Roundabout};
 use crate::scene::Scene;
-use crate::vehicle::{Behavior, LENGTH, MetaAction, Vehicle};
+use crate::vehicle::{Behavior, MetaAction, Vehicle};
 
-/// One interval vehicle: its index in the nominal scene, its bounds, the sets of discrete
-/// states its trajectories may be in, and what the last frame decided.
+/// One interval vehicle: its index in the nominal scene, its bounds and parameter box, what
+/// the last frame decided, and the state the predictor in use keeps of it.
 #[derive(Clone, Debug)]
-struct Tracked {
-    index: usize,
-    bounds: StateBounds,
+pub(super) struct Tracked {
+    pub(super) index: usize,
+    pub(super) bounds: StateBounds,
     /// The bounds before the current frame's step.
-    pre_bounds: StateBounds,
-    theta: ParamBox,
-    theta_box: ThetaBox,
-    /// Lanes some trajectory may be on (its closest lane).
-    lanes: LaneSet,
-    /// Target lanes some trajectory may follow, with their route offsets.
-    modes: Modes,
-    /// The route the offsets of `modes` apply to.
-    route: Route,
-    /// The lane-change timers the trajectories may have, s.
-    timer: Timers,
-    /// Whether some trajectory may have crashed (into any vehicle).
-    maybe_crashed: bool,
-    /// 1.12.1: a bound on the impact some trajectory may have pending (applied at the next
-    /// step), per position component; 0 if none.
-    pending_impact: f64,
-    decision: FrameDecision,
-    steering: Interval,
-    acceleration: Interval,
-    /// The next heading by monotonicity in the heading (see [`sound::heading_step`]), when
-    /// established for every candidate target lane.
-    heading: Option<Interval>,
-    /// Whether `heading` came from monotonicity for every target (then it replaces the plain
-    /// step; the centred form is intersected with it).
-    heading_monotone: bool,
-    /// Local coordinates on the nominal's current lane, when it is circular (see `local`).
-    local: Option<Local>,
-    /// 1.12.1: the steering law towards the carried lane, when it is the only target, for the
-    /// centred polar step (see `local::step_centred`).
-    lateral_law: Option<sound::LateralLaw>,
-    /// The LPVs of the compatibility LPV predictor, once created.
-    lpv: Option<Box<LpvPair>>,
-    /// 2018: the lowest speed a crash within this frame may give before the step.
-    speed_floor: Option<Interval>,
-    /// Whether this frame's step may use the crashed dynamics (no steering, braking by the
-    /// speed).
-    crash_step: bool,
-    /// 2018: the lowest speed a crash within this frame may give after the step.
-    crash_floor: Option<Interval>,
+    pub(super) pre_bounds: StateBounds,
+    pub(super) theta: ParamBox,
+    pub(super) theta_box: ThetaBox,
+    pub(super) decision: FrameDecision,
+    pub(super) model: VehicleModel,
 }
 
-/// What [`IntervalScene::decide`] returns.
-struct Decided {
-    modes: Modes,
-    timer: Timers,
-    /// Whether some trajectories may draw from the scene's random stream this frame while
-    /// others do not.
-    draw_spread: bool,
+/// What a predictor keeps of one vehicle between frames.
+#[derive(Clone, Debug)]
+#[allow(
+    clippy::large_enum_variant,
+    reason = "every vehicle of a scene holds the same variant, and boxing the sound one would               allocate for every vehicle at every clone of a planner's state"
+)]
+pub(super) enum VehicleModel {
+    /// The sound box predictor: the sets of discrete states the trajectories may be in and
+    /// the quantities it carries from frame to frame.
+    Sound(SoundVehicle),
+    /// highway-env's corner-propagating observer: nothing beyond the bounds.
+    Observer,
+    /// highway-env's LPV predictor: its LPVs, once created.
+    Lpv(Option<Box<LpvPair>>),
 }
 
-/// The speeds after a crashed step (`v + (−v)·dt`, increasing in `v` for `dt < 1`) over a
-/// speed box: the endpoint values, widened by 8 ulps relative (the float rounding of the two
-/// operations) and 1e-300 absolute.
-fn crashed_speed(v: Interval, dt: f64) -> Interval {
-    let g = |x: f64| x + (-x) * dt;
-    let (lo, hi) = (g(v.lo()), g(v.hi()));
-    let pad = |y: f64| 8.0 * f64::EPSILON * y.abs() + 1e-300;
-    Interval::new(lo - pad(lo), hi + pad(hi)).unwrap_or(Interval::ENTIRE)
+impl VehicleModel {
+    pub(super) fn sound(&self) -> Option<&SoundVehicle> {
+        match self {
+            Self::Sound(s) => Some(s),
+            Self::Observer | Self::Lpv(_) => None,
+        }
+    }
+
+    pub(super) fn sound_mut(&mut self) -> Option<&mut SoundVehicle> {
+        match self {
+            Self::Sound(s) => Some(s),
+            Self::Observer | Self::Lpv(_) => None,
+        }
+    }
 }
 
-fn point(x: f64) -> Interval {
+pub(super) fn point(x: f64) -> Interval {
     Interval::point(x).unwrap_or(Interval::ENTIRE)
 }
 
-fn symmetric(m: f64) -> Interval {
+pub(super) fn symmetric(m: f64) -> Interval {
     Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
-}
-
-/// Runs `f` on a buffer of `n` copies of `init`: on the stack for up to 16 elements (every
-/// scene of the paper), on the heap beyond.
-fn with_buf<T: Copy, R>(n: usize, init: T, f: impl FnOnce(&mut [T]) -> R) -> R {
-    const STACK: usize = 16;
-    if n <= STACK {
-        let mut a = [init; STACK];
-        f(&mut a[..n])
-    } else {
-        let mut v = vec![init; n];
-        f(&mut v)
-    }
 }
 
 /// A traffic scene whose other vehicles are interval vehicles (see the `prediction` module
 /// docs). Cloning copies the nominal scene and a few hundred bytes per interval vehicle.
 #[derive(Clone, Debug)]
 pub struct IntervalScene {
-    nominal: Scene,
-    tracked: Vec<Tracked>,
-    predictor: Predictor,
-    collision: CollisionTest,
-    possibly_crashed: bool,
+    pub(super) nominal: Scene,
+    pub(super) tracked: Vec<Tracked>,
+    pub(super) predictor: Predictor,
+    pub(super) collision: CollisionTest,
+    pub(super) possibly_crashed: bool,
     /// 2018: whether the interval vehicles' trajectories may have drawn from the scene's
     /// random stream different numbers of times (then an ego draw is no longer the nominal's).
-    draws_spread: bool,
+    pub(super) draws_spread: bool,
     /// Whether the ego may have left the nominal ego (see [`IntervalScene::ego_exact`]).
-    ego_uncertain: bool,
+    pub(super) ego_uncertain: bool,
     /// The vehicles (bit `j` for vehicle `j < 64`; every vehicle from 64 on is watched) whose
     /// possible contact with the ego the collision test reports (see
     /// [`IntervalScene::watch_only`]).
-    watch: u64,
+    pub(super) watch: u64,
     /// The watched vehicles whose box may have touched the ego so far.
-    threats: u64,
+    pub(super) threats: u64,
 }
 
 fn check_box(b: &ParamBox) -> Result<(), PredictionError> {
@@ -171,12 +133,12 @@ fn theta_box(b: &ParamBox) -> ThetaBox {
     }
 }
 
-fn sound_box(b: &StateBounds) -> SoundBox {
+pub(super) fn sound_box(b: &StateBounds) -> SoundBox {
     let iv = |p: [f64; 2]| Interval::new(p[0], p[1]).unwrap_or(Interval::ENTIRE);
     SoundBox { x: iv(b.x), y: iv(b.y), heading: iv(b.heading), speed: iv(b.speed) }
 }
 
-fn bounds_of(b: &SoundBox) -> StateBounds {
+pub(super) fn bounds_of(b: &SoundBox) -> StateBounds {
     StateBounds {
         x: [b.x.lo(), b.x.hi()],
         y: [b.y.lo(), b.y.hi()],
@@ -287,25 +249,12 @@ impl IntervalScene {
                     pre_bounds: StateBounds::point(v),
                     theta,
                     theta_box: theta_box(&theta),
-                    lanes: LaneSet::one(v.lane),
-                    modes: Modes::one(v.target_lane, v.route.offset()),
-                    route: v.route,
-                    timer: Timers::one(v.timer),
-                    maybe_crashed: v.crashed,
-                    pending_impact: v
-                        .impact
-                        .map_or(0.0, |d| (d.x.abs().max(d.y.abs()) + 1e-9) * (1.0 + 1e-9)),
                     decision: FrameDecision::nominal(v),
-                    steering: Interval::ZERO,
-                    acceleration: Interval::ZERO,
-                    heading: None,
-                    heading_monotone: false,
-                    local: None,
-                    lateral_law: None,
-                    lpv: None,
-                    speed_floor: None,
-                    crash_step: false,
-                    crash_floor: None,
+                    model: match predictor {
+                        Predictor::Sound => VehicleModel::Sound(SoundVehicle::new(v)),
+                        Predictor::Compat => VehicleModel::Observer,
+                        Predictor::CompatLpv => VehicleModel::Lpv(None),
+                    },
                 }
             })
             .collect();
@@ -508,7 +457,7 @@ impl IntervalScene {
         self.tracked.iter().find(|t| t.index == index).map(|t| t.decision)
     }
 
-    fn tracked_bounds(&self, j: usize) -> Option<StateBounds> {
+    pub(super) fn tracked_bounds(&self, j: usize) -> Option<StateBounds> {
         self.tracked.iter().find(|t| t.index == j).map(|t| t.bounds)
     }
 
@@ -561,532 +510,6 @@ impl IntervalScene {
             self.ego_uncertain = true;
             self.possibly_crashed = true;
         }
-    }
-
-    /// Every vehicle before `act()`: interval vehicles with their boxes and sets, the others
-    /// as points (their target lanes after `act()` are added once it ran).
-    fn fill_agents(&self, agents: &mut [Agent]) {
-        let mut k = 0;
-        for ((j, v), slot) in self.nominal.vehicles().iter().enumerate().zip(agents.iter_mut()) {
-            let t = self.tracked.get(k).filter(|t| t.index == j);
-            *slot = match t {
-                Some(t) => {
-                    k += 1;
-                    Agent {
-                        id: j as u16,
-                        bx: sound_box(&t.bounds),
-                        lanes: t.lanes,
-                        targets: t.modes.lanes(),
-                        target_speed: v.target_speed,
-                    }
-                }
-                None => Agent {
-                    id: j as u16,
-                    bx: sound_box(&StateBounds::point(v)),
-                    lanes: LaneSet::one(v.lane),
-                    targets: LaneSet::one(v.target_lane),
-                    target_speed: v.target_speed,
-                },
-            };
-        }
-    }
-
-    /// The carried local coordinates of tracked vehicle `k` on its nominal's current lane
-    /// (transferred from the previous lane when it is on the same circle or both are segment
-    /// frames, else derived from the box), intersected with the box-derived ones.
-    fn local_of(&self, k: usize, me: &SoundBox) -> Option<Local> {
-        let t = &self.tracked[k];
-        let net = self.nominal.network();
-        // The lane the steering law looks at when there is one target (then the centred
-        // steps apply), else the nominal's current lane.
-        let mut targets = t.modes.iter().map(|&(c, _)| c);
-        let lane_ix = match (t.modes.complete, targets.next(), targets.next()) {
-            (true, Some(c), None) => c,
-            _ => self.nominal.vehicles()[t.index].lane,
-        };
-        let lane = net.lane(lane_ix);
-        if let Some(f) = segment::segment(lane) {
-            let (gs, gq) = f.coordinates_of(me.position());
-            let carried = t.local.and_then(|l| {
-                if l.lane == lane_ix {
-                    Some((l.s, l.q))
-                } else {
-                    segment::segment(net.lane(l.lane)).map(|from| from.transfer(&f, l.s, l.q))
-                }
-            });
-            let (s, q) = match carried {
-                Some((s, q)) => (s.intersect(gs).unwrap_or(s), q.intersect(gq).unwrap_or(q)),
-                None if gs.is_bounded() && gq.is_bounded() => (gs, gq),
-                None => return None,
-            };
-            return Some(Local { lane: lane_ix, s, r: f.r_of(s, q), q });
-        }
-        if !local::is_circular(lane) {
-            return None;
-        }
-        let (gs, gr) = geometry::local_coordinates(lane, me.position());
-        let carried = t.local.and_then(|l| {
-            if l.lane == lane_ix {
-                Some(l)
-            } else {
-                local::transfer(net.lane(l.lane), lane, l.s, l.r)
-            }
-        });
-        let (s, r) = match carried {
-            Some(l) => (l.s.intersect(gs).unwrap_or(l.s), l.r.intersect(gr).unwrap_or(l.r)),
-            None if gs.is_bounded() && gr.is_bounded() => (gs, gr),
-            None => return None,
-        };
-        // (A transfer re-expresses the same positions on the next lane of the circle.)
-        Some(Local { lane: lane_ix, s, r, q: r })
-    }
-
-    fn sound_frame(&mut self, dt: f64, agents: &mut [Agent]) {
-        let profile = self.nominal.profile();
-        let net = self.nominal.network().clone();
-        // Point vehicles may be seen before or after their own decision this frame.
-        for (j, v) in self.nominal.vehicles().iter().enumerate() {
-            if !self.tracked.iter().any(|t| t.index == j) {
-                agents[j].targets.insert(v.target_lane);
-            }
-        }
-        // The carried local coordinates (tighter than the box's) seed the memo.
-        let memo = std::cell::RefCell::new(decide::Memo::new());
-        for k in 0..self.tracked.len() {
-            let me = sound_box(&self.tracked[k].bounds);
-            let local = self.local_of(k, &me);
-            if let Some(l) = local {
-                memo.borrow_mut().seed(self.tracked[k].index as u16, l.lane, (l.s, l.r));
-            }
-            self.tracked[k].local = local;
-        }
-        for k in 0..self.tracked.len() {
-            let t = &self.tracked[k];
-            let i = t.index;
-            let v = &self.nominal.vehicles()[i];
-            let me = sound_box(&t.bounds);
-            let theta = t.theta_box;
-            let lanes = t.lanes;
-            let d = self.decide(k, &me, agents, &net, &memo);
-            self.draws_spread |= d.draw_spread;
-            let targets = d.modes.lanes();
-            agents[i].targets = targets;
-            let view = View { net: &net, profile, agents, memo: &memo };
-            let at = |lane: LaneIndex| view.local(&agents[i], lane);
-            let full_acc = symmetric(v.params.acc_max);
-            // The longitudinal law on each possible lane behind each possible front; 1.12.1
-            // also takes the minimum with the law behind each front on a different target.
-            let mut acc: Option<Interval> = None;
-            let mut hull = |a: Interval| acc = Some(acc.map_or(a, |x: Interval| x.hull(a)));
-            if !lanes.is_complete() || !d.modes.complete {
-                hull(full_acc);
-            } else {
-                for l in lanes.iter() {
-                    let mut mine = agents[i];
-                    mine.lanes = LaneSet::one(l);
-                    let (fronts, _) = view.neighbours(i, at(l).0, l);
-                    if !fronts.complete {
-                        hull(full_acc);
-                        continue;
-                    }
-                    let ahead = |c: &decide::Cands| {
-                        let (fronts, n) = view.options(c);
-                        view.law_over(&theta, &v.params, &[Some(&mine)], &fronts[..n])
-                    };
-                    let a_lane = ahead(&fronts);
-                    if profile == Profile::V2018 {
-                        hull(a_lane);
-                        continue;
-                    }
-                    for &(c, _) in d.modes.iter() {
-                        if c == l {
-                            hull(a_lane);
-                            continue;
-                        }
-                        let (target_fronts, _) = view.neighbours(i, at(c).0, c);
-                        if target_fronts.complete {
-                            hull(a_lane.min(ahead(&target_fronts)));
-                        } else {
-                            hull(full_acc);
-                        }
-                    }
-                }
-            }
-            let acceleration = sound::clip_acceleration(acc.unwrap_or(full_acc), &v.params);
-            // The steering towards each possible target, and each one's monotone heading bound.
-            let clip = symmetric(profile.control().max_steering);
-            let mut steering: Option<Interval> = None;
-            let mut heading: Option<Interval> = None;
-            let mut monotone = true;
-            let mut lateral_law = None;
-            if d.modes.complete {
-                // The steering law's parts towards each target, computed once for both uses.
-                let mut parts = [None; decide::SET_CAPACITY];
-                for (slot, &(c, _)) in parts.iter_mut().zip(d.modes.iter()) {
-                    let sr = at(c);
-                    let p = sound::SteeringParts::new(&me, net.lane(c), sr, profile);
-                    let s = sound::steering(&me, &theta, p, profile);
-                    steering = Some(steering.map_or(s, |x| x.hull(s)));
-                    *slot = Some((p, sr.1));
-                    // (On a circle, r is the same number on every lane of the circle.)
-                    let on_circle = |l: &Local| {
-                        l.lane == c || local::same_circle(net.lane(l.lane), net.lane(c))
-                    };
-                    if d.modes.iter().count() == 1
-                        && !t.maybe_crashed
-                        && t.local.is_some_and(|l| on_circle(&l))
-                    {
-                        lateral_law = sound::LateralLaw::new(&me, &theta, p, sr.1, profile);
-                    }
-                }
-                if let Some(st) = steering {
-                    for &(p, r) in parts.iter().flatten() {
-                        let Some((n, mono)) =
-                            sound::heading_step(&me, &theta, p, r, st, dt, profile)
-                        else {
-                            heading = None;
-                            break;
-                        };
-                        monotone &= mono;
-                        heading = Some(heading.map_or(n, |h: Interval| h.hull(n)));
-                    }
-                }
-            }
-            let mut steering = steering.unwrap_or(clip);
-            if t.maybe_crashed {
-                // A crashed vehicle steers 0 (its heading stays) and brakes by its speed
-                // (`integrate_begin`; the speed is hulled after the step, see `crashed_speed`).
-                steering = steering.hull(Interval::ZERO);
-                heading = heading.map(|h| h.hull(me.heading));
-            }
-            let tr = &mut self.tracked[k];
-            tr.crash_step = tr.maybe_crashed;
-            tr.lateral_law = lateral_law;
-            tr.decision = FrameDecision { lanes, targets, maybe_crashed: tr.maybe_crashed };
-            tr.modes = d.modes;
-            tr.timer = d.timer;
-            tr.steering = steering;
-            tr.acceleration = acceleration;
-            tr.heading = heading;
-            tr.heading_monotone = monotone;
-        }
-        self.nominal.step_unchecked(dt);
-        if profile == Profile::V2018 {
-            self.crashes_2018(agents, dt);
-        }
-        for t in &mut self.tracked {
-            let mut old = sound_box(&t.bounds);
-            if let Some(floor) = t.speed_floor.take() {
-                // A 2018 crash within the frame may lower the speed the step integrates with.
-                old.speed = old.speed.hull(floor);
-            }
-            // A monotone heading bound replaces the plain step; a centred one is intersected
-            // with it (both enclose the next heading).
-            let replacement = t.heading.filter(|_| t.heading_monotone);
-            let (mut b, alpha) =
-                sound::kinematics(&old, t.steering, t.acceleration, dt, profile, replacement);
-            if replacement.is_none()
-                && let Some(h) = t.heading.and_then(|h| h.intersect(b.heading))
-            {
-                b.heading = h;
-            }
-            if t.pending_impact > 0.0 {
-                // 1.12.1 applies a pending impact in this step, and the vehicle is crashed from
-                // then on.
-                let m = std::mem::take(&mut t.pending_impact);
-                b.x = b.x.inflate(m).unwrap_or(Interval::ENTIRE);
-                b.y = b.y.inflate(m).unwrap_or(Interval::ENTIRE);
-                t.local = None;
-                t.maybe_crashed = true;
-            }
-            // The carried local coordinates, one step on.
-            // 1.12.1 steps them by the centred form when the steering law towards the carried
-            // lane is known (it keeps the law's feedback on r, and it is intersected with the
-            // plain evaluation), else by the plain polar step.
-            let law = t.lateral_law.take();
-            let stepped = t.local.and_then(|l| {
-                local::step_carried(net.lane(l.lane), l, law.as_ref(), &old, alpha, dt)
-            });
-            t.local = stepped.map(|(l, _)| l);
-            // Centred coordinates are tighter than the box: their position box cuts it. (The
-            // plain ones are not: measured over the test suite, the polar cut never narrowed a
-            // box by more than 1e-6 m.)
-            if let Some(pb) = stepped.and_then(|(_, cut)| cut) {
-                b.x = b.x.intersect(pb.x).unwrap_or(b.x);
-                b.y = b.y.intersect(pb.y).unwrap_or(b.y);
-            }
-            if std::mem::take(&mut t.crash_step) {
-                b.speed = b.speed.hull(crashed_speed(old.speed, dt));
-            }
-            if let Some(floor) = t.crash_floor.take() {
-                // A 2018 crash after the step sets the speed to the minimum of the two.
-                b.speed = b.speed.hull(floor);
-            }
-            t.bounds = bounds_of(&b);
-            t.timer.advance(dt);
-            let carried = t.local.map(|l| (l.lane, (l.s, l.r)));
-            t.lanes = decide::closest_lanes(&net, &b, profile, &t.lanes, carried);
-        }
-        if profile == Profile::V1_12 {
-            self.crashes_1_12(dt);
-        }
-    }
-
-    /// The discrete decisions of tracked vehicle `k` this frame (`follow_road`, then the lane
-    /// change policy), as sets.
-    fn decide(
-        &self,
-        k: usize,
-        me: &SoundBox,
-        agents: &[Agent],
-        net: &crate::network::RoadNetwork,
-        memo: &std::cell::RefCell<decide::Memo>,
-    ) -> Decided {
-        let t = &self.tracked[k];
-        let i = t.index;
-        let v = &self.nominal.vehicles()[i];
-        let profile = self.nominal.profile();
-        let view = View { net, profile, agents, memo };
-        // follow_road: trajectories past the switching point of their target take the next
-        // lane (every branch the box and a draw allow), the others keep it.
-        let mut modes = t.modes.empty_like();
-        // Whether some (every) trajectory draws from the random stream in `next_lane`.
-        let (mut may_draw, mut sure_draw) = (!t.modes.complete, t.modes.complete);
-        for &(c, offset) in t.modes.iter() {
-            let s = view.local(&agents[i], c).0;
-            let switch = net.lane(c).length() - VEHICLE_LENGTH / 2.0;
-            let mut drew = false;
-            if s.hi() > switch {
-                let route = t.route.at_offset(offset);
-                drew = decide::next_lanes(net, c, route, me, profile, &mut modes);
-                may_draw |= drew;
-            }
-            sure_draw &= drew && s.lo() > switch;
-            // (Interval bounds are never NaN.)
-            if s.lo() <= switch {
-                modes.insert(c, offset);
-            }
-        }
-        let mut timer = t.timer;
-        if v.enable_lane_change {
-            if t.lanes.is_complete() && modes.complete {
-                let after_road = modes;
-                let delay = v.params.lane_change_delay;
-                let (mut may_reset, mut sure_reset) = (false, !t.maybe_crashed);
-                for l in t.lanes.iter() {
-                    for &(c, offset) in after_road.iter() {
-                        if l != c {
-                            sure_reset = false;
-                            if l.road == c.road && view.may_abort(i, l, c, &v.params) {
-                                modes.insert(l, offset);
-                            }
-                            continue;
-                        }
-                        if !timer.may_exceed(delay) {
-                            continue;
-                        }
-                        may_reset = true;
-                        let route = t.route.at_offset(offset);
-                        let preferred = route
-                            .first()
-                            .and_then(|s| s.lane)
-                            .filter(|&id| profile == Profile::V1_12 || id != 0);
-                        // The target the sign test sees: this lane, or (for the second side) the
-                        // first side if MOBIL may have taken it.
-                        let mut seen = [l.id, l.id];
-                        let mut n_seen = 1;
-                        let (sides, n) = net.side_lanes(l);
-                        for &side in &sides[..n] {
-                            if !decide::may_reach(net.lane(side), me) {
-                                continue;
-                            }
-                            if profile == Profile::V1_12 && me.speed.mag() < 1.0 {
-                                continue;
-                            }
-                            let pref = preferred.map(|id| (id, &seen[..n_seen]));
-                            if view.mobil_may(i, l, side, &t.theta_box, &v.params, pref) {
-                                modes.insert(side, offset);
-                                seen[1] = side.id;
-                                n_seen = 2;
-                            }
-                        }
-                    }
-                }
-                if may_reset {
-                    timer.reset(delay, sure_reset);
-                }
-            } else {
-                modes.complete = false;
-                timer.reset(v.params.lane_change_delay, false);
-            }
-        }
-        if t.maybe_crashed {
-            // A crashed vehicle skips its decisions.
-            modes.union(&t.modes);
-            timer.union(&t.timer);
-            sure_draw = false;
-        }
-        Decided { modes, timer, draw_spread: may_draw && !sure_draw }
-    }
-
-    /// 2018 collisions (each vehicle checks every other right after its own step): for every
-    /// pair that may touch within the frame, both may be crashed from now on, may integrate
-    /// this step with crashed dynamics, and may leave it with the other's speed.
-    fn crashes_2018(&mut self, agents: &[Agent], dt: f64) {
-        let n = agents.len();
-        let a_max = self.tracked.iter().map(|t| self.nominal.vehicles()[t.index].params.acc_max);
-        let a_max = a_max.fold(0.0f64, f64::max);
-        // Where each vehicle may be during the frame, the lowest speed it may have, and
-        // whether it may crash.
-        let ego = self.nominal.vehicles().iter().position(Vehicle::is_ego);
-        with_buf(n, (Interval::ZERO, Interval::ZERO, 0.0f64, false), |reach| {
-            for ((j, a), r) in agents.iter().enumerate().zip(reach.iter_mut()) {
-                let post = self.nominal.vehicles()[j];
-                let lo = a.bx.speed.lo();
-                // A step brakes by at most a_max·dt, or by the speed times dt when crashed.
-                let low = lo.min(post.speed);
-                let floor = low - if low > 0.0 { low.max(a_max) } else { a_max } * dt - 1e-9;
-                r.2 = floor;
-            }
-            let close = |p: &(Interval, Interval, f64, bool),
-                         q: &(Interval, Interval, f64, bool)| {
-                let gap =
-                    |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
-                let (dx, dy) = (gap(p.0, q.0), gap(p.1, q.1));
-                dx * dx + dy * dy <= LENGTH * LENGTH * (1.0 + 1e-9) + 1e-9
-            };
-            // A crash before a vehicle's own step can make it integrate with a speed down to
-            // its group's floor, which moves it farther: the reach is recomputed until the
-            // floors and the crash flags are stable (they only decrease, each to one of the n
-            // initial floors, and only turn on: at most n² + n changes).
-            for _ in 0..n * n + n + 2 {
-                for ((j, a), r) in agents.iter().enumerate().zip(reach.iter_mut()) {
-                    let post = self.nominal.vehicles()[j];
-                    let (lo, hi) = a.bx.speed.bounds();
-                    let v = lo.abs().max(hi.abs()).max(r.2.abs());
-                    let ds = (v + a_max * dt) * dt + 1e-9;
-                    let grow = |x: Interval, p: f64| {
-                        x.inflate(ds).unwrap_or(Interval::ENTIRE).hull(point(p))
-                    };
-                    r.0 = grow(a.bx.x, post.position.x);
-                    r.1 = grow(a.bx.y, post.position.y);
-                }
-                // Speeds propagate along chains of crashes: the floor of a connected group is
-                // its minimum.
-                let mut changed_any = false;
-                for _ in 0..n {
-                    let mut changed = false;
-                    for t in &self.tracked {
-                        let a = t.index;
-                        for b in 0..n {
-                            // A crash with the ego ends the guarantee (the state is terminal).
-                            if a != b && Some(b) != ego && close(&reach[a], &reach[b]) {
-                                changed |= !reach[a].3;
-                                reach[a].3 = true;
-                                let m = reach[a].2.min(reach[b].2);
-                                changed |= m < reach[a].2 || m < reach[b].2;
-                                reach[a].2 = m;
-                                reach[b].2 = m;
-                            }
-                        }
-                    }
-                    changed_any |= changed;
-                    if !changed {
-                        break;
-                    }
-                }
-                if !changed_any {
-                    break;
-                }
-            }
-            for t in &mut self.tracked {
-                let (_, _, floor, hit) = reach[t.index];
-                if hit {
-                    t.maybe_crashed = true;
-                    let f = point(floor);
-                    t.speed_floor = Some(f);
-                    t.crash_floor = Some(f);
-                    t.crash_step = true;
-                    t.steering = t.steering.hull(Interval::ZERO);
-                    t.heading = t.heading.map(|h| h.hull(sound_box(&t.bounds).heading));
-                }
-            }
-        });
-    }
-
-    /// 1.12.1 collisions (pairs after every step): a pair whose rectangles may intersect or be
-    /// about to may be crashed from now on, with an impact pending for the next step.
-    fn crashes_1_12(&mut self, dt: f64) {
-        // Every non-ego vehicle is an interval vehicle (the sound predictor refuses others), and
-        // a crash with the ego ends the guarantee (the state is terminal then): the pairs are
-        // the interval vehicles'.
-        let n = self.tracked.len();
-        for a in 0..n {
-            for b in a + 1..n {
-                let (pa, pb) =
-                    (sound_box(&self.tracked[a].bounds), sound_box(&self.tracked[b].bounds));
-                if let Some(m) = rectangles_may_touch(&pa, &pb, 1.0, dt) {
-                    for k in [a, b] {
-                        let t = &mut self.tracked[k];
-                        t.maybe_crashed = true;
-                        t.pending_impact = t.pending_impact.max(m);
-                    }
-                }
-            }
-        }
-    }
-
-    fn compat_frame(&mut self, dt: f64) {
-        let profile = self.nominal.profile();
-        let net = self.nominal.network().clone();
-        // The road as each interval vehicle sees it when it steps: the vehicles before it in
-        // the list have already stepped (`Road.step` steps them in order).
-        let mut view = self.nominal.clone();
-        for i in 0..view.vehicles().len() {
-            if let Some(k) = self.tracked.iter().position(|t| t.index == i) {
-                let v = view.vehicles()[i];
-                let (t_bounds, t_theta) = (self.tracked[k].bounds, self.tracked[k].theta);
-                let front = view.neighbours_unchecked(i, v.lane).0;
-                let front_bounds = front.map(|j| {
-                    self.tracked_bounds(j)
-                        .unwrap_or_else(|| StateBounds::point(&view.vehicles()[j]))
-                });
-                let bounds = if v.crashed {
-                    StateBounds::point(&v)
-                } else if self.predictor == Predictor::CompatLpv {
-                    let tr = &mut self.tracked[k];
-                    if tr.lpv.as_ref().is_none_or(|l| l.target() != v.target_lane) {
-                        let input = LpvInputs {
-                            nominal: &v,
-                            lane: net.lane(v.lane),
-                            target: net.lane(v.target_lane),
-                            front: front
-                                .zip(front_bounds)
-                                .map(|(j, b)| (b, view.vehicles()[j].speed)),
-                            theta: &t_theta,
-                        };
-                        tr.lpv = Some(Box::new(LpvPair::new(&t_bounds, &input)));
-                    }
-                    tr.lpv.as_mut().map_or(t_bounds, |l| l.step(dt, net.lane(v.target_lane)))
-                } else {
-                    let input = ObserverInputs {
-                        nominal: &v,
-                        lane: net.lane(v.lane),
-                        target: net.lane(v.target_lane),
-                        front: front_bounds,
-                        theta: &t_theta,
-                        params: &v.params,
-                    };
-                    partial_step(&t_bounds, &input, dt, profile)
-                };
-                let tr = &mut self.tracked[k];
-                tr.bounds = bounds;
-                tr.decision = FrameDecision::nominal(&v);
-            }
-            let v = &mut view.vehicles_mut()[i];
-            v.step(dt, &net, profile);
-        }
-        self.nominal.step_unchecked(dt);
     }
 
     fn collide(&mut self, dt: f64) {

@@ -17,6 +17,7 @@ mod lpv;
 mod refine;
 mod segment;
 mod sound;
+mod sound_scene;
 
 /// The point code's next position of a linear vehicle at `p` (heading `psi`, speed `v`) that
 /// steers towards `lane` with gains `theta_b`: its steering law and kinematics

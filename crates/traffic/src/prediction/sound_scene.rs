@@ -1,0 +1,608 @@
+//! The sound box predictor's frame over an interval scene: each interval vehicle's discrete
+//! decisions as sets, its interval commands towards every possible target, the crash model
+//! between interval vehicles, and the interval step with the carried local coordinates (see
+//! the [`Predictor`](super::Predictor) docs).
+
+use interval::Interval;
+
+use super::collision::rectangles_may_touch;
+use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
+use super::geometry;
+use super::interval_scene::{IntervalScene, bounds_of, point, sound_box, symmetric};
+use super::local::{self, Local};
+use super::segment;
+use super::sound::{self, SoundBox};
+use super::{FrameDecision, StateBounds};
+use crate::lane::VEHICLE_LENGTH;
+use crate::network::{LaneIndex, Route};
+use crate::profile::Profile;
+use crate::vehicle::{LENGTH, Vehicle};
+
+/// The sound box predictor's state of one vehicle.
+#[derive(Clone, Debug)]
+pub(super) struct SoundVehicle {
+    /// Lanes some trajectory may be on (its closest lane).
+    lanes: LaneSet,
+    /// Target lanes some trajectory may follow, with their route offsets.
+    modes: Modes,
+    /// The route the offsets of `modes` apply to.
+    route: Route,
+    /// The lane-change timers the trajectories may have, s.
+    timer: Timers,
+    /// Whether some trajectory may have crashed (into any vehicle).
+    maybe_crashed: bool,
+    /// 1.12.1: a bound on the impact some trajectory may have pending (applied at the next
+    /// step), per position component; 0 if none.
+    pending_impact: f64,
+    steering: Interval,
+    acceleration: Interval,
+    /// The next heading by monotonicity in the heading (see [`sound::heading_step`]), when
+    /// established for every candidate target lane.
+    heading: Option<Interval>,
+    /// Whether `heading` came from monotonicity for every target (then it replaces the plain
+    /// step; the centred form is intersected with it).
+    heading_monotone: bool,
+    /// Local coordinates on the nominal's current lane, when it is circular (see `local`).
+    local: Option<Local>,
+    /// 1.12.1: the steering law towards the carried lane, when it is the only target, for the
+    /// centred polar step (see `local::step_centred`).
+    lateral_law: Option<sound::LateralLaw>,
+    /// 2018: the lowest speed a crash within this frame may give before the step.
+    speed_floor: Option<Interval>,
+    /// Whether this frame's step may use the crashed dynamics (no steering, braking by the
+    /// speed).
+    crash_step: bool,
+    /// 2018: the lowest speed a crash within this frame may give after the step.
+    crash_floor: Option<Interval>,
+}
+
+impl SoundVehicle {
+    pub(super) fn new(v: &Vehicle) -> Self {
+        Self {
+            lanes: LaneSet::one(v.lane),
+            modes: Modes::one(v.target_lane, v.route.offset()),
+            route: v.route,
+            timer: Timers::one(v.timer),
+            maybe_crashed: v.crashed,
+            pending_impact: v
+                .impact
+                .map_or(0.0, |d| (d.x.abs().max(d.y.abs()) + 1e-9) * (1.0 + 1e-9)),
+            steering: Interval::ZERO,
+            acceleration: Interval::ZERO,
+            heading: None,
+            heading_monotone: false,
+            local: None,
+            lateral_law: None,
+            speed_floor: None,
+            crash_step: false,
+            crash_floor: None,
+        }
+    }
+}
+
+/// What [`IntervalScene::decide`] returns.
+struct Decided {
+    modes: Modes,
+    timer: Timers,
+    /// Whether some trajectories may draw from the scene's random stream this frame while
+    /// others do not.
+    draw_spread: bool,
+}
+
+/// The speeds after a crashed step (`v + (−v)·dt`, increasing in `v` for `dt < 1`) over a
+/// speed box: the endpoint values, widened by 8 ulps relative (the float rounding of the two
+/// operations) and 1e-300 absolute.
+fn crashed_speed(v: Interval, dt: f64) -> Interval {
+    let g = |x: f64| x + (-x) * dt;
+    let (lo, hi) = (g(v.lo()), g(v.hi()));
+    let pad = |y: f64| 8.0 * f64::EPSILON * y.abs() + 1e-300;
+    Interval::new(lo - pad(lo), hi + pad(hi)).unwrap_or(Interval::ENTIRE)
+}
+
+/// Runs `f` on a buffer of `n` copies of `init`: on the stack for up to 16 elements (every
+/// scene of the paper), on the heap beyond.
+pub(super) fn with_buf<T: Copy, R>(n: usize, init: T, f: impl FnOnce(&mut [T]) -> R) -> R {
+    const STACK: usize = 16;
+    if n <= STACK {
+        let mut a = [init; STACK];
+        f(&mut a[..n])
+    } else {
+        let mut v = vec![init; n];
+        f(&mut v)
+    }
+}
+
+impl IntervalScene {
+    /// Every vehicle before `act()`: interval vehicles with their boxes and sets, the others
+    /// as points (their target lanes after `act()` are added once it ran).
+    pub(super) fn fill_agents(&self, agents: &mut [Agent]) {
+        let mut k = 0;
+        for ((j, v), slot) in self.nominal.vehicles().iter().enumerate().zip(agents.iter_mut()) {
+            let t = self.tracked.get(k).filter(|t| t.index == j);
+            *slot = match t {
+                Some(t) => {
+                    k += 1;
+                    let (lanes, targets) = t
+                        .model
+                        .sound()
+                        .map_or((LaneSet::one(v.lane), LaneSet::one(v.target_lane)), |ts| {
+                            (ts.lanes, ts.modes.lanes())
+                        });
+                    Agent {
+                        id: j as u16,
+                        bx: sound_box(&t.bounds),
+                        lanes,
+                        targets,
+                        target_speed: v.target_speed,
+                    }
+                }
+                None => Agent {
+                    id: j as u16,
+                    bx: sound_box(&StateBounds::point(v)),
+                    lanes: LaneSet::one(v.lane),
+                    targets: LaneSet::one(v.target_lane),
+                    target_speed: v.target_speed,
+                },
+            };
+        }
+    }
+
+    /// The carried local coordinates of tracked vehicle `k` on its nominal's current lane
+    /// (transferred from the previous lane when it is on the same circle or both are segment
+    /// frames, else derived from the box), intersected with the box-derived ones.
+    fn local_of(&self, k: usize, me: &SoundBox) -> Option<Local> {
+        let t = &self.tracked[k];
+        let ts = t.model.sound()?;
+        let net = self.nominal.network();
+        // The lane the steering law looks at when there is one target (then the centred
+        // steps apply), else the nominal's current lane.
+        let mut targets = ts.modes.iter().map(|&(c, _)| c);
+        let lane_ix = match (ts.modes.complete, targets.next(), targets.next()) {
+            (true, Some(c), None) => c,
+            _ => self.nominal.vehicles()[t.index].lane,
+        };
+        let lane = net.lane(lane_ix);
+        if let Some(f) = segment::segment(lane) {
+            let (gs, gq) = f.coordinates_of(me.position());
+            let carried = ts.local.and_then(|l| {
+                if l.lane == lane_ix {
+                    Some((l.s, l.q))
+                } else {
+                    segment::segment(net.lane(l.lane)).map(|from| from.transfer(&f, l.s, l.q))
+                }
+            });
+            let (s, q) = match carried {
+                Some((s, q)) => (s.intersect(gs).unwrap_or(s), q.intersect(gq).unwrap_or(q)),
+                None if gs.is_bounded() && gq.is_bounded() => (gs, gq),
+                None => return None,
+            };
+            return Some(Local { lane: lane_ix, s, r: f.r_of(s, q), q });
+        }
+        if !local::is_circular(lane) {
+            return None;
+        }
+        let (gs, gr) = geometry::local_coordinates(lane, me.position());
+        let carried = ts.local.and_then(|l| {
+            if l.lane == lane_ix {
+                Some(l)
+            } else {
+                local::transfer(net.lane(l.lane), lane, l.s, l.r)
+            }
+        });
+        let (s, r) = match carried {
+            Some(l) => (l.s.intersect(gs).unwrap_or(l.s), l.r.intersect(gr).unwrap_or(l.r)),
+            None if gs.is_bounded() && gr.is_bounded() => (gs, gr),
+            None => return None,
+        };
+        // (A transfer re-expresses the same positions on the next lane of the circle.)
+        Some(Local { lane: lane_ix, s, r, q: r })
+    }
+
+    pub(super) fn sound_frame(&mut self, dt: f64, agents: &mut [Agent]) {
+        let profile = self.nominal.profile();
+        let net = self.nominal.network().clone();
+        // Point vehicles may be seen before or after their own decision this frame.
+        for (j, v) in self.nominal.vehicles().iter().enumerate() {
+            if !self.tracked.iter().any(|t| t.index == j) {
+                agents[j].targets.insert(v.target_lane);
+            }
+        }
+        // The carried local coordinates (tighter than the box's) seed the memo.
+        let memo = std::cell::RefCell::new(decide::Memo::new());
+        for k in 0..self.tracked.len() {
+            let me = sound_box(&self.tracked[k].bounds);
+            let local = self.local_of(k, &me);
+            if let Some(l) = local {
+                memo.borrow_mut().seed(self.tracked[k].index as u16, l.lane, (l.s, l.r));
+            }
+            if let Some(ts) = self.tracked[k].model.sound_mut() {
+                ts.local = local;
+            }
+        }
+        for k in 0..self.tracked.len() {
+            let t = &self.tracked[k];
+            let Some(ts) = t.model.sound() else { continue };
+            let i = t.index;
+            let v = &self.nominal.vehicles()[i];
+            let me = sound_box(&t.bounds);
+            let theta = t.theta_box;
+            let lanes = ts.lanes;
+            let d = self.decide(k, &me, agents, &net, &memo);
+            self.draws_spread |= d.draw_spread;
+            let targets = d.modes.lanes();
+            agents[i].targets = targets;
+            let view = View { net: &net, profile, agents, memo: &memo };
+            let at = |lane: LaneIndex| view.local(&agents[i], lane);
+            let full_acc = symmetric(v.params.acc_max);
+            // The longitudinal law on each possible lane behind each possible front; 1.12.1
+            // also takes the minimum with the law behind each front on a different target.
+            let mut acc: Option<Interval> = None;
+            let mut hull = |a: Interval| acc = Some(acc.map_or(a, |x: Interval| x.hull(a)));
+            if !lanes.is_complete() || !d.modes.complete {
+                hull(full_acc);
+            } else {
+                for l in lanes.iter() {
+                    let mut mine = agents[i];
+                    mine.lanes = LaneSet::one(l);
+                    let (fronts, _) = view.neighbours(i, at(l).0, l);
+                    if !fronts.complete {
+                        hull(full_acc);
+                        continue;
+                    }
+                    let ahead = |c: &decide::Cands| {
+                        let (fronts, n) = view.options(c);
+                        view.law_over(&theta, &v.params, &[Some(&mine)], &fronts[..n])
+                    };
+                    let a_lane = ahead(&fronts);
+                    if profile == Profile::V2018 {
+                        hull(a_lane);
+                        continue;
+                    }
+                    for &(c, _) in d.modes.iter() {
+                        if c == l {
+                            hull(a_lane);
+                            continue;
+                        }
+                        let (target_fronts, _) = view.neighbours(i, at(c).0, c);
+                        if target_fronts.complete {
+                            hull(a_lane.min(ahead(&target_fronts)));
+                        } else {
+                            hull(full_acc);
+                        }
+                    }
+                }
+            }
+            let acceleration = sound::clip_acceleration(acc.unwrap_or(full_acc), &v.params);
+            // The steering towards each possible target, and each one's monotone heading bound.
+            let clip = symmetric(profile.control().max_steering);
+            let mut steering: Option<Interval> = None;
+            let mut heading: Option<Interval> = None;
+            let mut monotone = true;
+            let mut lateral_law = None;
+            if d.modes.complete {
+                // The steering law's parts towards each target, computed once for both uses.
+                let mut parts = [None; decide::SET_CAPACITY];
+                for (slot, &(c, _)) in parts.iter_mut().zip(d.modes.iter()) {
+                    let sr = at(c);
+                    let p = sound::SteeringParts::new(&me, net.lane(c), sr, profile);
+                    let s = sound::steering(&me, &theta, p, profile);
+                    steering = Some(steering.map_or(s, |x| x.hull(s)));
+                    *slot = Some((p, sr.1));
+                    // (On a circle, r is the same number on every lane of the circle.)
+                    let on_circle = |l: &Local| {
+                        l.lane == c || local::same_circle(net.lane(l.lane), net.lane(c))
+                    };
+                    if d.modes.iter().count() == 1
+                        && !ts.maybe_crashed
+                        && ts.local.is_some_and(|l| on_circle(&l))
+                    {
+                        lateral_law = sound::LateralLaw::new(&me, &theta, p, sr.1, profile);
+                    }
+                }
+                if let Some(st) = steering {
+                    for &(p, r) in parts.iter().flatten() {
+                        let Some((n, mono)) =
+                            sound::heading_step(&me, &theta, p, r, st, dt, profile)
+                        else {
+                            heading = None;
+                            break;
+                        };
+                        monotone &= mono;
+                        heading = Some(heading.map_or(n, |h: Interval| h.hull(n)));
+                    }
+                }
+            }
+            let mut steering = steering.unwrap_or(clip);
+            if ts.maybe_crashed {
+                // A crashed vehicle steers 0 (its heading stays) and brakes by its speed
+                // (`integrate_begin`; the speed is hulled after the step, see `crashed_speed`).
+                steering = steering.hull(Interval::ZERO);
+                heading = heading.map(|h| h.hull(me.heading));
+            }
+            let tr = &mut self.tracked[k];
+            let Some(ts) = tr.model.sound_mut() else { continue };
+            ts.crash_step = ts.maybe_crashed;
+            ts.lateral_law = lateral_law;
+            let maybe_crashed = ts.maybe_crashed;
+            ts.modes = d.modes;
+            ts.timer = d.timer;
+            ts.steering = steering;
+            ts.acceleration = acceleration;
+            ts.heading = heading;
+            ts.heading_monotone = monotone;
+            tr.decision = FrameDecision { lanes, targets, maybe_crashed };
+        }
+        self.nominal.step_unchecked(dt);
+        if profile == Profile::V2018 {
+            self.crashes_2018(agents, dt);
+        }
+        for t in &mut self.tracked {
+            let Some(ts) = t.model.sound_mut() else { continue };
+            let mut old = sound_box(&t.bounds);
+            if let Some(floor) = ts.speed_floor.take() {
+                // A 2018 crash within the frame may lower the speed the step integrates with.
+                old.speed = old.speed.hull(floor);
+            }
+            // A monotone heading bound replaces the plain step; a centred one is intersected
+            // with it (both enclose the next heading).
+            let replacement = ts.heading.filter(|_| ts.heading_monotone);
+            let (mut b, alpha) =
+                sound::kinematics(&old, ts.steering, ts.acceleration, dt, profile, replacement);
+            if replacement.is_none()
+                && let Some(h) = ts.heading.and_then(|h| h.intersect(b.heading))
+            {
+                b.heading = h;
+            }
+            if ts.pending_impact > 0.0 {
+                // 1.12.1 applies a pending impact in this step, and the vehicle is crashed from
+                // then on.
+                let m = std::mem::take(&mut ts.pending_impact);
+                b.x = b.x.inflate(m).unwrap_or(Interval::ENTIRE);
+                b.y = b.y.inflate(m).unwrap_or(Interval::ENTIRE);
+                ts.local = None;
+                ts.maybe_crashed = true;
+            }
+            // The carried local coordinates, one step on.
+            // 1.12.1 steps them by the centred form when the steering law towards the carried
+            // lane is known (it keeps the law's feedback on r, and it is intersected with the
+            // plain evaluation), else by the plain polar step.
+            let law = ts.lateral_law.take();
+            let stepped = ts.local.and_then(|l| {
+                local::step_carried(net.lane(l.lane), l, law.as_ref(), &old, alpha, dt)
+            });
+            ts.local = stepped.map(|(l, _)| l);
+            // Centred coordinates are tighter than the box: their position box cuts it. (The
+            // plain ones are not: measured over the test suite, the polar cut never narrowed a
+            // box by more than 1e-6 m.)
+            if let Some(pb) = stepped.and_then(|(_, cut)| cut) {
+                b.x = b.x.intersect(pb.x).unwrap_or(b.x);
+                b.y = b.y.intersect(pb.y).unwrap_or(b.y);
+            }
+            if std::mem::take(&mut ts.crash_step) {
+                b.speed = b.speed.hull(crashed_speed(old.speed, dt));
+            }
+            if let Some(floor) = ts.crash_floor.take() {
+                // A 2018 crash after the step sets the speed to the minimum of the two.
+                b.speed = b.speed.hull(floor);
+            }
+            t.bounds = bounds_of(&b);
+            ts.timer.advance(dt);
+            let carried = ts.local.map(|l| (l.lane, (l.s, l.r)));
+            ts.lanes = decide::closest_lanes(&net, &b, profile, &ts.lanes, carried);
+        }
+        if profile == Profile::V1_12 {
+            self.crashes_1_12(dt);
+        }
+    }
+
+    /// The discrete decisions of tracked vehicle `k` this frame (`follow_road`, then the lane
+    /// change policy), as sets.
+    fn decide(
+        &self,
+        k: usize,
+        me: &SoundBox,
+        agents: &[Agent],
+        net: &crate::network::RoadNetwork,
+        memo: &std::cell::RefCell<decide::Memo>,
+    ) -> Decided {
+        let t = &self.tracked[k];
+        let i = t.index;
+        let v = &self.nominal.vehicles()[i];
+        let Some(ts) = t.model.sound() else {
+            let (modes, timer) =
+                (Modes::one(v.target_lane, v.route.offset()), Timers::one(v.timer));
+            return Decided { modes, timer, draw_spread: false };
+        };
+        let profile = self.nominal.profile();
+        let view = View { net, profile, agents, memo };
+        // follow_road: trajectories past the switching point of their target take the next
+        // lane (every branch the box and a draw allow), the others keep it.
+        let mut modes = ts.modes.empty_like();
+        // Whether some (every) trajectory draws from the random stream in `next_lane`.
+        let (mut may_draw, mut sure_draw) = (!ts.modes.complete, ts.modes.complete);
+        for &(c, offset) in ts.modes.iter() {
+            let s = view.local(&agents[i], c).0;
+            let switch = net.lane(c).length() - VEHICLE_LENGTH / 2.0;
+            let mut drew = false;
+            if s.hi() > switch {
+                let route = ts.route.at_offset(offset);
+                drew = decide::next_lanes(net, c, route, me, profile, &mut modes);
+                may_draw |= drew;
+            }
+            sure_draw &= drew && s.lo() > switch;
+            // (Interval bounds are never NaN.)
+            if s.lo() <= switch {
+                modes.insert(c, offset);
+            }
+        }
+        let mut timer = ts.timer;
+        if v.enable_lane_change {
+            if ts.lanes.is_complete() && modes.complete {
+                let after_road = modes;
+                let delay = v.params.lane_change_delay;
+                let (mut may_reset, mut sure_reset) = (false, !ts.maybe_crashed);
+                for l in ts.lanes.iter() {
+                    for &(c, offset) in after_road.iter() {
+                        if l != c {
+                            sure_reset = false;
+                            if l.road == c.road && view.may_abort(i, l, c, &v.params) {
+                                modes.insert(l, offset);
+                            }
+                            continue;
+                        }
+                        if !timer.may_exceed(delay) {
+                            continue;
+                        }
+                        may_reset = true;
+                        let route = ts.route.at_offset(offset);
+                        let preferred = route
+                            .first()
+                            .and_then(|s| s.lane)
+                            .filter(|&id| profile == Profile::V1_12 || id != 0);
+                        // The target the sign test sees: this lane, or (for the second side) the
+                        // first side if MOBIL may have taken it.
+                        let mut seen = [l.id, l.id];
+                        let mut n_seen = 1;
+                        let (sides, n) = net.side_lanes(l);
+                        for &side in &sides[..n] {
+                            if !decide::may_reach(net.lane(side), me) {
+                                continue;
+                            }
+                            if profile == Profile::V1_12 && me.speed.mag() < 1.0 {
+                                continue;
+                            }
+                            let pref = preferred.map(|id| (id, &seen[..n_seen]));
+                            if view.mobil_may(i, l, side, &t.theta_box, &v.params, pref) {
+                                modes.insert(side, offset);
+                                seen[1] = side.id;
+                                n_seen = 2;
+                            }
+                        }
+                    }
+                }
+                if may_reset {
+                    timer.reset(delay, sure_reset);
+                }
+            } else {
+                modes.complete = false;
+                timer.reset(v.params.lane_change_delay, false);
+            }
+        }
+        if ts.maybe_crashed {
+            // A crashed vehicle skips its decisions.
+            modes.union(&ts.modes);
+            timer.union(&ts.timer);
+            sure_draw = false;
+        }
+        Decided { modes, timer, draw_spread: may_draw && !sure_draw }
+    }
+
+    /// 2018 collisions (each vehicle checks every other right after its own step): for every
+    /// pair that may touch within the frame, both may be crashed from now on, may integrate
+    /// this step with crashed dynamics, and may leave it with the other's speed.
+    fn crashes_2018(&mut self, agents: &[Agent], dt: f64) {
+        let n = agents.len();
+        let a_max = self.tracked.iter().map(|t| self.nominal.vehicles()[t.index].params.acc_max);
+        let a_max = a_max.fold(0.0f64, f64::max);
+        // Where each vehicle may be during the frame, the lowest speed it may have, and
+        // whether it may crash.
+        let ego = self.nominal.vehicles().iter().position(Vehicle::is_ego);
+        with_buf(n, (Interval::ZERO, Interval::ZERO, 0.0f64, false), |reach| {
+            for ((j, a), r) in agents.iter().enumerate().zip(reach.iter_mut()) {
+                let post = self.nominal.vehicles()[j];
+                let lo = a.bx.speed.lo();
+                // A step brakes by at most a_max·dt, or by the speed times dt when crashed.
+                let low = lo.min(post.speed);
+                let floor = low - if low > 0.0 { low.max(a_max) } else { a_max } * dt - 1e-9;
+                r.2 = floor;
+            }
+            let close = |p: &(Interval, Interval, f64, bool),
+                         q: &(Interval, Interval, f64, bool)| {
+                let gap =
+                    |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
+                let (dx, dy) = (gap(p.0, q.0), gap(p.1, q.1));
+                dx * dx + dy * dy <= LENGTH * LENGTH * (1.0 + 1e-9) + 1e-9
+            };
+            // A crash before a vehicle's own step can make it integrate with a speed down to
+            // its group's floor, which moves it farther: the reach is recomputed until the
+            // floors and the crash flags are stable (they only decrease, each to one of the n
+            // initial floors, and only turn on: at most n² + n changes).
+            for _ in 0..n * n + n + 2 {
+                for ((j, a), r) in agents.iter().enumerate().zip(reach.iter_mut()) {
+                    let post = self.nominal.vehicles()[j];
+                    let (lo, hi) = a.bx.speed.bounds();
+                    let v = lo.abs().max(hi.abs()).max(r.2.abs());
+                    let ds = (v + a_max * dt) * dt + 1e-9;
+                    let grow = |x: Interval, p: f64| {
+                        x.inflate(ds).unwrap_or(Interval::ENTIRE).hull(point(p))
+                    };
+                    r.0 = grow(a.bx.x, post.position.x);
+                    r.1 = grow(a.bx.y, post.position.y);
+                }
+                // Speeds propagate along chains of crashes: the floor of a connected group is
+                // its minimum.
+                let mut changed_any = false;
+                for _ in 0..n {
+                    let mut changed = false;
+                    for t in &self.tracked {
+                        let a = t.index;
+                        for b in 0..n {
+                            // A crash with the ego ends the guarantee (the state is terminal).
+                            if a != b && Some(b) != ego && close(&reach[a], &reach[b]) {
+                                changed |= !reach[a].3;
+                                reach[a].3 = true;
+                                let m = reach[a].2.min(reach[b].2);
+                                changed |= m < reach[a].2 || m < reach[b].2;
+                                reach[a].2 = m;
+                                reach[b].2 = m;
+                            }
+                        }
+                    }
+                    changed_any |= changed;
+                    if !changed {
+                        break;
+                    }
+                }
+                if !changed_any {
+                    break;
+                }
+            }
+            for t in &mut self.tracked {
+                let (_, _, floor, hit) = reach[t.index];
+                let heading = sound_box(&t.bounds).heading;
+                if let (true, Some(ts)) = (hit, t.model.sound_mut()) {
+                    ts.maybe_crashed = true;
+                    let f = point(floor);
+                    ts.speed_floor = Some(f);
+                    ts.crash_floor = Some(f);
+                    ts.crash_step = true;
+                    ts.steering = ts.steering.hull(Interval::ZERO);
+                    ts.heading = ts.heading.map(|h| h.hull(heading));
+                }
+            }
+        });
+    }
+
+    /// 1.12.1 collisions (pairs after every step): a pair whose rectangles may intersect or be
+    /// about to may be crashed from now on, with an impact pending for the next step.
+    fn crashes_1_12(&mut self, dt: f64) {
+        // Every non-ego vehicle is an interval vehicle (the sound predictor refuses others), and
+        // a crash with the ego ends the guarantee (the state is terminal then): the pairs are
+        // the interval vehicles'.
+        let n = self.tracked.len();
+        for a in 0..n {
+            for b in a + 1..n {
+                let (pa, pb) =
+                    (sound_box(&self.tracked[a].bounds), sound_box(&self.tracked[b].bounds));
+                if let Some(m) = rectangles_may_touch(&pa, &pb, 1.0, dt) {
+                    for k in [a, b] {
+                        if let Some(ts) = self.tracked[k].model.sound_mut() {
+                            ts.maybe_crashed = true;
+                            ts.pending_impact = ts.pending_impact.max(m);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
