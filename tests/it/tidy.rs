@@ -4,6 +4,8 @@
 //! * No test is skipped with an `ignore` attribute, and no error path is tested with `should_panic`
 //!   (assert on the returned error instead).
 //! * Every crate opts into the workspace lints.
+//! * No source cites the unpublished specification notes (a "spec" section sign: cite the paper's equation
+//!   or highway-env's file and function instead) or a commit hash (history belongs in git).
 
 use std::path::{Path, PathBuf};
 
@@ -84,4 +86,37 @@ fn every_package_uses_the_workspace_lints() {
             table.get("lints").and_then(|l| l.get("workspace")).and_then(toml::Value::as_bool);
         assert_eq!(lints, Some(true), "{} lacks `[lints] workspace = true`", manifest.display());
     }
+}
+
+/// Whether `text` holds the word "commit" followed by a backquoted hexadecimal hash of at
+/// least 7 digits.
+fn cites_a_commit(text: &str) -> bool {
+    let opener = concat!("commit", " `");
+    text.match_indices(opener).any(|(i, _)| {
+        let rest = &text[i + opener.len()..];
+        let digits = rest.bytes().take_while(u8::is_ascii_hexdigit).count();
+        digits >= 7 && rest.as_bytes().get(digits) == Some(&b'`')
+    })
+}
+
+#[test]
+fn no_spec_section_or_commit_citations() {
+    // Built from pieces so that this file does not flag itself.
+    let spec = concat!("spec", " §");
+    assert!(cites_a_commit(concat!("at commit", " `57802cf` the")));
+    assert!(!cites_a_commit(concat!("commit", " `main` and commit", " `12ab`")));
+    let mut offenders = Vec::new();
+    for path in all_sources() {
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        for (i, line) in text.lines().enumerate() {
+            if line.contains(spec) || cites_a_commit(line) {
+                offenders.push(format!("{}:{}", path.display(), i + 1));
+            }
+        }
+    }
+    assert!(
+        offenders.is_empty(),
+        "citations of the spec notes or of commits (cite the paper or highway-env's source; \
+         history belongs in git): {offenders:?}"
+    );
 }

@@ -4,16 +4,8 @@
 //!
 //! `cargo bench -p drop --bench planner -- --warm-up-time 1 --measurement-time 2`
 //!
-//! Measured 2026-12-14 on the 2-core development machine (other builds running), 200 expansions
-//! (1001 nodes) per decision, time per expansion:
-//!
-//! | MDP | M = 1 | M = 2 | M = 8 | bytes/node (M = 1, 2, 8) |
-//! |---|---|---|---|---|
-//! | hash (8-byte state, ns per step) | 0.29 µs | 0.33 µs | 0.61 µs | 83, 108, 262 |
-//! | heavy (256-byte state, 15 sub-steps) | 30 µs | 63 µs | 214 µs | 337, 616, 2292 |
-//!
-//! With a cheap step, the fixed per-expansion work (node and heap bookkeeping, O(depth · K)
-//! back-up) dominates; with a step that costs something, time grows as M (×2.1 and ×7.1).
+//! 200 expansions (1,001 nodes) per decision. Measured figures: docs/benchmarks.md, section
+//! "`drop`: time per expansion and bytes per node".
 
 use std::hint::black_box;
 

@@ -1,5 +1,6 @@
 //! One planning decision of every Table 1 agent on the initial roundabout scene of episode 0
-//! (2018 profile): the figure rl-agents takes about 1.5 s of CPU for at these budgets.
+//! (2018 profile). Measured figures, against rl-agents': docs/benchmarks.md, section "`harness`:
+//! one planning decision per Table 1 agent, against rl-agents".
 
 use std::hint::black_box;
 

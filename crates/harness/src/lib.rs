@@ -1,6 +1,6 @@
 //! The experiment harness: TOML configs of the paper's Table 1, seeded parallel episodes,
 //! resumable JSONL records, shards and merges, summaries (Markdown, CSV, JSON, terminal) and
-//! SVG plots (issue 6).
+//! SVG plots.
 //!
 //! Table 1 of the paper runs five agents on the roundabout for 100 episodes each and reports the
 //! worst-case and mean return. The harness does everything around the episodes and nothing

@@ -185,10 +185,6 @@ impl Interval {
     /// `(self.sin(), self.cos())`, bound for bound, with one quadrant test for both: inside
     /// one quadrant both are monotone and the four widened endpoint values bound them.
     ///
-    /// (A second-order Taylor form around the midpoint, two libm calls instead of four, was
-    /// measured slower here, its outward steps forming a longer dependency chain, and it is
-    /// looser; it was dropped.)
-    ///
     /// ```
     /// use interval::Interval;
     /// let x = Interval::new(0.50, 0.56)?;

@@ -108,7 +108,8 @@
 //!   operations.
 //! * The ITF1788 conformance vectors (MPFI, FI_LIB, C-XSC and libieeep1788 suites, vendored in
 //!   `tests/data/itf1788`) are a held-out containment oracle: every bare vector of the operations
-//!   below whose operands are non-empty intervals (infinite bounds included) is run, and our
+//!   implemented here (arithmetic, `sqr`, `sqrt`, the elementary functions, `abs`, `min`, `max`,
+//!   hull, intersection) whose operands are non-empty intervals (infinite bounds included) is run, and our
 //!   result must contain the expected tightest interval (0 failures). "ulps" is the distance of
 //!   our result from the tightest one, summed over both bounds (so 2 = one ulp per bound, the
 //!   price of the rounding policy on an exact result). Vectors where our operation returns an
@@ -116,33 +117,13 @@
 //!   domain, `tan` across a pole) are skipped and counted; 1–11 per operation have an empty
 //!   operand, which is not representable here.
 //!
-//!   | op | run | mean ulps | max | skipped (error by design) |
-//!   |---|---:|---:|---:|---|
-//!   | add | 98 | 1.24 | 2 | |
-//!   | sub | 130 | 1.23 | 2 | |
-//!   | mul | 263 | 1.45 | 2 | |
-//!   | div | 173 | 1.54 | 2 | 311 (divisor contains 0) |
-//!   | recip | 9 | 1.22 | 2 | 20 (contains 0) |
-//!   | sqr | 55 | 0.71 | 2 | |
-//!   | sqrt | 46 | 1.04 | 2 | 6 (negative part) |
-//!   | neg | 19 | 0 | 0 | |
-//!   | sin | 209 | 1.60 | 4 | |
-//!   | cos | 127 | 1.16 | 4 | |
-//!   | tan | 75 | 3.19 | 4 | 115 (pole inside, or not excluded) |
-//!   | atan | 58 | 2.19 | 4 | |
-//!   | asin | 46 | 2.54 | 4 | 9 (outside \[−1, 1\]) |
-//!   | acos | 46 | 2.74 | 4 | 9 (outside \[−1, 1\]) |
-//!   | exp | 56 | 2.41 | 4 | |
-//!   | abs, min, max | 23, 11, 11 | 0 | 0 | |
-//!   | convexHull (hull) | 44 | 0 | 0 | |
-//!   | intersection | 35 | 0 | 0 | |
+//!   The per-operation counts and ulp distances: docs/benchmarks.md, section "`interval`:
+//!   ITF1788 conformance".
 //!
 //! # Performance
 //!
-//! Measured with `cargo bench -p interval -- --warm-up-time 1 --measurement-time 2` (release,
-//! a shared 2-core machine, so ±20 %): `+` ≈ 3 ns, tight `×` ≈ 6 ns, paper p/n product ≈ 29 ns,
-//! `recip` ≈ 5 ns, `cos` ≈ 30 ns (≈ 48 ns when the interval straddles an extremum), `sin`
-//! ≈ 58 ns, and one LPV-like Euler step `x ← x + dt·(A x)` with a point 4×4 matrix ≈ 120 ns.
+//! Measured figures (add, products, `recip`, `sin`/`cos`, a 4×4 Euler step): docs/benchmarks.md,
+//! section "`interval`: operations".
 
 mod arith;
 mod dual;

@@ -1,5 +1,6 @@
 //! Lane geometry: straight, sine and circular lanes, with highway-env's local coordinates and
-//! predicates (spec §2), plus the scalar helpers every other module shares (spec §1).
+//! predicates (highway-env `road/lane.py`, `AbstractLane` and its subclasses), plus the scalar
+//! helpers every other module shares (highway-env `utils.py`: `wrap_to_pi`, `not_zero`, `lmap`).
 
 use std::f64::consts::{PI, TAU};
 

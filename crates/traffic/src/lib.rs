@@ -50,7 +50,7 @@
 //!
 //! # Where the paper's appendix and the code differ
 //!
-//! Which equation actually runs (spec §16): the paper writes ψ̇ = (v/l)·tan β with *l* the
+//! Which equation actually runs: the paper's appendix writes ψ̇ = (v/l)·tan β with *l* the
 //! half-length and no slip in ẋ, ẏ — neither profile does that (see the table). The paper's
 //! longitudinal model uses the speed limit v0 and x_f − x − (d0 + vT); the code uses the
 //! vehicle's *target speed*, the gap along the lane, d0 = 10 m including a vehicle length, and

@@ -1,5 +1,5 @@
 //! The road network: a graph from node to node to a list of lanes, with highway-env's
-//! insertion-order semantics (spec §3), compact lane indices and compact routes.
+//! insertion-order semantics (highway-env `road/road.py`, `RoadNetwork`), compact lane indices and compact routes.
 
 use glam::DVec2;
 
@@ -223,8 +223,8 @@ impl LaneGrid {
     }
 
     /// The candidate lanes for every point of the box `[lo, hi]`: the list of the one cell
-    /// holding the whole box when the cap allows it, else every lane. (Merging the lists of
-    /// the 2 × 2 cells a box may straddle measured slower on the roundabout than the full scan.)
+    /// holding the whole box when the cap allows it, else every lane (a box straddling cells
+    /// scans every lane).
     fn candidates_box(&self, lo: DVec2, hi: DVec2, cap: f64) -> &[Candidate] {
         let (a, b) = ((lo - self.origin) / self.cell, (hi - self.origin) / self.cell);
         // NaN bounds fall through to the full scan (every comparison is false).
@@ -602,7 +602,8 @@ impl RoadNetwork {
         steps
     }
 
-    /// `next_lane`: the lane to follow once `current` is finished, per profile (spec §3). Pops
+    /// `next_lane`: the lane to follow once `current` is finished, per profile (highway-env
+    /// `road/road.py`, `RoadNetwork.next_lane`). Pops
     /// the route's first step when it is the current road. In the 2018 profile an unknown next
     /// road is drawn uniformly with `draw(n)` (one draw even for a single successor).
     pub fn next_lane(

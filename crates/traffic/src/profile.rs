@@ -50,7 +50,8 @@ impl Profile {
     }
 }
 
-/// ControlledVehicle constants (spec §6, §14).
+/// ControlledVehicle constants (highway-env `vehicle/controller.py`, `ControlledVehicle`'s class
+/// constants, in each profile's tree).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControlConstants {
     /// Pursuit-point horizon, s.
@@ -67,7 +68,8 @@ pub struct ControlConstants {
     pub delta_speed: f64,
 }
 
-/// IDM / MOBIL constants of one driver (spec §8). The linear vehicle uses the same MOBIL and
+/// IDM / MOBIL constants of one driver (highway-env `vehicle/behavior.py`, `IDMVehicle`'s class
+/// constants). The linear vehicle uses the same MOBIL and
 /// abort logic, with its own `time_wanted`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DriverParams {

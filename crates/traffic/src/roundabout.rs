@@ -1,4 +1,5 @@
-//! The roundabout scenario (spec §10, §11, §14): geometry and spawning per profile, the decision
+//! The roundabout scenario (highway-env `envs/roundabout_env.py`, `RoundaboutEnv`; the decision
+//! loop of `envs/common/abstract.py`, `AbstractEnv.step`): geometry and spawning per profile, the decision
 //! loop (15 frames at 15 Hz per 1 Hz decision), reward and termination, the
 //! [`mdp::DeterministicMdp`] implementation, and the ambiguity hooks of the paper's experiments.
 
@@ -191,7 +192,7 @@ pub enum RewardScale {
     Normalised,
 }
 
-/// The reward of each profile (spec §11.2, §14).
+/// The reward of each profile (highway-env `envs/roundabout_env.py`, `RoundaboutEnv._reward`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RewardModel {
     profile: Profile,

@@ -1,6 +1,9 @@
 //! A scene: the shared road network, the vehicles in list order (ego first) and the scene's RNG;
 //! decisions (IDM/MOBIL, linear laws, ego meta-actions), stepping in each profile's order, and
-//! collisions (spec §4, §5.1, §5.2, §8, §14).
+//! collisions (highway-env `road/road.py`, `Road.act` / `Road.step`; `vehicle/objects.py`,
+//! `RoadObject.handle_collisions`; `utils.py`, `rotated_rectangles_intersect`;
+//! `vehicle/behavior.py`, `IDMVehicle.act` / `change_lane_policy` / `mobil`; and the 2018
+//! tree's `Vehicle.check_collision`).
 
 use std::sync::Arc;
 
@@ -807,7 +810,7 @@ impl<'a> World<'a> {
         true
     }
 
-    /// `neighbour_vehicles` (spec §4): front = smallest s ≥ s_me (ties: later wins), rear =
+    /// `neighbour_vehicles` (highway-env `road/road.py`, `Road.neighbour_vehicles`): front = smallest s ≥ s_me (ties: later wins), rear =
     /// largest s < s_me (ties: earlier wins), among vehicles on the lane (1.12.1: margin 1;
     /// 2018: margin 0 and the candidate's current lane must be that lane or the same id on a
     /// downstream road).

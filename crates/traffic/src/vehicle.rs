@@ -1,6 +1,8 @@
 //! Vehicles: the kinematic bicycle (per profile), the controlled vehicle's speed and steering
 //! laws with a pursuit point, the ego's meta-actions and speed grid, and the paper's linear
-//! vehicle's laws (spec §5–§9, §14).
+//! vehicle's laws (highway-env `vehicle/kinematics.py`, `Vehicle`; `vehicle/controller.py`,
+//! `ControlledVehicle` and `MDPVehicle`; `vehicle/behavior.py`, `IDMVehicle` and
+//! `LinearVehicle`).
 
 use glam::DVec2;
 
@@ -252,7 +254,7 @@ impl Vehicle {
     }
 
     /// Integrates one step of the kinematics of `profile` with the stored command, then
-    /// recomputes the closest lane (spec §5; 2018: §14).
+    /// recomputes the closest lane (highway-env `vehicle/kinematics.py`, `Vehicle.step`).
     pub fn step(&mut self, dt: f64, network: &RoadNetwork, profile: Profile) {
         let _ = self.step_local(dt, network, profile);
     }
@@ -358,7 +360,8 @@ impl Vehicle {
         (lane == previous).then_some(local)
     }
 
-    /// The controlled vehicle's steering law towards `lane` (spec §6; 2018 §14), clipped.
+    /// The controlled vehicle's steering law towards `lane` (highway-env
+    /// `vehicle/controller.py`, `ControlledVehicle.steering_control`), clipped.
     #[must_use]
     pub fn steering_control(
         &self,
@@ -399,7 +402,8 @@ impl Vehicle {
         steering.clamp(-c.max_steering, c.max_steering)
     }
 
-    /// The linear vehicle's steering law θ_b·φ_b towards `lane` (spec §9), clipped.
+    /// The linear vehicle's steering law θ_b·φ_b towards `lane` (highway-env
+    /// `vehicle/behavior.py`, `LinearVehicle.steering_control`), clipped.
     #[must_use]
     pub fn linear_steering(
         &self,

@@ -1,5 +1,6 @@
 //! Collision tests between the exact ego and an interval vehicle: highway-env's worst-case
-//! test (spec §12.4) and a sound, conservative separating-axis test over the box.
+//! test (highway-env `vehicle/uncertainty/prediction.py`, `IntervalVehicle.check_collision`)
+//! and a sound, conservative separating-axis test over the box.
 
 use glam::DVec2;
 
@@ -19,7 +20,8 @@ pub enum CollisionTest {
     /// headings and speeds, with the swept displacement in 1.12.1). See
     /// [`possible_collision`].
     Sound,
-    /// highway-env's `IntervalVehicle` worst-case test (spec §12.4), see
+    /// highway-env's `IntervalVehicle` worst-case test (highway-env
+    /// `vehicle/uncertainty/prediction.py`, `IntervalVehicle.check_collision`), see
     /// [`worst_case_collision`]. Not sound: it uses the nominal heading.
     Reference,
     /// No worst-case test (only the nominal vehicles' own collisions), as highway-env 1.12.1
@@ -27,7 +29,8 @@ pub enum CollisionTest {
     Off,
 }
 
-/// highway-env's worst-case test (spec §12.4): skip unless the ego's position lies in the
+/// highway-env's worst-case test (`vehicle/uncertainty/prediction.py`,
+/// `IntervalVehicle.check_collision`): skip unless the ego's position lies in the
 /// position box enlarged by ±L; project the ego's position onto the box; test the rectangles
 /// (projection, L, W, the interval vehicle's nominal heading) and (ego, 0.9L, 0.9W, ego
 /// heading) with the profile's `rotated_rectangles_intersect`.
@@ -70,9 +73,7 @@ pub fn worst_case_collision(
 /// (a true separating-axis test) fires when the full-size
 /// rectangles overlap, or will within `dt` once one is swept by the relative displacement
 /// `(v_a − v_b)·dt`. Both are ruled out when some edge direction of either rectangle separates
-/// the projections for every state of the box. (Until this stop the test was a disc of the
-/// rectangles' reach around the ego, which flagged a vehicle in the next lane, 4 m aside, as a
-/// possible crash.)
+/// the projections for every state of the box.
 #[must_use]
 pub fn possible_collision(ego: &Vehicle, bounds: &StateBounds, profile: Profile, dt: f64) -> bool {
     let point = |x: f64| Interval::point(x).unwrap_or(Interval::ENTIRE);
@@ -209,7 +210,7 @@ mod tests {
     }
 
     /// The separating-axis test tells apart a vehicle in the next lane (4 m aside, parallel),
-    /// which the former disc test flagged, from one that overlaps.
+    /// which a disc of the rectangles' reach around the ego would flag, from one that overlaps.
     #[test]
     fn a_vehicle_in_the_next_lane_is_not_a_possible_collision() {
         let ego = vehicle(0.0, 0.0, 0.0, 10.0);

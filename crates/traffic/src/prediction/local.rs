@@ -14,10 +14,9 @@
 //! In 1.12.1 the direction of motion `α = ψ + β` depends, through the slip angle, on the
 //! steering law, which feeds back `r` and `ψ`: [`step_centred`] steps the coordinates as a
 //! centred form in `(ψ, r)` with the law inside, which keeps that feedback (the plain step
-//! pairs the largest `r` with the `β` of the other side, and `r` grew by ~25% per frame where
-//! the trajectories converge). Its coordinates then also cut the position box. (The plain
-//! coordinates do not: measured over 455,000 polar steps of the test suite, that cut never
-//! narrowed a box by more than 1e-6 m once the heading bound was monotone.)
+//! pairs the largest `r` with the `β` of the other side, so `r` grows where the trajectories
+//! converge). Its coordinates then also cut the position box; the plain coordinates do not
+//! narrow it once the heading bound is monotone, so they are not used for that cut.
 
 use std::f64::consts::PI;
 

@@ -1,4 +1,6 @@
-//! highway-env's LPV interval predictor ("predictor" mode, spec §12.3), for the
+//! highway-env's LPV interval predictor ("predictor" mode: highway-env
+//! `vehicle/uncertainty/prediction.py`, `IntervalVehicle.predictor_init` / `predictor_step`,
+//! and `vehicle/uncertainty/interval.py`, `LPV`), for the
 //! compatibility mode: a longitudinal LPV on `[s, s_front, v, v_front]` and a lateral LPV on
 //! `[r, Δψ]`, created at the first step from the current interval and stepped with explicit
 //! Euler in plain arithmetic.

@@ -3,8 +3,9 @@
 //! nominal trajectory, and the ego is checked against those bounds with a worst-case collision
 //! test. A sound predictor and two compatibility modes (highway-env's) are provided.
 //!
-//! The full discussion (sound predictor, compatibility modes, assumptions, measured miss rates
-//! and costs) is the documentation of [`Predictor`], so that it appears in the public docs.
+//! The full discussion (sound predictor, compatibility modes, assumptions) is the documentation
+//! of [`Predictor`], so that it appears in the public docs; measured widths, miss rates and
+//! costs are in docs/benchmarks.md.
 
 mod boxes;
 mod collision;
@@ -95,17 +96,15 @@ use crate::vehicle::Vehicle;
 ///   (`x ≥ 1/2`) or whose range could cross the angle cut gives the whole line for `s` (and so
 ///   a saturated steering bound);
 /// * bounds below 1e-300 in magnitude are flushed outwards before products (outward rounding
-///   turns exact zeros into subnormals, which made the step 1.5× slower);
+///   turns exact zeros into subnormals, whose arithmetic is slow);
 /// * the 1.12.1 speed saturation at ±40 m/s is hulled in when the box straddles it.
 ///
 /// **Against the growth of the boxes.** The plain interval Euler step of the heading,
-/// `ψ + dt·Y(δ(ψ_L − ψ))`, sees `ψ` twice with opposite signs, so the heading width grew by
+/// `ψ + dt·Y(δ(ψ_L − ψ))`, sees `ψ` twice with opposite signs, so the heading width grows by
 /// `dt·θ_b0·sec²δ` of itself per frame instead of shrinking (the lane keeping is stable);
 /// and the lateral offset `r` derived from an axis-aligned position box on the ring is as wide
-/// as the box, which fed back through `θ_b1·r·L/v²` into a saturated steering range (the
-/// wrapping effect). Measured on 20 roundabout scenes × 4 vehicles (mean widths at 1, 2, 3 s,
-/// idle ego): 2018 x 12.6 / 36.7 / 61.3 m, ψ 5.8 / 14.1 / 22.7 rad; 1.12.1 x 4.4 / 28.0 /
-/// 52.4 m, ψ 1.6 / 7.9 / 14.3 rad. Two sound remedies:
+/// as the box, which feeds back through `θ_b1·r·L/v²` into a saturated steering range (the
+/// wrapping effect). Three sound remedies:
 ///
 /// * the heading step is evaluated at the heading box's two bounds (monotonicity in `ψ`,
 ///   proven when `dt·|θ_b0|·S(δ) < 1`), or in centred form with a bound on `|∂ψ′/∂ψ|`
@@ -119,33 +118,26 @@ use crate::vehicle::Vehicle;
 /// * in 1.12.1 the carried coordinates are stepped by a centred (mean-value) form in `(ψ, r)`
 ///   with the steering law inside (`local::step_centred`, `Segment::step_centred` in `local`, see
 ///   [`interval::centred`]): the direction of motion `ψ + β` depends, through the slip
-///   angle, on the law, which feeds back `r` and `ψ`, and the plain step paired the largest
-///   `r` with the `β` of the other side (the carried `r` grew by ≈ 25% per frame where every
-///   trajectory converges). Those coordinates then cut the position box. (Plain carried
-///   coordinates do not narrow it: measured over the test suite, that cut never narrowed a
-///   box by more than 1e-6 m once the heading bound was monotone.)
+///   angle, on the law, which feeds back `r` and `ψ`, and a plain step would pair the largest
+///   `r` with the `β` of the other side (the carried `r` would grow where every trajectory
+///   converges). Those coordinates then cut the position box.
 ///
-/// Widths after the first two (same scenes, before the decision sets below): 2018 x 3.2 /
-/// 24.6 / 48.8 m, ψ 1.5 / 9.5 / 17.9 rad; 1.12.1 x 0.7 / 13.6 / 37.5 m, ψ 0.08 / 2.2 / 8.2
-/// rad. With the decision sets and the crash model (test `sound_box_widths`, same scenes):
-/// 2018 x 3.3 / 26.4 / 59.4 m, ψ 1.5 / 10.2 / 21.6 rad; 1.12.1 x 0.7 / 25.0 / 161 m, ψ 0.08 /
-/// 2.8 / 11.6 rad. With the centred 1.12.1 step, the target lane carried and the frames:
-/// 1.12.1 x 0.15 / 1.0 / 18.5 m, ψ 0.03 / 0.13 / 1.8 rad (the hull of 200 sampled
-/// trajectories, test `sampled_hull_against_the_boxes`: x 0.08 / 0.12 / 0.12 m); 2018 is
-/// unchanged (x 3.3 / 26.3 / 59.4 m: there `α = ψ`, and its growth is the loop itself).
+/// The mean widths of the boxes (20 roundabout scenes × 4 vehicles, idle ego; the tests
+/// `sound_box_widths` and `sampled_hull_against_the_boxes` print them) are in
+/// docs/benchmarks.md, section "`traffic`: the interval predictor against the point
+/// simulation".
 ///
 /// What remains: in 2018 the lateral loop `(r, ψ − ψ_L)`, a non-cooperative pair (r′ grows
 /// with the relative heading, the relative heading's update falls with r) with complex
-/// eigenvalues, whose box image grows by ≈ 1.1–1.2× per frame with the paper's ±50% steering
-/// gains whatever the bounds of each component (no sheared coordinate `χ + k·r` contracts
-/// for every θ of that box, and the best common quadratic norm a numerical search found
-/// contracts by only 0.993 per frame); and in
+/// eigenvalues, whose box image grows every frame with the paper's ±50% steering gains
+/// whatever the bounds of each component (no sheared coordinate `χ + k·r` contracts for
+/// every θ of that box); and in
 /// both profiles the θ spread: every frame adds the spread of the trajectories' different θ
 /// (largest where the lateral error is, on turning into an exit lane), which a box cannot
 /// take back when those trajectories converge again. Both need the state's dependence on θ
 /// carried (affine or Taylor forms in θ, or splitting Θ), not a better box. The possible
 /// crashes between the other vehicles once their boxes can touch widen both boxes (1.12.1
-/// pushes a crashed pair apart by an impact of up to 3.7 m per frame).
+/// pushes a crashed pair apart by an impact, bounded as in the list below).
 ///
 /// **Discrete decisions, as sets.** A vehicle's trajectory also depends on discrete choices
 /// that comparisons over its state make: its current (closest) lane, its target lane
@@ -195,7 +187,10 @@ use crate::vehicle::Vehicle;
 ///
 /// # The compatibility observer ([`Predictor::Compat`])
 ///
-/// highway-env's `IntervalVehicle` in "partial" mode (spec §12.2, §14): only the lower-corner
+/// highway-env's `IntervalVehicle` in "partial" mode (highway-env
+/// `vehicle/uncertainty/prediction.py`, `IntervalVehicle.partial_observer_step` and
+/// `IntervalVehicle.observer_step`; in the 2018 tree `vehicle/uncertainty.py`,
+/// `IntervalVehicle.partial_step`): only the lower-corner
 /// and upper-corner boxes are propagated and merged; the heading model is the linearised
 /// `θ_b0·(ψ_L − ψ) + θ_b1·(−r/v)` with the face-wise `integrator_interval`; the paper's p/n
 /// product and cos/sin rules; the lane geometry at the nominal state; plain round-to-nearest
@@ -203,35 +198,24 @@ use crate::vehicle::Vehicle;
 /// 1.12.1, none in 2018 (where the speed derivative also uses the integrator bound and the
 /// heading merge takes the corners' bounds directly). Each interval vehicle is updated in list
 /// order, seeing the vehicles before it already stepped, as `Road.step` does. It reproduces
-/// every "partial" `d_interval_*` recording of both profiles (eight files) within 6e-14
-/// (`tests/it/prediction_compat.rs`; the tolerance asserted is 1e-6).
+/// every "partial" `d_interval_*` recording of both profiles (eight files) within the
+/// tolerance `tests/it/prediction_compat.rs` asserts (1e-6).
 ///
-/// [`Predictor::CompatLpv`] is highway-env's LPV interval predictor ("predictor" mode, spec
-/// §12.3, 1.12.1 only): it reproduces the four `d_interval_*_predictor` recordings to 1e-14
-/// relative (its lateral part diverges to ~1e11 m by design of the reference, see `lpv`).
+/// [`Predictor::CompatLpv`] is highway-env's LPV interval predictor ("predictor" mode,
+/// highway-env `vehicle/uncertainty/prediction.py`, `IntervalVehicle.predictor_step` and
+/// `interval.py`, `LPV`; 1.12.1 only): it reproduces the four `d_interval_*_predictor`
+/// recordings (its lateral part diverges by design of the reference, see `lpv`).
 ///
-/// Neither is an enclosure: sampled trajectories with θ ∈ Θ leave their bounds. Measured by
-/// the integration test `compat_observer_miss_rate` (150 scenes × 4 samples per row, 5 random
-/// ego decisions = 75 frames, θ drawn per vehicle and component at the lower vertex, the upper
-/// vertex or uniformly inside; every vehicle-frame until the ego crashes), the fraction of
-/// sampled vehicle states outside the compatibility observer's bounds ("partial" mode), next
-/// to the sound predictor's, and how often the sound prediction covered several discrete
-/// states:
-///
-/// | profile | scene | vehicle-frames | several discrete states | samples crashed | sound misses | compat misses (any) | x | y | ψ | v |
-/// |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-/// | 2018 | roundabout | 171 228 | 64.1 % | 0.73 % | 0 | 88.0 % | 69.3 % | 35.2 % | 41.8 % | 9.1 % |
-/// | 2018 | straight road | 99 228 | 62.5 % | 0.18 % | 0 | 87.9 % | 24.8 % | 3.2 % | 81.6 % | 2.6 % |
-/// | 1.12.1 | roundabout | 160 560 | 66.6 % | 0.42 % | 0 | 88.5 % | 42.5 % | 47.8 % | 39.3 % | 6.4 % |
-/// | 1.12.1 | straight road | 97 049 | 58.1 % | 0.23 % | 0 | 4.7 % | 0.9 % | 2.7 % | 0.7 % | 1.8 % |
-///
-/// (The 2018 observer has no noise inflation, and on curved lanes the corner propagation and
-/// the nominal lane geometry miss most of the spread; the recordings' own Monte-Carlo
-/// envelopes leave the 2018 observer's heading bounds in 66–69 of 75 frames as well.)
+/// Neither is an enclosure: sampled trajectories with θ ∈ Θ leave their bounds. The
+/// integration test `compat_observer_miss_rate` samples trajectories with θ drawn per vehicle
+/// and component at the lower vertex, the upper vertex or uniformly inside, asserts that the
+/// sound predictor misses none, and prints the fraction outside the compatibility observer's
+/// bounds (docs/benchmarks.md, section "`traffic`: the compatibility observer's miss rate").
 ///
 /// # Worst-case collisions
 ///
-/// [`worst_case_collision`] is highway-env's test (spec §12.4): the ego's position projected
+/// [`worst_case_collision`] is highway-env's test (highway-env
+/// `vehicle/uncertainty/prediction.py`, `IntervalVehicle.check_collision`): the ego's position projected
 /// on the box, rectangles at the nominal heading. highway-env 1.12.1 never calls it (only
 /// pairs i < j are checked and the ego is first); the 2018 tree does. Here it is live in both
 /// profiles ([`CollisionTest::Reference`]). [`possible_collision`] is a sound separating-axis
@@ -251,30 +235,9 @@ use crate::vehicle::Vehicle;
 ///
 /// # Cost
 ///
-/// `cargo bench -p traffic --bench prediction -- --warm-up-time 1 --measurement-time 4`
-/// (release, shared 2-core machine, ±10 %), roundabout with the ego and four linear
-/// vehicles; in brackets the instruction ratio (`valgrind --tool=callgrind` on the
-/// `frame_driver` example, repeatable):
-///
-/// | step | point | sound interval | ratio | compat observer | ratio |
-/// |---|---:|---:|---:|---:|---:|
-/// | frame, 2018 | 0.55 µs | 4.91 µs | 8.9× (6.2×) | 2.04 µs | 3.7× (3.4×) |
-/// | decision (15 frames), 2018 | 7.2 µs | 74.9 µs | 10.4× (7.5×) | 30.3 µs | 4.2× (3.7×) |
-/// | frame, 1.12.1 | 0.69 µs | 8.90 µs | 12.9× (9.3×) | 2.36 µs | 3.4× (3.1×) |
-/// | decision (15 frames), 1.12.1 | 9.0 µs | 127 µs | 14.0× (10.1×) | 35.8 µs | 4.0× (3.5×) |
-///
-/// The interval step includes the nominal point step. The target of at most 3× is missed.
-/// Where the instructions go (2018 frame): the heading step's endpoint evaluations
-/// (`heading_step`, ≈ 17 %), the carried polar coordinates (≈ 16 %), the nominal scene
-/// (≈ 17 %), the steering law (≈ 8 %), the kinematics (≈ 7 %), the closest-lane sets (≈ 7 %),
-/// the interval local coordinates of boxes on lanes (≈ 5 %, memoised per decision phase). In
-/// 1.12.1 the centred steps of the carried coordinates cost ≈ 7,000 instructions per vehicle
-/// and frame (≈ 30 % of the frame): the price of boxes 25× narrower at 2 s (see above). Before
-/// the centred step (commit `57802cf`) the 1.12.1 figures were 6.16 µs / 89.6 µs (9.0× /
-/// 10.1×); before the decision sets the step cost 4.60 / 67.4 / 5.83 / 84.9 µs, and the
-/// first, looser version (no heading or polar tightening, not sound over the discrete
-/// decisions) 2.13 / 34.3 / 2.80 / 43.5 µs (2.8× / 4.3× / 3.7× / 4.1×).
-/// `docs/benchmarks.md` lists what was optimised and what was tried and dropped.
+/// The interval step includes the nominal point step. Time and instruction counts against the
+/// point step, with where the instructions go: docs/benchmarks.md, section "`traffic`: the
+/// interval predictor against the point simulation".
 ///
 /// # Example
 ///
