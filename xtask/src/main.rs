@@ -44,7 +44,7 @@ enum Task {
         threads: Option<usize>,
         /// Simulator profile: `v2018` (the paper's, default) or `v1.12`.
         #[arg(long, value_parser = parse_harness_profile)]
-        profile: Option<harness::Profile>,
+        profile: Option<traffic::Profile>,
         /// Output folder (default: `target/experiments/<name>-<fingerprint>`).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -249,11 +249,11 @@ fn print_report(report: &harness::RunReport) {
 /// highway-env's observer) next to the summary.
 #[allow(clippy::print_stdout)]
 fn write_pictures(config: &harness::ExperimentConfig, out: &std::path::Path) -> Result<()> {
-    use harness::{Episode, Planner, RoundaboutRunner, episode_seed, render};
+    use harness::{Episode, PlannerKind, RoundaboutRunner, episode_seed, render};
     let settings = &config.experiment;
     let seed = episode_seed(settings.seed, 0);
     let mut written = Vec::new();
-    for agent in config.agents.iter().filter(|a| a.planner != Planner::Opd) {
+    for agent in config.agents.iter().filter(|a| a.planner != PlannerKind::Opd) {
         let ep = Episode {
             agent,
             profile: agent.profile_or(settings.profile),
@@ -303,14 +303,14 @@ fn write_pictures(config: &harness::ExperimentConfig, out: &std::path::Path) -> 
     Ok(())
 }
 
-fn parse_harness_profile(s: &str) -> Result<harness::Profile, String> {
+fn parse_harness_profile(s: &str) -> Result<traffic::Profile, String> {
     // The replay command's spellings are accepted too.
     let name = match s {
         "2018" | "V2018" => "v2018",
         "1.12" | "1.12.1" | "V1_12" => "v1.12",
         other => other,
     };
-    name.parse().map_err(|e: harness::ConfigError| e.to_string())
+    harness::parse_profile(name).map_err(|e| e.to_string())
 }
 
 fn parse_shard(s: &str) -> Result<harness::Shard, String> {

@@ -30,21 +30,19 @@
 
 use std::time::Instant;
 
-use drop::{
-    Budget as DropBudget, Model, PlanError, Planner, PlannerConfig, PlannerFor, TerminalLeaves,
-};
+use drop::{Budget, Model, PlanError, Planner, PlannerConfig, PlannerFor, TerminalLeaves};
 use irc::{IrcError, OptimisticSearch, robust_control};
 use mdp::{MdpError, checked_step};
 use traffic::{
     DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene, MetaAction, ParamBox,
-    PredictionError, RefinedScene, Roundabout, RoundaboutConfig, Scene, SceneRng, TrafficError,
-    simulate_decision,
+    PredictionError, Profile, RefinedScene, Roundabout, RoundaboutConfig, Scene, SceneRng,
+    TrafficError, simulate_decision,
 };
 
 use crate::RoundaboutSystem;
 
 use crate::render::{Overlay, strip_svg};
-use crate::{Episode, EpisodeOutcome, EpisodeRunner, ModelSet, Profile, splitmix64};
+use crate::{Episode, EpisodeOutcome, EpisodeRunner, ModelSet, splitmix64};
 
 /// Salt mixed into the episode seed for the agent's own generator, so that it never shares a
 /// stream with the scene's.
@@ -78,20 +76,13 @@ pub enum AgentError {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RoundaboutRunner;
 
-fn traffic_profile(profile: Profile) -> traffic::Profile {
-    match profile {
-        Profile::V2018 => traffic::Profile::V2018,
-        Profile::V1_12 => traffic::Profile::V1_12,
-    }
-}
-
 impl RoundaboutRunner {
     /// The environment of an episode: the paper's roundabout in `profile`, `decisions` long.
     ///
     /// # Errors
     /// [`AgentError::Traffic`] or [`AgentError::TooManyDecisions`].
     pub fn environment(profile: Profile, decisions: usize) -> Result<Roundabout, AgentError> {
-        let mut config = RoundaboutConfig::paper(traffic_profile(profile));
+        let mut config = RoundaboutConfig::paper(profile);
         config.duration =
             u32::try_from(decisions).map_err(|_| AgentError::TooManyDecisions(decisions))?;
         Ok(Roundabout::new(config)?)
@@ -219,8 +210,8 @@ impl Agent {
         // or timed-out copy is stepped again when expanded, as in rl-agents), so Table 1 runs
         // under the rule of the paper's code; IRC's search below takes the same configuration.
         let planner =
-            Planner::new(PlannerConfig::new(ep.agent.gamma, DropBudget::Expansions(expansions)))?;
-        let behaviour_box = ParamBox::nominal(traffic_profile(ep.profile));
+            Planner::new(PlannerConfig::new(ep.agent.gamma, Budget::Expansions(expansions)))?;
+        let behaviour_box = ParamBox::nominal(ep.profile);
         // IRC plans on the interval system, with a search of its own state type.
         let mdp = match ep.agent.models {
             ModelSet::IntervalBehaviour => {
@@ -534,7 +525,8 @@ mod tests {
             .expect("a sound IRC agent");
         let split = crate::ParamSplit { component: 4, parts: 2 };
         config.agents[i].split = Some(split);
-        config.agents[i].budget = crate::Budget { value: 3, unit: crate::BudgetUnit::Expansions };
+        config.agents[i].budget =
+            crate::AgentBudget { value: 3, unit: crate::BudgetUnit::Expansions };
         let agent = &config.agents[i];
         let ep = Episode {
             agent,

@@ -1,11 +1,13 @@
 //! Plain argument structs for the command-line front ends (`cargo xtask experiment` and
 //! `cargo xtask merge`): the binary parses its flags into these (with clap or anything else) and
-//! calls [`experiment`] or [`merge_shards`]. [`Profile`] and [`Shard`] implement `FromStr`, so a
-//! clap derive can parse them directly.
+//! calls [`experiment`] or [`merge_shards`]. [`Shard`] implements `FromStr` and
+//! [`parse_profile`](crate::parse_profile) parses a profile, so a clap derive can parse both.
 
 use std::path::{Path, PathBuf};
 
-use crate::config::{ExperimentConfig, Overrides, Profile};
+use traffic::Profile;
+
+use crate::config::{ExperimentConfig, Overrides};
 use crate::episode::EpisodeRunner;
 use crate::error::HarnessError;
 use crate::run::{Progress, RunOptions, RunReport, Shard, merge, run_experiment};

@@ -41,6 +41,7 @@ use std::path::Path;
 use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
+use traffic::{PARAMETER_NAMES, Profile};
 
 use crate::error::{ConfigError, HarnessError};
 
@@ -82,18 +83,10 @@ pub const BUILTIN_CONFIGS: [(&str, &str); 5] = [
     ("table1-combined", TABLE1_COMBINED_TOML),
 ];
 
-/// Which highway-env code base the scene behaves like.
+/// Which planner an agent runs, by its config name (`opd`, `drop`, `irc`); the planners
+/// themselves are `drop::Planner` and the `irc` crate's searches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Profile {
-    /// The paper-era tree (autumn 2018).
-    V2018,
-    /// highway-env 1.12.1.
-    V1_12,
-}
-
-/// Which planner an agent runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Planner {
+pub enum PlannerKind {
     /// Optimistic planning for deterministic systems on one model.
     Opd,
     /// DROP (Algorithm 1): optimistic planning on the worst of M models.
@@ -178,11 +171,7 @@ macro_rules! named_enum {
     };
 }
 
-named_enum!(Profile, |s: &str| ConfigError::UnknownProfile { key: "--profile".into(), value: s.into() }, {
-    V2018 => "v2018",
-    V1_12 => "v1.12",
-});
-named_enum!(Planner, |s: &str| ConfigError::UnknownPlanner { agent: String::new(), value: s.into() }, {
+named_enum!(PlannerKind, |s: &str| ConfigError::UnknownPlanner { agent: String::new(), value: s.into() }, {
     Opd => "opd",
     Drop => "drop",
     Irc => "irc",
@@ -204,6 +193,30 @@ named_enum!(BudgetUnit, |s: &str| ConfigError::UnknownBudgetUnit { agent: String
     Expansions => "expansions",
 });
 
+/// The config name of `profile`: `v2018` or `v1.12` (configs, `--profile`, summaries and the
+/// fingerprint).
+#[must_use]
+pub fn profile_name(profile: Profile) -> &'static str {
+    match profile {
+        Profile::V2018 => "v2018",
+        Profile::V1_12 => "v1.12",
+    }
+}
+
+fn profile_from_name(name: &str) -> Option<Profile> {
+    Profile::ALL.into_iter().find(|&p| profile_name(p) == name)
+}
+
+/// The profile whose config name ([`profile_name`]) is `name`.
+///
+/// # Errors
+///
+/// [`ConfigError::UnknownProfile`] naming `--profile` (for command-line flags) otherwise.
+pub fn parse_profile(name: &str) -> Result<Profile, ConfigError> {
+    profile_from_name(name)
+        .ok_or_else(|| ConfigError::UnknownProfile { key: "--profile".into(), value: name.into() })
+}
+
 impl BudgetUnit {
     /// The largest budget in this unit that converts to at most [`MAX_EXPANSIONS`] expansions.
     #[must_use]
@@ -215,7 +228,7 @@ impl BudgetUnit {
     }
 }
 
-impl Planner {
+impl PlannerKind {
     /// The model sets this planner can use.
     #[must_use]
     pub fn accepts(self, models: ModelSet) -> bool {
@@ -255,16 +268,17 @@ impl Planner {
     }
 }
 
-/// A planning budget and its unit.
+/// An agent's planning budget as its config gives it, with its unit;
+/// [`AgentBudget::expansions`] converts it to the tree expansions of a `drop::Budget`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct Budget {
+pub struct AgentBudget {
     /// The number given in the config.
     pub value: u64,
     /// Its unit.
     pub unit: BudgetUnit,
 }
 
-impl Budget {
+impl AgentBudget {
     /// Tree expansions per decision: `value / 5` in the authors' units, `value` otherwise.
     #[must_use]
     pub fn expansions(self) -> u64 {
@@ -287,10 +301,6 @@ pub struct PaperReference {
     pub std: f64,
 }
 
-/// The parameter names an IRC agent's `split` may name, in `traffic::ParamBox::at`'s order.
-pub const SPLIT_PARAMETERS: [&str; 5] =
-    ["theta_a[0]", "theta_a[1]", "theta_a[2]", "theta_b[0]", "theta_b[1]"];
-
 /// The most parts a `split` may ask for (the roundabout's 4 interval vehicles then make
 /// 8⁴ = 4096 interval models, `traffic::MAX_SPLIT_SCENES`).
 pub const MAX_SPLIT_PARTS: usize = 8;
@@ -300,7 +310,7 @@ pub const MAX_SPLIT_PARTS: usize = 8;
 /// models, see `traffic::IntervalScene::split_parameter`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ParamSplit {
-    /// Index into [`SPLIT_PARAMETERS`].
+    /// Index into [`traffic::PARAMETER_NAMES`].
     pub component: usize,
     /// Pieces per vehicle, in `1..=MAX_SPLIT_PARTS`.
     pub parts: usize,
@@ -345,11 +355,11 @@ pub struct AgentSpec {
     /// Unique name; records are keyed by it.
     pub name: String,
     /// The planner.
-    pub planner: Planner,
+    pub planner: PlannerKind,
     /// What the planner is told about the other vehicles.
     pub models: ModelSet,
     /// Planning budget per decision.
-    pub budget: Budget,
+    pub budget: AgentBudget,
     /// Discount factor, in (0, 1).
     pub gamma: f64,
     /// Profile override (else the experiment's).
@@ -458,11 +468,10 @@ fn check_name(key: &str, value: &str) -> Result<(), ConfigError> {
 impl RawConfig {
     fn into_typed(self) -> Result<ExperimentConfig, ConfigError> {
         let e = self.experiment;
-        let profile =
-            Profile::from_name(&e.profile).ok_or_else(|| ConfigError::UnknownProfile {
-                key: "experiment.profile".into(),
-                value: e.profile.clone(),
-            })?;
+        let profile = profile_from_name(&e.profile).ok_or_else(|| ConfigError::UnknownProfile {
+            key: "experiment.profile".into(),
+            value: e.profile.clone(),
+        })?;
         let experiment = ExperimentSettings {
             name: e.name,
             episodes: e.episodes,
@@ -483,7 +492,7 @@ impl RawConfig {
                 name: e.name.clone(),
                 episodes: e.episodes,
                 seed: e.seed,
-                profile: e.profile.name().into(),
+                profile: profile_name(e.profile).into(),
                 decisions: e.decisions,
             },
             agent: config
@@ -496,10 +505,10 @@ impl RawConfig {
                     budget: a.budget.value,
                     budget_unit: Some(a.budget.unit.name().into()),
                     gamma: a.gamma,
-                    profile: a.profile.map(|p| p.name().into()),
+                    profile: a.profile.map(|p| profile_name(p).into()),
                     paper: a.paper,
                     split: a.split.map(|sp| RawSplit {
-                        parameter: SPLIT_PARAMETERS[sp.component].into(),
+                        parameter: PARAMETER_NAMES[sp.component].into(),
                         parts: sp.parts as u64,
                     }),
                     refine: a
@@ -514,7 +523,7 @@ impl RawConfig {
 impl RawAgent {
     fn into_typed(self) -> Result<AgentSpec, ConfigError> {
         let agent = self.name;
-        let planner = Planner::from_name(&self.planner).ok_or_else(|| {
+        let planner = PlannerKind::from_name(&self.planner).ok_or_else(|| {
             ConfigError::UnknownPlanner { agent: agent.clone(), value: self.planner.clone() }
         })?;
         let models = ModelSet::from_name(&self.models).ok_or_else(|| {
@@ -527,7 +536,7 @@ impl RawAgent {
         };
         let profile = match self.profile {
             None => None,
-            Some(p) => Some(Profile::from_name(&p).ok_or_else(|| ConfigError::UnknownProfile {
+            Some(p) => Some(profile_from_name(&p).ok_or_else(|| ConfigError::UnknownProfile {
                 key: format!("agent {agent:?}.profile"),
                 value: p,
             })?),
@@ -536,7 +545,7 @@ impl RawAgent {
             None => None,
             Some(RawSplit { parameter, parts }) => {
                 let component =
-                    SPLIT_PARAMETERS.iter().position(|&p| p == parameter).ok_or_else(|| {
+                    PARAMETER_NAMES.iter().position(|&p| p == parameter).ok_or_else(|| {
                         ConfigError::UnknownSplitParameter {
                             agent: agent.clone(),
                             value: parameter.clone(),
@@ -570,7 +579,7 @@ impl RawAgent {
             name: agent,
             planner,
             models,
-            budget: Budget { value: self.budget, unit },
+            budget: AgentBudget { value: self.budget, unit },
             gamma: self.gamma,
             profile,
             paper: self.paper,
@@ -731,7 +740,7 @@ impl ExperimentConfig {
                     max_expansions: MAX_EXPANSIONS,
                 });
             }
-            if a.split.is_some() && a.planner != Planner::Irc {
+            if a.split.is_some() && a.planner != PlannerKind::Irc {
                 return Err(ConfigError::SplitNeedsIrc {
                     agent: a.name.clone(),
                     planner: a.planner.name(),
@@ -810,11 +819,11 @@ impl ExperimentConfig {
                 a.models,
                 a.budget.expansions(),
                 a.gamma.to_bits(),
-                a.profile_or(e.profile)
+                profile_name(a.profile_or(e.profile))
             ));
             // (Appended only when present, so configs without one keep their fingerprints.)
             if let Some(sp) = a.split {
-                text.push_str(&format!(",split={}/{}", SPLIT_PARAMETERS[sp.component], sp.parts));
+                text.push_str(&format!(",split={}/{}", PARAMETER_NAMES[sp.component], sp.parts));
             }
             if let Some(r) = a.refine {
                 text.push_str(&format!(",refine={}/{}", r.rounds, r.pieces));
@@ -841,15 +850,15 @@ mod tests {
 
     #[test]
     fn budgets_convert_to_expansions() {
-        assert_eq!(Budget { value: 75, unit: BudgetUnit::Authors }.expansions(), 15);
-        assert_eq!(Budget { value: 54, unit: BudgetUnit::Authors }.expansions(), 10);
-        assert_eq!(Budget { value: 4, unit: BudgetUnit::Authors }.expansions(), 0);
-        assert_eq!(Budget { value: 4, unit: BudgetUnit::Expansions }.expansions(), 4);
+        assert_eq!(AgentBudget { value: 75, unit: BudgetUnit::Authors }.expansions(), 15);
+        assert_eq!(AgentBudget { value: 54, unit: BudgetUnit::Authors }.expansions(), 10);
+        assert_eq!(AgentBudget { value: 4, unit: BudgetUnit::Authors }.expansions(), 0);
+        assert_eq!(AgentBudget { value: 4, unit: BudgetUnit::Expansions }.expansions(), 4);
     }
 
     #[test]
     fn planners_accept_their_model_sets_only() {
-        let accepted: Vec<(Planner, ModelSet)> = Planner::ALL
+        let accepted: Vec<(PlannerKind, ModelSet)> = PlannerKind::ALL
             .iter()
             .flat_map(|&p| ModelSet::ALL.iter().map(move |&m| (p, m)))
             .filter(|&(p, m)| p.accepts(m))
@@ -857,29 +866,29 @@ mod tests {
         assert_eq!(
             accepted,
             [
-                (Planner::Opd, ModelSet::True),
-                (Planner::Opd, ModelSet::RandomRoutes),
-                (Planner::Opd, ModelSet::RandomBehaviour),
-                (Planner::Opd, ModelSet::RandomRoutesAndBehaviour),
-                (Planner::Drop, ModelSet::RouteBranches),
-                (Planner::Drop, ModelSet::RouteBranchesRandomBehaviour),
-                (Planner::Irc, ModelSet::IntervalBehaviour),
-                (Planner::Irc, ModelSet::SoundIntervalBehaviour),
-                (Planner::Irc, ModelSet::SoundIntervalRandomRoutes),
-                (Planner::Irc, ModelSet::SoundIntervalRouteBranches),
+                (PlannerKind::Opd, ModelSet::True),
+                (PlannerKind::Opd, ModelSet::RandomRoutes),
+                (PlannerKind::Opd, ModelSet::RandomBehaviour),
+                (PlannerKind::Opd, ModelSet::RandomRoutesAndBehaviour),
+                (PlannerKind::Drop, ModelSet::RouteBranches),
+                (PlannerKind::Drop, ModelSet::RouteBranchesRandomBehaviour),
+                (PlannerKind::Irc, ModelSet::IntervalBehaviour),
+                (PlannerKind::Irc, ModelSet::SoundIntervalBehaviour),
+                (PlannerKind::Irc, ModelSet::SoundIntervalRandomRoutes),
+                (PlannerKind::Irc, ModelSet::SoundIntervalRouteBranches),
             ]
         );
     }
 
     #[test]
     fn names_round_trip() {
-        for &p in Profile::ALL {
-            assert_eq!(p.name().parse::<Profile>(), Ok(p));
+        for p in Profile::ALL {
+            assert_eq!(parse_profile(profile_name(p)), Ok(p));
         }
         for &m in ModelSet::ALL {
             assert_eq!(m.name().parse::<ModelSet>(), Ok(m));
         }
-        assert!(matches!("v3".parse::<Profile>(), Err(ConfigError::UnknownProfile { .. })));
+        assert!(matches!(parse_profile("v3"), Err(ConfigError::UnknownProfile { .. })));
     }
 
     #[test]

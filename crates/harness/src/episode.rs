@@ -1,7 +1,9 @@
 //! Episodes: their seeds, the [`EpisodeRunner`] trait the real agents implement, and what an
 //! episode produces.
 
-use crate::config::{AgentSpec, Profile};
+use traffic::Profile;
+
+use crate::config::AgentSpec;
 
 /// The golden-ratio increment of SplitMix64, `⌊2⁶⁴ / φ⌋` (odd).
 const GOLDEN: u64 = 0x9E37_79B9_7F4A_7C15;

@@ -42,7 +42,7 @@ pub enum ConfigError {
         /// What the limit protects.
         why: &'static str,
     },
-    /// A `split` naming no parameter of [`crate::SPLIT_PARAMETERS`].
+    /// A `split` naming no parameter of [`traffic::PARAMETER_NAMES`].
     #[error(
         "agent {agent:?}.split.parameter = {value:?}: expected one of \"theta_a[0]\", \"theta_a[1]\", \
          \"theta_a[2]\", \"theta_b[0]\", \"theta_b[1]\""

@@ -87,11 +87,11 @@ pub use args::{
     config_argument, default_out_dir, experiment, merge_shards,
 };
 pub use config::{
-    AUTHORS_ACTIONS, AgentSpec, BUILTIN_CONFIGS, Budget, BudgetUnit, ExperimentConfig,
+    AUTHORS_ACTIONS, AgentBudget, AgentSpec, BUILTIN_CONFIGS, BudgetUnit, ExperimentConfig,
     ExperimentSettings, IRC_REFINE_TOML, IRC_SPLIT_TOML, MAX_DECISIONS, MAX_EPISODES,
     MAX_EXPANSIONS, MAX_REFINE_PIECES, MAX_REFINE_ROUNDS, MAX_SPLIT_PARTS, ModelSet, Overrides,
-    PaperReference, ParamRefine, ParamSplit, Planner, Profile, SPLIT_PARAMETERS,
-    TABLE1_COMBINED_TOML, TABLE1_FAIR_TOML, TABLE1_TOML,
+    PaperReference, ParamRefine, ParamSplit, PlannerKind, TABLE1_COMBINED_TOML, TABLE1_FAIR_TOML,
+    TABLE1_TOML, parse_profile, profile_name,
 };
 pub use episode::{Episode, EpisodeOutcome, EpisodeRunner, episode_seed, splitmix64};
 pub use error::{ConfigError, HarnessError};

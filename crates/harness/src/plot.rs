@@ -83,7 +83,10 @@ pub fn returns_svg<'a>(
             42.0,
             &format!(
                 "{} episodes per agent, seed {}, profile {}, {} decisions",
-                e.episodes, e.seed, e.profile, e.decisions
+                e.episodes,
+                e.seed,
+                crate::profile_name(e.profile),
+                e.decisions
             ),
         )
         .size(12.0)

@@ -148,7 +148,7 @@ impl Summary {
                         (Some(sp), _) => format!(
                             "{} split {}/{}",
                             spec.models.name(),
-                            crate::SPLIT_PARAMETERS[sp.component],
+                            traffic::PARAMETER_NAMES[sp.component],
                             sp.parts
                         ),
                         (None, Some(r)) => {
@@ -160,7 +160,7 @@ impl Summary {
                     budget_unit: spec.budget.unit.name().into(),
                     expansions: spec.budget.expansions(),
                     gamma: spec.gamma,
-                    profile: spec.profile_or(e.profile).name().into(),
+                    profile: crate::profile_name(spec.profile_or(e.profile)).into(),
                     episodes: stats.n,
                     worst: stats.min,
                     best: stats.max,
@@ -180,7 +180,7 @@ impl Summary {
             fingerprint: config.fingerprint(),
             episodes: e.episodes,
             seed: e.seed,
-            profile: e.profile.name().into(),
+            profile: crate::profile_name(e.profile).into(),
             decisions: e.decisions,
             ci_method: CI_METHOD.into(),
             agents,

@@ -73,7 +73,7 @@ pub enum TrafficError {
         "parameter box component {component} is [{lo}, {hi}]: expected finite bounds with lo <= hi"
     )]
     InvalidParameterBox {
-        /// Which component (`theta_a[0]` ... `theta_b[1]`).
+        /// Which component (one of [`crate::PARAMETER_NAMES`]).
         component: &'static str,
         /// Its lower bound.
         lo: f64,

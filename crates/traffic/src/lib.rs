@@ -177,7 +177,9 @@ pub use prediction::{
     LaneSet, MAX_SPLIT_SCENES, PredictionError, Predictor, REFINE_ORDER, RefinedScene,
     SET_CAPACITY, StateBounds, possible_collision, worst_case_collision,
 };
-pub use profile::{ControlConstants, DriverParams, LinearParams, ParamBox, Profile};
+pub use profile::{
+    ControlConstants, DriverParams, LinearParams, PARAMETER_NAMES, ParamBox, Profile,
+};
 pub use replay::{RecordedState, Recording, RecordingKind, ReplayReport, StateErrors, replay_text};
 pub use roundabout::{
     DESTINATIONS, DT, FRAMES_PER_DECISION, OtherVehicles, RewardModel, RewardScale, Roundabout,

@@ -50,6 +50,12 @@ impl Profile {
     }
 }
 
+/// The names of the linear vehicle's five behaviour parameters, in the order of
+/// [`ParamBox::at`]'s draws and of the components a parameter box is split along: θ_a's
+/// three, then θ_b's two. Error values, configs and summaries name a component by them.
+pub const PARAMETER_NAMES: [&str; 5] =
+    ["theta_a[0]", "theta_a[1]", "theta_a[2]", "theta_b[0]", "theta_b[1]"];
+
 /// ControlledVehicle constants (highway-env `vehicle/controller.py`, `ControlledVehicle`'s class
 /// constants, in each profile's tree).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -197,17 +203,15 @@ impl ParamBox {
     }
 
     /// The first component that is not a finite ordered pair `lo ≤ hi`, as `(name, lo, hi)`
-    /// with names `theta_a[0]` ... `theta_b[1]`; `None` for a valid box.
+    /// with the names of [`PARAMETER_NAMES`]; `None` for a valid box.
     #[must_use]
     pub fn invalid_component(&self) -> Option<(&'static str, f64, f64)> {
-        const NAMES: [&str; 5] =
-            ["theta_a[0]", "theta_a[1]", "theta_a[2]", "theta_b[0]", "theta_b[1]"];
         let (lo, hi) = (&self.lo, &self.hi);
         let lo = [lo.theta_a[0], lo.theta_a[1], lo.theta_a[2], lo.theta_b[0], lo.theta_b[1]];
         let hi = [hi.theta_a[0], hi.theta_a[1], hi.theta_a[2], hi.theta_b[0], hi.theta_b[1]];
         (0..5)
             .find(|&k| !(lo[k].is_finite() && hi[k].is_finite() && lo[k] <= hi[k]))
-            .map(|k| (NAMES[k], lo[k], hi[k]))
+            .map(|k| (PARAMETER_NAMES[k], lo[k], hi[k]))
     }
 
     /// `lo + u ⊙ (hi − lo)` for unit-interval draws `u` (θ_a's three, then θ_b's two).

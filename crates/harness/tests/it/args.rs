@@ -1,7 +1,9 @@
 //! The argument structs of the command-line front ends: defaults, overrides, output folders.
 
+use traffic::Profile;
+
 use harness::{
-    DEFAULT_OUT_ROOT, ExperimentArgs, ExperimentConfig, HarnessError, MergeArgs, Profile, Shard,
+    DEFAULT_OUT_ROOT, ExperimentArgs, ExperimentConfig, HarnessError, MergeArgs, Shard,
     default_out_dir, experiment, merge_shards,
 };
 
@@ -27,7 +29,7 @@ fn overrides_change_the_config_and_the_default_folder() {
         episodes: Some(3),
         seed: Some(9),
         threads: Some(2),
-        profile: Some("v1.12".parse().expect("valid profile")),
+        profile: Some(harness::parse_profile("v1.12").expect("valid profile")),
         shard: Some("1/4".parse().expect("valid shard")),
         quiet: true,
         ..ExperimentArgs::default()
@@ -63,7 +65,7 @@ fn overrides_change_the_config_and_the_default_folder() {
         .resolve()
         .expect_err("unknown config");
     assert!(e.to_string().contains("no-such"), "{e}");
-    let e = "v2".parse::<Profile>().expect_err("unknown profile");
+    let e = harness::parse_profile("v2").expect_err("unknown profile");
     assert!(e.to_string().contains("--profile = \"v2\""), "{e}");
 }
 

@@ -3,9 +3,10 @@
 
 use harness::{
     BudgetUnit, ConfigError, ExperimentConfig, HarnessError, MAX_DECISIONS, MAX_EPISODES,
-    MAX_EXPANSIONS, ModelSet, Overrides, Planner, Profile,
+    MAX_EXPANSIONS, ModelSet, Overrides, PlannerKind,
 };
 use proptest::prelude::*;
+use traffic::Profile;
 
 const BASE: &str = r#"
 [experiment]
@@ -75,12 +76,18 @@ fn table1_is_as_the_authors_ran_it() {
     assert_eq!(
         rows,
         [
-            ("Oracle", Planner::Opd, ModelSet::True, 75, 0.9),
-            ("Discrete / Nominal", Planner::Opd, ModelSet::RandomRoutes, 50, 0.8),
-            ("Discrete / DROP", Planner::Drop, ModelSet::RouteBranches, 50, 0.9),
-            ("Continuous / Nominal", Planner::Opd, ModelSet::RandomBehaviour, 50, 0.8),
-            ("Continuous / IRC", Planner::Irc, ModelSet::IntervalBehaviour, 75, 0.9),
-            ("Continuous / IRC (sound)", Planner::Irc, ModelSet::SoundIntervalBehaviour, 75, 0.9),
+            ("Oracle", PlannerKind::Opd, ModelSet::True, 75, 0.9),
+            ("Discrete / Nominal", PlannerKind::Opd, ModelSet::RandomRoutes, 50, 0.8),
+            ("Discrete / DROP", PlannerKind::Drop, ModelSet::RouteBranches, 50, 0.9),
+            ("Continuous / Nominal", PlannerKind::Opd, ModelSet::RandomBehaviour, 50, 0.8),
+            ("Continuous / IRC", PlannerKind::Irc, ModelSet::IntervalBehaviour, 75, 0.9),
+            (
+                "Continuous / IRC (sound)",
+                PlannerKind::Irc,
+                ModelSet::SoundIntervalBehaviour,
+                75,
+                0.9
+            ),
         ]
     );
     let paper: Vec<_> =
@@ -343,7 +350,7 @@ fn unknown_planner_model_set_and_budget_unit() {
         assert!(message.contains(&format!("\"{}\"", m.name())), "{m} missing from: {message}");
     }
     let (_, message) = config_error(&replaced("planner = \"opd\"", "planner = \"mcts\""));
-    for p in Planner::ALL {
+    for p in PlannerKind::ALL {
         assert!(message.contains(&format!("\"{}\"", p.name())), "{p} missing from: {message}");
     }
     let (e, message) =
@@ -454,7 +461,7 @@ fn overrides_are_validated() {
     assert!(matches!(e, HarnessError::Config { source: ConfigError::ZeroEpisodes, .. }), "{e:?}");
     assert!(e.to_string().contains("command line"), "{e}");
     assert!(
-        matches!("v3".parse::<Profile>(), Err(ConfigError::UnknownProfile { value, .. }) if value == "v3")
+        matches!(harness::parse_profile("v3"), Err(ConfigError::UnknownProfile { value, .. }) if value == "v3")
     );
 }
 
@@ -524,7 +531,7 @@ fn with_irc(extra: &str) -> String {
 fn an_irc_agent_may_split_a_parameter() {
     let c = parse(&with_irc("split = { parameter = \"theta_b[1]\", parts = 3 }")).expect("valid");
     let split = c.agent("C").and_then(|a| a.split).expect("split");
-    assert_eq!((harness::SPLIT_PARAMETERS[split.component], split.parts), ("theta_b[1]", 3));
+    assert_eq!((traffic::PARAMETER_NAMES[split.component], split.parts), ("theta_b[1]", 3));
     // It round-trips, changes the fingerprint, and shows in the summary's models column.
     assert_eq!(parse(&c.to_toml()).expect("normalised"), c);
     let plain = parse(&with_irc("")).expect("valid");
@@ -606,15 +613,16 @@ fn bad_refinements_are_errors_naming_the_value() {
 fn the_combined_config_has_one_agent_per_ambiguity() {
     let c = ExperimentConfig::builtin("table1-combined").expect("built-in parses");
     assert_eq!(c.experiment.profile, Profile::V1_12);
-    let models: Vec<(Planner, ModelSet)> = c.agents.iter().map(|a| (a.planner, a.models)).collect();
+    let models: Vec<(PlannerKind, ModelSet)> =
+        c.agents.iter().map(|a| (a.planner, a.models)).collect();
     assert_eq!(
         models,
         [
-            (Planner::Opd, ModelSet::True),
-            (Planner::Opd, ModelSet::RandomRoutesAndBehaviour),
-            (Planner::Drop, ModelSet::RouteBranchesRandomBehaviour),
-            (Planner::Irc, ModelSet::SoundIntervalRandomRoutes),
-            (Planner::Irc, ModelSet::SoundIntervalRouteBranches),
+            (PlannerKind::Opd, ModelSet::True),
+            (PlannerKind::Opd, ModelSet::RandomRoutesAndBehaviour),
+            (PlannerKind::Drop, ModelSet::RouteBranchesRandomBehaviour),
+            (PlannerKind::Irc, ModelSet::SoundIntervalRandomRoutes),
+            (PlannerKind::Irc, ModelSet::SoundIntervalRouteBranches),
         ]
     );
     assert!(c.agents.iter().all(|a| a.budget.expansions() == 15 && a.gamma == 0.9));
@@ -626,12 +634,12 @@ fn the_irc_split_config_compares_partitions_of_theta() {
     assert_eq!(c.experiment.profile, Profile::V1_12);
     let splits: Vec<Option<usize>> = c.agents.iter().map(|a| a.split.map(|s| s.parts)).collect();
     assert_eq!(splits, [None, None, Some(2), Some(3)]);
-    assert!(c.agents.iter().all(|a| a.planner == Planner::Irc));
+    assert!(c.agents.iter().all(|a| a.planner == PlannerKind::Irc));
     assert!(
         c.agents
             .iter()
             .filter_map(|a| a.split)
-            .all(|s| harness::SPLIT_PARAMETERS[s.component] == "theta_b[1]")
+            .all(|s| traffic::PARAMETER_NAMES[s.component] == "theta_b[1]")
     );
     let e = ExperimentConfig::builtin("table2").expect_err("unknown");
     assert!(e.to_string().contains("\"irc-split\""), "{e}");

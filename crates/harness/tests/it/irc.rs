@@ -3,11 +3,9 @@
 //! the harness took before it went through `irc`), for both predictors and both profiles.
 
 use drop::{Budget, Model, Planner, PlannerConfig, TerminalLeaves};
-use harness::{
-    Agent, Episode, ExperimentConfig, ModelSet, Profile, RoundaboutRunner, episode_seed,
-};
+use harness::{Agent, Episode, ExperimentConfig, ModelSet, RoundaboutRunner, episode_seed};
 use mdp::{DeterministicMdp, Outcome, checked_step};
-use traffic::{IntervalRoundabout, IntervalScene, MetaAction, ParamBox};
+use traffic::{IntervalRoundabout, IntervalScene, MetaAction, ParamBox, Profile};
 
 /// The interval roundabout as a deterministic MDP, planned on by `drop` directly.
 struct Direct<'a>(&'a IntervalRoundabout);

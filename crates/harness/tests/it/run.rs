@@ -229,13 +229,13 @@ fn every_agent_faces_the_same_seeds_and_its_own_profile() {
     let dir = temp_dir("seeds");
     run_experiment(&config, &runner, &dir, &options(2)).expect("run");
     let mut seen = seen.into_inner().expect("lock");
-    seen.sort();
+    seen.sort_by(|a, b| (&a.0, a.1).cmp(&(&b.0, b.1)));
     assert_eq!(seen.len(), 12);
     for (name, index, seed, profile, decisions) in &seen {
         assert_eq!(*seed, episode_seed(7, *index));
         assert_eq!(*decisions, 5);
         let expected =
-            if name == "DROP" { harness::Profile::V1_12 } else { harness::Profile::V2018 };
+            if name == "DROP" { traffic::Profile::V1_12 } else { traffic::Profile::V2018 };
         assert_eq!(*profile, expected);
     }
 }
