@@ -4,6 +4,22 @@
 
 use std::f64::consts::{PI, TAU};
 
+/// Pad on a pruning threshold computed in round-to-nearest arithmetic (lane bounding boxes,
+/// candidate-lane distances, the MOBIL gain test of the decision sets), used both relatively,
+/// `x·(1 + PRUNE_PAD)`, and absolutely, `+ PRUNE_PAD`: far above the formulas' few rounding
+/// errors, so a candidate the exact value would keep is never pruned; a pad only keeps more.
+pub(crate) const PRUNE_PAD: f64 = 1e-9;
+
+/// Pad on a bound of the sound predictor computed in plain floating point with libm calls
+/// (`tan`, products of them) or from several rounded terms (collision reach, impact), used
+/// relatively and absolutely as [`PRUNE_PAD`]: covers libm's few-ulp errors and the rounding
+/// of the formula, so the bound encloses the exact value.
+pub(crate) const SOUND_PAD: f64 = 1e-9;
+
+/// Relative widening of one plain `sqrt`, quotient or product (rounding error at most 2⁻⁵³
+/// relative each), so the widened value bounds the exact one: `x·(1 + ROUND_PAD)`.
+pub(crate) const ROUND_PAD: f64 = 1e-12;
+
 use glam::DVec2;
 
 /// Length of a vehicle as used by the lane predicates (`VEHICLE_LENGTH`), in metres.
@@ -201,7 +217,7 @@ impl Lane {
                     mn = mn.min(center - r);
                     mx = mx.max(center + r);
                 }
-                let slack = DVec2::splat(1e-9 * (1.0 + radius));
+                let slack = DVec2::splat(PRUNE_PAD * (1.0 + radius));
                 (mn - slack, mx + slack, 1.0)
             }
         };

@@ -1,6 +1,7 @@
 //! The road network: a graph from node to node to a list of lanes, with highway-env's
 //! insertion-order semantics (highway-env `road/road.py`, `RoadNetwork`), compact lane indices and compact routes.
 
+use crate::lane::{PRUNE_PAD, ROUND_PAD};
 use glam::DVec2;
 
 use crate::{Lane, Profile, TrafficError};
@@ -193,7 +194,7 @@ impl LaneGrid {
                     let dx = (b[0] - c1.x).max(c0.x - b[2]).max(0.0);
                     let dy = (b[1] - c1.y).max(c0.y - b[3]).max(0.0);
                     // Keep with a relative margin so that rounding never drops a needed lane.
-                    if dx * dx + dy * dy <= (reach * reach * b[4]) * (1.0 + 1e-9) + 1e-9 {
+                    if dx * dx + dy * dy <= (reach * reach * b[4]) * (1.0 + PRUNE_PAD) + PRUNE_PAD {
                         items.push(candidate(k));
                     }
                 }
@@ -495,7 +496,7 @@ impl RoadNetwork {
         hint: Option<LaneIndex>,
         hint_distance: Option<f64>,
     ) -> LaneIndex {
-        let cap = hint_distance.map_or(f64::INFINITY, |d| d * (1.0 + 1e-12) + 1e-9);
+        let cap = hint_distance.map_or(f64::INFINITY, |d| d * (1.0 + ROUND_PAD) + PRUNE_PAD);
         let cap2 = cap * cap;
         let mut best = f64::INFINITY;
         let mut best_index = self.scan.first().copied().unwrap_or_default();

@@ -2,6 +2,7 @@
 //! test (highway-env `vehicle/uncertainty/prediction.py`, `IntervalVehicle.check_collision`)
 //! and a sound, conservative separating-axis test over the box.
 
+use crate::lane::{ROUND_PAD, SOUND_PAD};
 use glam::DVec2;
 
 use interval::Interval;
@@ -119,11 +120,11 @@ pub fn possible_collision(ego: &Vehicle, bounds: &StateBounds, profile: Profile,
 /// `diagonal + |disp|`.
 pub(crate) fn rectangles_may_touch(a: &SoundBox, b: &SoundBox, scale: f64, dt: f64) -> Option<f64> {
     let (length, width) = (scale * LENGTH, scale * WIDTH);
-    let diagonal = (length * length + width * width).sqrt() * (1.0 + 1e-12);
+    let diagonal = (length * length + width * width).sqrt() * (1.0 + ROUND_PAD);
     let gap = |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
     let (gx, gy) = (gap(a.x, b.x), gap(a.y, b.y));
     let speeds = (a.speed.mag() + b.speed.mag()) * dt;
-    let reach = diagonal + a.speed.mag().max(b.speed.mag()) * dt + 1e-9;
+    let reach = diagonal + a.speed.mag().max(b.speed.mag()) * dt + SOUND_PAD;
     if (gx * gx + gy * gy).sqrt() > reach {
         return None;
     }
@@ -140,7 +141,7 @@ pub(crate) fn rectangles_may_touch(a: &SoundBox, b: &SoundBox, scale: f64, dt: f
         let disp = ((a.speed * ca - b.speed * cb) * nx + (a.speed * sa - b.speed * sb) * ny) * dt;
         let (ea, eb) = (ext(ca, sa), ext(cb, sb));
         let room = ea + eb + disp.abs();
-        if proj.mig() > room.hi() + 1e-9 {
+        if proj.mig() > room.hi() + SOUND_PAD {
             return None;
         }
         // The overlap of two overlapping intervals is at most the longer one: the swept
@@ -149,7 +150,7 @@ pub(crate) fn rectangles_may_touch(a: &SoundBox, b: &SoundBox, scale: f64, dt: f
         overlap = overlap.min(longer);
     }
     // The impact is half the smallest overlap over the axes, along a unit axis.
-    Some(0.5 * overlap * (1.0 + 1e-9) + 1e-9)
+    Some(0.5 * overlap * (1.0 + SOUND_PAD) + SOUND_PAD)
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@
 //! would overflow becomes *incomplete* ("any lane", "any vehicle"), and the callers fall back
 //! to bounds that hold whatever the decision (the steering and acceleration clips).
 
+use crate::lane::PRUNE_PAD;
 use interval::Interval;
 
 use super::geometry::{self, PosBox};
@@ -429,7 +430,7 @@ pub(crate) fn closest_lanes(
     // Lanes beyond `best` of the whole box are pruned below; the spatial index drops most of
     // them at once (it lists a superset of the lanes the pruning test keeps).
     let (lo, hi) = (glam::DVec2::new(p.x.lo(), p.y.lo()), glam::DVec2::new(p.x.hi(), p.y.hi()));
-    for (l, pb) in net.candidates_near_box(lo, hi, best * (1.0 + 1e-9) + 1e-9) {
+    for (l, pb) in net.candidates_near_box(lo, hi, best * (1.0 + PRUNE_PAD) + PRUNE_PAD) {
         let lane = net.lane(l);
         let m = if let Some(&(_, m)) = known[..n_known].iter().find(|k| k.0 == l) {
             m
@@ -437,7 +438,7 @@ pub(crate) fn closest_lanes(
             // The metric is at least the distance to the centre line's bounding box over the
             // shape's factor (`Lane::prune_box`), with a relative margin against rounding.
             let gap2 = box_gap2(&p, [pb[0], pb[1], pb[2], pb[3]]);
-            if gap2 > best * best * pb[4] * (1.0 + 1e-9) + 1e-9 {
+            if gap2 > best * best * pb[4] * (1.0 + PRUNE_PAD) + PRUNE_PAD {
                 continue;
             }
             // The metric is at least |r| (cheap on circular lanes: no polar angle).
@@ -613,7 +614,7 @@ fn position(lane: &Lane, s: Interval) -> Option<PosBox> {
         }
         crate::lane::Shape::Circular { .. } => super::local::position_box(lane, s, Interval::ZERO)?,
     };
-    Some(PosBox { x: p.x.inflate(1e-9).ok()?, y: p.y.inflate(1e-9).ok()? })
+    Some(PosBox { x: p.x.inflate(PRUNE_PAD).ok()?, y: p.y.inflate(PRUNE_PAD).ok()? })
 }
 
 impl<'a> View<'a> {
@@ -891,7 +892,7 @@ impl<'a> View<'a> {
         // 1e-9 m/s² covers the float rounding of the laws and of the sums, which the
         // differences of real values do not see.
         let jerk = d_self + (d_new + d_old) * params.politeness;
-        jerk.hi() + 1e-9 >= params.lane_change_min_acc_gain
+        jerk.hi() + PRUNE_PAD >= params.lane_change_min_acc_gain
     }
 
     /// `law(ego, f1) − law(ego, f2)` of one ego behind two fronts (`None`: no front), over the

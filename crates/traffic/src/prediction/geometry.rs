@@ -8,6 +8,7 @@
 //! angle of circular lanes, bounded around the box centre's angle by the box's angular radius
 //! and widened by [`ANGLE_MARGIN`].
 
+use crate::lane::ROUND_PAD;
 use std::f64::consts::{PI, TAU};
 
 use interval::Interval;
@@ -74,13 +75,13 @@ fn polar_offset(dx: Interval, dy: Interval, start: f64) -> Option<Interval> {
     let (cx, cy) = (0.5 * (dx.lo() + dx.hi()), 0.5 * (dy.lo() + dy.hi()));
     let (hx, hy) = ((dx.hi() - cx).max(cx - dx.lo()), (dy.hi() - cy).max(cy - dy.lo()));
     // Overestimate h and underestimate |c| by a relative 1e-12 to cover their rounding.
-    let h = (hx * hx + hy * hy).sqrt() * (1.0 + 1e-12);
-    let rho = (cx * cx + cy * cy).sqrt() * (1.0 - 1e-12);
+    let h = (hx * hx + hy * hy).sqrt() * (1.0 + ROUND_PAD);
+    let rho = (cx * cx + cy * cy).sqrt() * (1.0 - ROUND_PAD);
     let x = h / rho;
     if x.is_nan() || x >= 0.5 {
         return None;
     }
-    let spread = x / (1.0 - x * x).sqrt() * (1.0 + 1e-12);
+    let spread = x / (1.0 - x * x).sqrt() * (1.0 + ROUND_PAD);
     let w = wrap_to_pi(cy.atan2(cx) - start);
     let (lo, hi) = (w - spread - ANGLE_MARGIN, w + spread + ANGLE_MARGIN);
     // The cut at ±π must not lie inside the range.

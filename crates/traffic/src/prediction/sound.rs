@@ -9,6 +9,7 @@
 //! `not_zero`'s threshold (otherwise the steering falls back to its saturation range, which
 //! bounds it anyway), and `wrap_to_pi` is enclosed by [`geometry::wrap`].
 
+use crate::lane::{ROUND_PAD, SOUND_PAD};
 use interval::{Dual, Interval};
 
 pub(crate) use super::boxes::{SoundBox, ThetaBox, ftz};
@@ -350,12 +351,12 @@ pub(crate) fn heading_step(
     let psi_l = parts.psi_l;
     let (_, turns) = geometry::wrap_turns(psi_l - b.heading)?;
     let m = steering.mag().min(c.max_steering);
-    let tm = m.tan() * (1.0 + 1e-9);
-    let t = tm * tm * (1.0 + 1e-9);
+    let tm = m.tan() * (1.0 + SOUND_PAD);
+    let t = tm * tm * (1.0 + SOUND_PAD);
     let slope = match profile {
         Profile::V2018 => 1.0 + t,
         Profile::V1_12 => (1.0 + t) / (1.0 + t / 4.0),
-    } * (1.0 + 1e-9);
+    } * (1.0 + SOUND_PAD);
     let theta0 = theta.b[0].mag();
     let gain = dt * theta0 * slope;
     if !gain.is_finite() {
@@ -375,9 +376,9 @@ pub(crate) fn heading_step(
         };
         let (l, h) = b.heading.bounds();
         let mid = 0.5 * (l + h);
-        let rad = (h - mid).max(mid - l) * (1.0 + 1e-12);
+        let rad = (h - mid).max(mid - l) * (1.0 + ROUND_PAD);
         let g = HeadingMap::new(b, theta, parts, turns, dt, profile).at(mid, None);
-        (g, g, k * rad * (1.0 + 1e-12))
+        (g, g, k * rad * (1.0 + ROUND_PAD))
     };
     // The floating-point error bound `e` of the documentation.
     let eps = f64::EPSILON;
