@@ -50,7 +50,7 @@
 //!
 //! # Where the paper's appendix and the code differ
 //!
-//! Which equation actually runs (spec §16): the paper writes ψ̇ = (v/l)·tan β with *l* the
+//! Which equation actually runs: the paper's appendix writes ψ̇ = (v/l)·tan β with *l* the
 //! half-length and no slip in ẋ, ẏ — neither profile does that (see the table). The paper's
 //! longitudinal model uses the speed limit v0 and x_f − x − (d0 + vT); the code uses the
 //! vehicle's *target speed*, the gap along the lane, d0 = 10 m including a vehicle length, and
@@ -177,7 +177,9 @@ pub use prediction::{
     LaneSet, MAX_SPLIT_SCENES, PredictionError, Predictor, REFINE_ORDER, RefinedScene,
     SET_CAPACITY, StateBounds, possible_collision, worst_case_collision,
 };
-pub use profile::{ControlConstants, DriverParams, LinearParams, ParamBox, Profile};
+pub use profile::{
+    ControlConstants, DriverParams, LinearParams, PARAMETER_NAMES, ParamBox, Profile,
+};
 pub use replay::{RecordedState, Recording, RecordingKind, ReplayReport, StateErrors, replay_text};
 pub use roundabout::{
     DESTINATIONS, DT, FRAMES_PER_DECISION, OtherVehicles, RewardModel, RewardScale, Roundabout,

@@ -1,6 +1,7 @@
 //! The road network: a graph from node to node to a list of lanes, with highway-env's
-//! insertion-order semantics (spec §3), compact lane indices and compact routes.
+//! insertion-order semantics (highway-env `road/road.py`, `RoadNetwork`), compact lane indices and compact routes.
 
+use crate::lane::{PRUNE_PAD, ROUND_PAD};
 use glam::DVec2;
 
 use crate::{Lane, Profile, TrafficError};
@@ -193,7 +194,7 @@ impl LaneGrid {
                     let dx = (b[0] - c1.x).max(c0.x - b[2]).max(0.0);
                     let dy = (b[1] - c1.y).max(c0.y - b[3]).max(0.0);
                     // Keep with a relative margin so that rounding never drops a needed lane.
-                    if dx * dx + dy * dy <= (reach * reach * b[4]) * (1.0 + 1e-9) + 1e-9 {
+                    if dx * dx + dy * dy <= (reach * reach * b[4]) * (1.0 + PRUNE_PAD) + PRUNE_PAD {
                         items.push(candidate(k));
                     }
                 }
@@ -223,8 +224,8 @@ impl LaneGrid {
     }
 
     /// The candidate lanes for every point of the box `[lo, hi]`: the list of the one cell
-    /// holding the whole box when the cap allows it, else every lane. (Merging the lists of
-    /// the 2 × 2 cells a box may straddle measured slower on the roundabout than the full scan.)
+    /// holding the whole box when the cap allows it, else every lane (a box straddling cells
+    /// scans every lane).
     fn candidates_box(&self, lo: DVec2, hi: DVec2, cap: f64) -> &[Candidate] {
         let (a, b) = ((lo - self.origin) / self.cell, (hi - self.origin) / self.cell);
         // NaN bounds fall through to the full scan (every comparison is false).
@@ -495,7 +496,7 @@ impl RoadNetwork {
         hint: Option<LaneIndex>,
         hint_distance: Option<f64>,
     ) -> LaneIndex {
-        let cap = hint_distance.map_or(f64::INFINITY, |d| d * (1.0 + 1e-12) + 1e-9);
+        let cap = hint_distance.map_or(f64::INFINITY, |d| d * (1.0 + ROUND_PAD) + PRUNE_PAD);
         let cap2 = cap * cap;
         let mut best = f64::INFINITY;
         let mut best_index = self.scan.first().copied().unwrap_or_default();
@@ -602,7 +603,8 @@ impl RoadNetwork {
         steps
     }
 
-    /// `next_lane`: the lane to follow once `current` is finished, per profile (spec §3). Pops
+    /// `next_lane`: the lane to follow once `current` is finished, per profile (highway-env
+    /// `road/road.py`, `RoadNetwork.next_lane`). Pops
     /// the route's first step when it is the current road. In the 2018 profile an unknown next
     /// road is drawn uniformly with `draw(n)` (one draw even for a single successor).
     pub fn next_lane(

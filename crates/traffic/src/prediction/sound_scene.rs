@@ -13,7 +13,7 @@ use super::local::{self, Local};
 use super::segment;
 use super::sound::{self, SoundBox};
 use super::{FrameDecision, StateBounds};
-use crate::lane::VEHICLE_LENGTH;
+use crate::lane::{SOUND_PAD, VEHICLE_LENGTH};
 use crate::network::{LaneIndex, Route};
 use crate::profile::Profile;
 use crate::vehicle::{LENGTH, Vehicle};
@@ -66,7 +66,7 @@ impl SoundVehicle {
             maybe_crashed: v.crashed,
             pending_impact: v
                 .impact
-                .map_or(0.0, |d| (d.x.abs().max(d.y.abs()) + 1e-9) * (1.0 + 1e-9)),
+                .map_or(0.0, |d| (d.x.abs().max(d.y.abs()) + SOUND_PAD) * (1.0 + SOUND_PAD)),
             steering: Interval::ZERO,
             acceleration: Interval::ZERO,
             heading: None,
@@ -371,9 +371,8 @@ impl IntervalScene {
                 local::step_carried(net.lane(l.lane), l, law.as_ref(), &old, alpha, dt)
             });
             ts.local = stepped.map(|(l, _)| l);
-            // Centred coordinates are tighter than the box: their position box cuts it. (The
-            // plain ones are not: measured over the test suite, the polar cut never narrowed a
-            // box by more than 1e-6 m.)
+            // Centred coordinates are tighter than the box: their position box cuts it (the
+            // plain ones enclose the same positions as the box, so they do not cut it).
             if let Some(pb) = stepped.and_then(|(_, cut)| cut) {
                 b.x = b.x.intersect(pb.x).unwrap_or(b.x);
                 b.y = b.y.intersect(pb.y).unwrap_or(b.y);
@@ -513,7 +512,7 @@ impl IntervalScene {
                 let lo = a.bx.speed.lo();
                 // A step brakes by at most a_max·dt, or by the speed times dt when crashed.
                 let low = lo.min(post.speed);
-                let floor = low - if low > 0.0 { low.max(a_max) } else { a_max } * dt - 1e-9;
+                let floor = low - if low > 0.0 { low.max(a_max) } else { a_max } * dt - SOUND_PAD;
                 r.2 = floor;
             }
             let close = |p: &(Interval, Interval, f64, bool),
@@ -521,7 +520,7 @@ impl IntervalScene {
                 let gap =
                     |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
                 let (dx, dy) = (gap(p.0, q.0), gap(p.1, q.1));
-                dx * dx + dy * dy <= LENGTH * LENGTH * (1.0 + 1e-9) + 1e-9
+                dx * dx + dy * dy <= LENGTH * LENGTH * (1.0 + SOUND_PAD) + SOUND_PAD
             };
             // A crash before a vehicle's own step can make it integrate with a speed down to
             // its group's floor, which moves it farther: the reach is recomputed until the
@@ -532,7 +531,7 @@ impl IntervalScene {
                     let post = self.nominal.vehicles()[j];
                     let (lo, hi) = a.bx.speed.bounds();
                     let v = lo.abs().max(hi.abs()).max(r.2.abs());
-                    let ds = (v + a_max * dt) * dt + 1e-9;
+                    let ds = (v + a_max * dt) * dt + SOUND_PAD;
                     let grow = |x: Interval, p: f64| {
                         x.inflate(ds).unwrap_or(Interval::ENTIRE).hull(point(p))
                     };
