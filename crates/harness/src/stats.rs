@@ -6,6 +6,13 @@
 //! denominator). The t quantile is computed, not tabulated: the CDF comes from the regularised
 //! incomplete beta function (continued fraction, modified Lentz), `F(t) = 1 − ½ I_{ν/(ν+t²)}(ν/2, ½)`
 //! for `t ≥ 0`, and the quantile inverts it by bisection to full double precision.
+//!
+//! Why not the `statrs` crate: `statrs` 0.19.1 (`StudentsT::cdf`, `StudentsT::inverse_cdf`) was
+//! measured against this module's tests and fails them. Near `t = 0` its CDF is off by up to
+//! 1.2e-8 (`F(3e-8; ν = 250)`; 1.6e-9 at `F(±6.02e-7; 71.9)`, 5.6e-10 at `F(1e-6; 499)`) where the
+//! mpmath references in `cdf_is_exact_near_zero` demand 1e-15 and this code meets them to
+//! 2e-16; its quantile is off by 1.2e-4 at `t_{0.975, 10⁶}` (tables test: 1e-6), `F(F⁻¹(p))` misses
+//! `p` by 2.1e-10 (tolerance 1e-10) and next to the median by 6.3e-7 (tolerance 1e-14).
 
 /// `ln Γ(x)` for `x > 0` (Lanczos, g = 7, 9 terms; relative error about 1e-15).
 fn ln_gamma(x: f64) -> f64 {
