@@ -137,6 +137,21 @@ pub enum BudgetUnit {
     Expansions,
 }
 
+// One table per enum, each variant written once beside its config name, gives `ALL`, `name`,
+// `Display` and `FromStr`. Why not serde-derived enums (`#[serde(rename_all = "kebab-case")]`),
+// evaluated for issue 15 item 13: it would be longer, not shorter.
+// - The raw structs must keep these fields as strings anyway: serde's unknown-variant error is a
+//   toml message ("unknown variant `mcts`, expected one of `opd`, `drop`, `irc`" at a line and
+//   column) that cannot name the agent (a sibling field) and is no `ConfigError::UnknownPlanner`
+//   / `UnknownModelSet` / `UnknownBudgetUnit` / `UnknownProfile { key }`, which the config tests
+//   and callers match on. So the derive would only stand in for `from_name` (through
+//   `IntoDeserializer`).
+// - serde gives no way to list a derived enum's variants or to read one variant's name as a
+//   `&'static str` (for `ALL`, `name`, `Display` and the `&'static str` fields of `ConfigError`)
+//   short of a hand-written `Serializer`/`Deserializer` shim that captures the names serde_derive
+//   passes internally (an undocumented detail); otherwise every name is written twice.
+// - `traffic::Profile` is a foreign type: deriving for it needs a `#[serde(remote)]` mirror,
+//   while `profile_name` is one `match`.
 macro_rules! named_enum {
     ($ty:ident, $err:expr, { $($variant:ident => $name:literal),+ $(,)? }) => {
         impl $ty {
