@@ -503,6 +503,15 @@ mod tests {
         }
     }
 
+    /// The position of the config's sound IRC agent.
+    fn sound_irc_agent(config: &ExperimentConfig) -> usize {
+        config
+            .agents
+            .iter()
+            .position(|a| a.models == ModelSet::SoundIntervalBehaviour)
+            .expect("a sound IRC agent")
+    }
+
     fn every_agent_runs_an_episode_deterministically(name: &str) {
         let config = ExperimentConfig::builtin(name).expect("built-in config");
         for (i, agent) in config.agents.iter().enumerate() {
@@ -518,11 +527,7 @@ mod tests {
     #[test]
     fn an_irc_agent_plans_over_the_parts_of_a_split_box() {
         let mut config = ExperimentConfig::builtin("table1").expect("built-in config");
-        let i = config
-            .agents
-            .iter()
-            .position(|a| a.models == ModelSet::SoundIntervalBehaviour)
-            .expect("a sound IRC agent");
+        let i = sound_irc_agent(&config);
         let split = crate::ParamSplit { component: 4, parts: 2 };
         config.agents[i].split = Some(split);
         config.agents[i].budget =
@@ -552,11 +557,7 @@ mod tests {
     #[test]
     fn a_refining_irc_agent_never_bounds_worse_than_without() {
         let mut config = ExperimentConfig::builtin("table1").expect("built-in config");
-        let i = config
-            .agents
-            .iter()
-            .position(|a| a.models == ModelSet::SoundIntervalBehaviour)
-            .expect("a sound IRC agent");
+        let i = sound_irc_agent(&config);
         let plain = config.agents[i].clone();
         config.agents[i].refine = Some(crate::ParamRefine { rounds: 2, pieces: 8 });
         let refining = &config.agents[i];
