@@ -17,6 +17,7 @@
 //! | `route-branches-random-behaviour` | both ambiguities, robust to the routes only: the M = 2 route-branch copies of a copy whose parameters are redrawn in the box |
 //! | `sound-interval-random-routes` | both ambiguities, robust to θ only: the sound interval scene of a copy with the next branches redrawn at random |
 //! | `sound-interval-route-branches` | both ambiguities, robust to both: the sound interval scenes of the M = 2 route-branch copies, the planner robust over both |
+//! | `interval-route-branches` | the same on the authors' observer (not an enclosure) |
 //!
 //! The planner (OPD for one model, DROP for two) plays the root child with the largest robust
 //! u-value, ties going to the first action in the environment's order. IRC runs the `irc`
@@ -214,7 +215,7 @@ impl Agent {
         let behaviour_box = ParamBox::nominal(ep.profile);
         // IRC plans on the interval system, with a search of its own state type.
         let mdp = match ep.agent.models {
-            ModelSet::IntervalBehaviour => {
+            ModelSet::IntervalBehaviour | ModelSet::IntervalRouteBranches => {
                 Some(IntervalRoundabout::authors(env.clone(), behaviour_box)?)
             }
             ModelSet::SoundIntervalBehaviour
@@ -234,7 +235,7 @@ impl Agent {
         // sound predictor nothing is known after a possible crash, so the search counts 0
         // from there (`Absorb`): its tree values are then the surrogate itself.
         let search_config = match ep.agent.models {
-            ModelSet::IntervalBehaviour => *planner.config(),
+            ModelSet::IntervalBehaviour | ModelSet::IntervalRouteBranches => *planner.config(),
             _ => planner.config().with_terminal_leaves(TerminalLeaves::Absorb),
         };
         let (interval, refined) = match (mdp, ep.agent.refine) {
@@ -299,7 +300,8 @@ impl Agent {
             ModelSet::IntervalBehaviour
             | ModelSet::SoundIntervalBehaviour
             | ModelSet::SoundIntervalRandomRoutes
-            | ModelSet::SoundIntervalRouteBranches => {}
+            | ModelSet::SoundIntervalRouteBranches
+            | ModelSet::IntervalRouteBranches => {}
         }
         if let Some(refiner) = self.refined.as_mut() {
             let base = refiner.system.roundabout().interval_state(scene)?;
@@ -314,7 +316,7 @@ impl Agent {
                 ModelSet::SoundIntervalRandomRoutes => {
                     vec![scene.with_random_routes(&mut self.rng)]
                 }
-                ModelSet::SoundIntervalRouteBranches => {
+                ModelSet::SoundIntervalRouteBranches | ModelSet::IntervalRouteBranches => {
                     vec![scene.with_route_branch(0), scene.with_route_branch(1)]
                 }
                 _ => vec![scene.clone()],

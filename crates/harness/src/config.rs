@@ -18,7 +18,8 @@
 //!                       # | "interval-behaviour" | "sound-interval-behaviour"
 //!                       # | both ambiguities: "random-routes-and-behaviour" (opd)
 //!                       # | "route-branches-random-behaviour" (drop)
-//!                       # | "sound-interval-random-routes" | "sound-interval-route-branches" (irc)
+//!                       # | "sound-interval-random-routes" | "sound-interval-route-branches"
+//!                       # | "interval-route-branches" (irc)
 //! budget = 75
 //! budget_unit = "authors" # optional: "authors" (default, expansions = budget / 5) | "expansions"
 //! gamma = 0.9
@@ -126,6 +127,9 @@ pub enum ModelSet {
     /// the sound interval scenes of the M = 2 route-branch models, the planner robust over
     /// both (DROP's minimum over models, each evaluated on the sound predictor).
     SoundIntervalRouteBranches,
+    /// The same on the authors' observer (tighter, not an enclosure): the interval scenes of
+    /// the route-branch models, predicted as the authors did.
+    IntervalRouteBranches,
 }
 
 /// The unit of an agent's budget.
@@ -202,6 +206,7 @@ named_enum!(ModelSet, |s: &str| ConfigError::UnknownModelSet { agent: String::ne
     RouteBranchesRandomBehaviour => "route-branches-random-behaviour",
     SoundIntervalRandomRoutes => "sound-interval-random-routes",
     SoundIntervalRouteBranches => "sound-interval-route-branches",
+    IntervalRouteBranches => "interval-route-branches",
 });
 named_enum!(BudgetUnit, |s: &str| ConfigError::UnknownBudgetUnit { agent: String::new(), value: s.into() }, {
     Authors => "authors",
@@ -266,6 +271,7 @@ impl PlannerKind {
                     | ModelSet::SoundIntervalBehaviour
                     | ModelSet::SoundIntervalRandomRoutes
                     | ModelSet::SoundIntervalRouteBranches
+                    | ModelSet::IntervalRouteBranches
             ),
         }
     }
@@ -277,7 +283,7 @@ impl PlannerKind {
             }
             Self::Drop => "\"route-branches\" or \"route-branches-random-behaviour\"",
             Self::Irc => {
-                "\"interval-behaviour\", \"sound-interval-behaviour\", \"sound-interval-random-routes\" or \"sound-interval-route-branches\""
+                "\"interval-behaviour\", \"sound-interval-behaviour\", \"sound-interval-random-routes\", \"sound-interval-route-branches\" or \"interval-route-branches\""
             }
         }
     }
@@ -891,6 +897,7 @@ mod tests {
                 (PlannerKind::Irc, ModelSet::SoundIntervalBehaviour),
                 (PlannerKind::Irc, ModelSet::SoundIntervalRandomRoutes),
                 (PlannerKind::Irc, ModelSet::SoundIntervalRouteBranches),
+                (PlannerKind::Irc, ModelSet::IntervalRouteBranches),
             ]
         );
     }

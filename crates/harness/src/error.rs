@@ -146,7 +146,7 @@ pub enum ConfigError {
          \"random-routes\", \"route-branches\", \"random-behaviour\", \"interval-behaviour\", \
          \"sound-interval-behaviour\", \"random-routes-and-behaviour\", \
          \"route-branches-random-behaviour\", \"sound-interval-random-routes\", \
-         \"sound-interval-route-branches\""
+         \"sound-interval-route-branches\", \"interval-route-branches\""
     )]
     UnknownModelSet {
         /// The agent.

@@ -622,6 +622,7 @@ fn the_combined_config_has_one_agent_per_ambiguity() {
             (PlannerKind::Opd, ModelSet::RandomRoutesAndBehaviour),
             (PlannerKind::Drop, ModelSet::RouteBranchesRandomBehaviour),
             (PlannerKind::Irc, ModelSet::SoundIntervalRandomRoutes),
+            (PlannerKind::Irc, ModelSet::IntervalRouteBranches),
             (PlannerKind::Irc, ModelSet::SoundIntervalRouteBranches),
         ]
     );
