@@ -2,6 +2,31 @@
 //! `tests/data/reference/README.md`): parse a file, rebuild its road and vehicles from
 //! `initial`, replay the recorded actions in the recording's profile and compare every frame.
 
+// Why the parser walks `serde_json::Value` by hand instead of `#[derive(Deserialize)]` records
+// read through `serde_path_to_error` (issue 15, item 13; tried with serde 1.0.230, serde_json
+// 1.0.157, serde_path_to_error 0.1.20): the derive does not make it shorter or clearer, because
+// what the tests in `tests/it/errors.rs` and `tests/it/reference.rs` require is mostly what serde
+// leaves out.
+// - Missing fields. serde reports one at the path of the enclosing record (`.` for `{}`) with the
+//   name only inside the message ("missing field `versions`"), and before any typed pass runs:
+//   `bad_recordings_name_the_file_and_the_field` expects `versions` / `initial` as the field, and
+//   an unknown lane (`initial[0].lane_index`) or class reported for a file that has no `dt` or
+//   `frames` yet. Every required field would be an `Option` checked by hand in the walk's order.
+// - Messages. `long_non_ascii_values_are_cut_on_a_character_boundary` wants "..., found <JSON
+//   text cut after 40 characters>"; serde gives `invalid type: string "<whole string>", expected
+//   f64`. Every leaf (number, flag, node name, `[x, y]`, lane index) would need a hand-written
+//   `Deserialize` reproducing `Ctx`'s messages.
+// - Shapes serde expresses only by buffering, which loses the path: `road` is a lane list or
+//   `{lanes_detail}`, `steps` a count (a/b/d files) or a list (c files), `crashed` a boolean or
+//   0/1, a node name a string or a number. `#[serde(untagged)]` errors are "data did not match
+//   any variant" at `road`; `#[serde(tag = "kind")]` lanes and `#[serde(flatten)]` report a bad
+//   `road[0].end[1]` at `road[0]` (the test wants `road[0].end[1]`, and `road[0].kind` for an
+//   unknown kind). Each would be a hand-written visitor.
+// - Lenient fields (`name`, `forbidden`, `enable_lane_change`, `config.duration`) fall back to a
+//   default on a wrong type; derived fields would turn them into errors.
+// What is left for the derive is the plain per-frame state, which would then mix two error styles
+// in one file. So the walk stays: `Ctx` builds every path as it goes, in one message style.
+
 use std::sync::Arc;
 
 use glam::DVec2;
