@@ -15,7 +15,7 @@
 //!    optionally only one [`Shard`] of the episodes ([`merge`] joins shards);
 //! 4. once every pair is recorded, writes a [`Summary`] (worst, mean ± std, a 95 % Student t
 //!    interval of the mean, crash rate, time per decision, the paper's numbers) and
-//!    `returns.svg`, drawn with the small [`svg`] builder.
+//!    `returns.svg`, drawn with the [`svg`](https://docs.rs/svg) crate.
 //!
 //! # Example
 //!
@@ -70,6 +70,7 @@
 mod agents;
 mod args;
 mod config;
+mod draw;
 mod episode;
 mod error;
 mod plot;
@@ -79,7 +80,6 @@ mod robust;
 mod run;
 mod stats;
 mod summary;
-pub mod svg;
 
 pub use agents::{Agent, AgentError, DecisionView, Plan, RoundaboutRunner, render_episode};
 pub use args::{

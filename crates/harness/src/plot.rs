@@ -7,10 +7,12 @@
 //! above the row.
 
 use crate::config::ExperimentConfig;
+use crate::draw::{Style, circle, document, finish, line, num, polygon, rect, text};
 use crate::episode::splitmix64;
 use crate::records::EpisodeRecord;
 use crate::summary::group_by_agent;
-use crate::svg::{Style, Svg, Text};
+use svg::Node;
+use svg::node::element::{Group, Title};
 
 const WIDTH: f64 = 1000.0;
 const LEFT: f64 = 270.0;
@@ -68,19 +70,19 @@ pub fn returns_svg<'a>(
     let height = TOP + ROW * config.agents.len() as f64 + BOTTOM;
     let bottom = TOP + ROW * config.agents.len() as f64;
 
-    let mut svg = Svg::new(0.0, 0.0, WIDTH, height).with_size(WIDTH, height);
-    svg.rect(0.0, 0.0, WIDTH, height, &Style::fill("#ffffff"));
+    let mut svg = document(WIDTH, height);
+    svg.append(rect(0.0, 0.0, WIDTH, height, &Style::fill("#ffffff")));
     let e = &config.experiment;
-    svg.text(
-        Text::new(WIDTH / 2.0, 24.0, &format!("{}: episode returns", e.name))
-            .size(17.0)
-            .middle()
-            .bold(),
+    svg.append(
+        text(WIDTH / 2.0, 24.0, 17.0, &format!("{}: episode returns", e.name))
+            .set("text-anchor", "middle")
+            .set("font-weight", "bold"),
     );
-    svg.text(
-        Text::new(
+    svg.append(
+        text(
             WIDTH / 2.0,
             42.0,
+            12.0,
             &format!(
                 "{} episodes per agent, seed {}, profile {}, {} decisions",
                 e.episodes,
@@ -89,9 +91,8 @@ pub fn returns_svg<'a>(
                 e.decisions
             ),
         )
-        .size(12.0)
-        .middle()
-        .fill("#555555"),
+        .set("text-anchor", "middle")
+        .set("fill", "#555555"),
     );
 
     // Grid and axis.
@@ -99,125 +100,135 @@ pub fn returns_svg<'a>(
     let grid = Style::stroke("#e0e0e0", 1.0);
     let mut t = (lo / step).ceil() * step;
     while t <= hi + 1e-9 * step {
-        svg.line(x(t), TOP, x(t), bottom, &grid);
-        svg.text(Text::new(x(t), bottom + 16.0, &crate::svg::num(t)).size(11.0).middle());
+        svg.append(line(x(t), TOP, x(t), bottom, &grid));
+        svg.append(text(x(t), bottom + 16.0, 11.0, &num(t)).set("text-anchor", "middle"));
         t += step;
     }
-    svg.line(LEFT, bottom, LEFT + plot_w, bottom, &Style::stroke("#333333", 1.0));
-    svg.text(
-        Text::new(LEFT + plot_w / 2.0, bottom + 34.0, "undiscounted return").size(12.0).middle(),
+    svg.append(line(LEFT, bottom, LEFT + plot_w, bottom, &Style::stroke("#333333", 1.0)));
+    svg.append(
+        text(LEFT + plot_w / 2.0, bottom + 34.0, 12.0, "undiscounted return")
+            .set("text-anchor", "middle"),
     );
 
     for (row, (agent, group)) in config.agents.iter().zip(&groups).enumerate() {
         let top = TOP + ROW * row as f64;
         let mid = top + ROW / 2.0;
-        let g = svg.group(crate::svg::Group::new());
-        g.title(&agent.name);
+        let mut g = Group::new().add(Title::new(agent.name.as_str()));
         if row % 2 == 1 {
-            g.rect(LEFT, top, plot_w, ROW, &Style::fill("#f6f6f6"));
+            g.append(rect(LEFT, top, plot_w, ROW, &Style::fill("#f6f6f6")));
         }
-        g.text(Text::new(LEFT - 10.0, mid - 2.0, &agent.name).size(13.0).end().bold());
-        g.text(
-            Text::new(
+        g.append(
+            text(LEFT - 10.0, mid - 2.0, 13.0, &agent.name)
+                .set("text-anchor", "end")
+                .set("font-weight", "bold"),
+        );
+        g.append(
+            text(
                 LEFT - 10.0,
                 mid + 13.0,
+                10.0,
                 &format!(
                     "{} {} · budget {} · γ {}",
                     agent.planner, agent.models, agent.budget.value, agent.gamma
                 ),
             )
-            .size(10.0)
-            .end()
-            .fill("#555555"),
+            .set("text-anchor", "end")
+            .set("fill", "#555555"),
         );
         if let Some(p) = agent.paper {
             let py = top + 7.0;
-            g.line(x(p.mean), py - 5.0, x(p.mean), py + 5.0, &Style::stroke(PAPER, 3.0));
-            g.polygon(
+            g.append(line(x(p.mean), py - 5.0, x(p.mean), py + 5.0, &Style::stroke(PAPER, 3.0)));
+            g.append(polygon(
                 &[
                     (x(p.worst) - 5.0, py - 5.0),
                     (x(p.worst) + 5.0, py - 5.0),
                     (x(p.worst), py + 4.0),
                 ],
                 &Style::fill("none").with_stroke(PAPER, 1.5),
-            );
+            ));
         }
-        if group.is_empty() {
-            continue;
+        if !group.is_empty() {
+            draw_returns(&mut g, group, &x, mid);
         }
-        let mut sorted: Vec<f64> = group.iter().map(|r| r.total_return).collect();
-        sorted.sort_by(f64::total_cmp);
-        let (q1, med, q3) =
-            (quantile(&sorted, 0.25), quantile(&sorted, 0.5), quantile(&sorted, 0.75));
-        let box_h = ROW * 0.5;
-        g.rect(
-            x(q1),
-            mid - box_h / 2.0,
-            x(q3) - x(q1),
-            box_h,
-            &Style::fill("#dddddd").with_stroke("#999999", 1.0),
-        );
-        g.line(
-            x(med),
-            mid - box_h / 2.0,
-            x(med),
-            mid + box_h / 2.0,
-            &Style::stroke("#777777", 1.5),
-        );
-        for r in group {
-            let jitter = (splitmix64(r.episode) >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-            let style = Style::fill(if r.crashed { CRASH } else { DOT }).with_opacity(0.7);
-            g.circle(x(r.total_return), mid + jitter * ROW * 0.55, 3.0, &style);
-        }
-        let mean = sorted.iter().sum::<f64>() / sorted.len() as f64;
-        g.line(
-            x(mean),
-            mid - ROW * 0.36,
-            x(mean),
-            mid + ROW * 0.36,
-            &Style::stroke("#000000", 2.5),
-        );
-        let worst = sorted[0];
-        let wy = mid + ROW * 0.36;
-        g.polygon(
-            &[(x(worst) - 5.0, wy + 6.0), (x(worst) + 5.0, wy + 6.0), (x(worst), wy - 2.0)],
-            &Style::fill("#000000"),
-        );
+        svg.append(g);
     }
 
     // Legend.
     let ly = height - 18.0;
     let mut lx = LEFT;
-    let legend = svg.group(crate::svg::Group::new());
-    legend.circle(lx, ly - 4.0, 3.5, &Style::fill(DOT));
-    legend.text(Text::new(lx + 8.0, ly, "episode").size(11.0));
+    let mut legend = Group::new();
+    legend.append(circle(lx, ly - 4.0, 3.5, &Style::fill(DOT)));
+    legend.append(text(lx + 8.0, ly, 11.0, "episode"));
     lx += 80.0;
-    legend.circle(lx, ly - 4.0, 3.5, &Style::fill(CRASH));
-    legend.text(Text::new(lx + 8.0, ly, "crashed").size(11.0));
+    legend.append(circle(lx, ly - 4.0, 3.5, &Style::fill(CRASH)));
+    legend.append(text(lx + 8.0, ly, 11.0, "crashed"));
     lx += 80.0;
-    legend.rect(
+    legend.append(rect(
         lx - 6.0,
         ly - 10.0,
         12.0,
         12.0,
         &Style::fill("#dddddd").with_stroke("#999999", 1.0),
-    );
-    legend.text(Text::new(lx + 10.0, ly, "quartiles, median").size(11.0));
+    ));
+    legend.append(text(lx + 10.0, ly, 11.0, "quartiles, median"));
     lx += 130.0;
-    legend.line(lx, ly - 11.0, lx, ly + 2.0, &Style::stroke("#000000", 2.5));
-    legend.polygon(
+    legend.append(line(lx, ly - 11.0, lx, ly + 2.0, &Style::stroke("#000000", 2.5)));
+    legend.append(polygon(
         &[(lx + 12.0, ly + 1.0), (lx + 22.0, ly + 1.0), (lx + 17.0, ly - 8.0)],
         &Style::fill("#000000"),
-    );
-    legend.text(Text::new(lx + 28.0, ly, "mean, worst").size(11.0));
+    ));
+    legend.append(text(lx + 28.0, ly, 11.0, "mean, worst"));
     lx += 115.0;
-    legend.line(lx, ly - 11.0, lx, ly + 2.0, &Style::stroke(PAPER, 3.0));
-    legend.polygon(
+    legend.append(line(lx, ly - 11.0, lx, ly + 2.0, &Style::stroke(PAPER, 3.0)));
+    legend.append(polygon(
         &[(lx + 12.0, ly - 9.0), (lx + 22.0, ly - 9.0), (lx + 17.0, ly)],
         &Style::fill("none").with_stroke(PAPER, 1.5),
-    );
-    legend.text(Text::new(lx + 28.0, ly, "paper: mean, worst").size(11.0));
-    svg.to_string()
+    ));
+    legend.append(text(lx + 28.0, ly, 11.0, "paper: mean, worst"));
+    svg.append(legend);
+    finish(&svg)
+}
+
+/// Draws one agent's row around the height `mid`: the quartile box and median, one dot per
+/// episode, the mean bar and the worst triangle. `group` is not empty.
+fn draw_returns(g: &mut Group, group: &[&EpisodeRecord], x: &impl Fn(f64) -> f64, mid: f64) {
+    let mut sorted: Vec<f64> = group.iter().map(|r| r.total_return).collect();
+    sorted.sort_by(f64::total_cmp);
+    let (q1, med, q3) = (quantile(&sorted, 0.25), quantile(&sorted, 0.5), quantile(&sorted, 0.75));
+    let box_h = ROW * 0.5;
+    g.append(rect(
+        x(q1),
+        mid - box_h / 2.0,
+        x(q3) - x(q1),
+        box_h,
+        &Style::fill("#dddddd").with_stroke("#999999", 1.0),
+    ));
+    g.append(line(
+        x(med),
+        mid - box_h / 2.0,
+        x(med),
+        mid + box_h / 2.0,
+        &Style::stroke("#777777", 1.5),
+    ));
+    for r in group {
+        let jitter = (splitmix64(r.episode) >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        let style = Style::fill(if r.crashed { CRASH } else { DOT }).with_opacity(0.7);
+        g.append(circle(x(r.total_return), mid + jitter * ROW * 0.55, 3.0, &style));
+    }
+    let mean = sorted.iter().sum::<f64>() / sorted.len() as f64;
+    g.append(line(
+        x(mean),
+        mid - ROW * 0.36,
+        x(mean),
+        mid + ROW * 0.36,
+        &Style::stroke("#000000", 2.5),
+    ));
+    let worst = sorted[0];
+    let wy = mid + ROW * 0.36;
+    g.append(polygon(
+        &[(x(worst) - 5.0, wy + 6.0), (x(worst) + 5.0, wy + 6.0), (x(worst), wy - 2.0)],
+        &Style::fill("#000000"),
+    ));
 }
 
 #[cfg(test)]

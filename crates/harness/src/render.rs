@@ -13,7 +13,10 @@ use traffic::{
     simulate_decision,
 };
 
-use crate::svg::{Group, Style, Svg, Text};
+use svg::Node;
+use svg::node::element::Group;
+
+use crate::draw::{Style, document, finish, num, polyline, rect, rotated_rect, text, translate};
 
 /// The largest side of a view, in metres.
 pub const MAX_VIEW: f64 = 160.0;
@@ -64,7 +67,7 @@ fn pt(p: DVec2) -> (f64, f64) {
 
 /// Draws every lane of the scene's network that crosses the view, as a grey band of the lane's
 /// width with a thin centre line.
-fn draw_roads(svg: &mut Group, scene: &Scene, view: &View) {
+fn draw_roads(g: &mut Group, scene: &Scene, view: &View) {
     let network = scene.network();
     for &index in network.lanes_in_order() {
         let lane = network.lane(index);
@@ -72,10 +75,10 @@ fn draw_roads(svg: &mut Group, scene: &Scene, view: &View) {
         let samples = ((length / 1.0).ceil() as usize).clamp(2, 20_000);
         // Split the lane into runs of consecutive samples inside the view.
         let mut run: Vec<(f64, f64)> = Vec::new();
-        let flush = |run: &mut Vec<(f64, f64)>, svg: &mut Group| {
+        let flush = |run: &mut Vec<(f64, f64)>, g: &mut Group| {
             if run.len() >= 2 {
-                svg.polyline(run, &Style::stroke("#d0d0d0", lane.width()));
-                svg.polyline(run, &Style::stroke("#ffffff", 0.15).with_dash("1.5 1.5"));
+                g.append(polyline(run, &Style::stroke("#d0d0d0", lane.width())));
+                g.append(polyline(run, &Style::stroke("#ffffff", 0.15).with_dash("1.5 1.5")));
             }
             run.clear();
         };
@@ -85,33 +88,33 @@ fn draw_roads(svg: &mut Group, scene: &Scene, view: &View) {
             if view.contains(p, 0.0) {
                 run.push(pt(p));
             } else {
-                flush(&mut run, svg);
+                flush(&mut run, g);
             }
         }
-        flush(&mut run, svg);
+        flush(&mut run, g);
     }
 }
 
-fn draw_vehicle(svg: &mut Group, v: &Vehicle, colour: &str) {
+fn draw_vehicle(g: &mut Group, v: &Vehicle, colour: &'static str) {
     let fill = if v.crashed { "#d62728" } else { colour };
-    svg.rotated_rect(
+    g.append(rotated_rect(
         v.position.x,
         v.position.y,
         LENGTH,
         WIDTH,
         v.heading,
         &Style::fill(fill).with_stroke("#333333", 0.15),
-    );
+    ));
 }
 
 /// One scene with its overlay, as an SVG document `width` pixels wide.
 #[must_use]
 pub fn scene_svg(scene: &Scene, overlay: &Overlay, width: f64) -> String {
     let height = svg_height(scene, overlay, width);
-    let mut doc = Svg::new(0.0, 0.0, width, height).with_size(width, height);
-    doc.rect(0.0, 0.0, width, height, &Style::fill("#ffffff"));
+    let mut doc = document(width, height);
+    doc.append(rect(0.0, 0.0, width, height, &Style::fill("#ffffff")));
     draw_panel(&mut doc, scene, overlay, 0.0, width);
-    doc.to_string()
+    finish(&doc)
 }
 
 fn view_of(scene: &Scene, overlay: &Overlay) -> View {
@@ -135,16 +138,20 @@ fn svg_height(scene: &Scene, overlay: &Overlay, width: f64) -> f64 {
 }
 
 /// Draws one panel at horizontal offset `x0`, `width` pixels wide, with a 30 px title band.
-fn draw_panel(svg: &mut Group, scene: &Scene, overlay: &Overlay, x0: f64, width: f64) {
+fn draw_panel(out: &mut impl Node, scene: &Scene, overlay: &Overlay, x0: f64, width: f64) {
     let view = view_of(scene, overlay);
     let size = view.hi - view.lo;
     let scale = width / size.x.max(1e-9);
-    let g = svg.group(
-        Group::new()
-            .translate(x0 - view.lo.x * scale, 30.0 - view.lo.y * scale)
-            .scale(scale, scale),
+    let mut g = Group::new().set(
+        "transform",
+        format!(
+            "{} scale({} {})",
+            translate(x0 - view.lo.x * scale, 30.0 - view.lo.y * scale),
+            num(scale),
+            num(scale)
+        ),
     );
-    draw_roads(g, scene, &view);
+    draw_roads(&mut g, scene, &view);
     for b in &overlay.hulls {
         // highway-env's observer can store inverted bounds: draw the box they span.
         let (x_lo, x_hi) = (b.x[0].min(b.x[1]), b.x[0].max(b.x[1]));
@@ -152,30 +159,31 @@ fn draw_panel(svg: &mut Group, scene: &Scene, overlay: &Overlay, x0: f64, width:
         let (x, y) = (x_lo.max(view.lo.x - 50.0), y_lo.max(view.lo.y - 50.0));
         let (w, h) = (x_hi.min(view.hi.x + 50.0) - x, y_hi.min(view.hi.y + 50.0) - y);
         if w.is_finite() && h.is_finite() && w >= 0.0 && h >= 0.0 {
-            g.rect(
+            g.append(rect(
                 x,
                 y,
                 w,
                 h,
                 &Style::fill("#2ca02c").with_opacity(0.2).with_stroke("#2ca02c", 0.15),
-            );
+            ));
         }
     }
     for t in &overlay.trajectories {
         let line: Vec<_> = t.iter().copied().filter(|p| view.contains(*p, 0.0)).map(pt).collect();
-        g.polyline(&line, &Style::stroke("#555555", 0.15).with_opacity(0.6));
+        g.append(polyline(&line, &Style::stroke("#555555", 0.15).with_opacity(0.6)));
     }
     if overlay.plan.len() >= 2 {
         let line: Vec<_> =
             overlay.plan.iter().copied().filter(|p| view.contains(*p, 0.0)).map(pt).collect();
-        g.polyline(&line, &Style::stroke("#1f77b4", 0.6).with_dash("2 1"));
+        g.append(polyline(&line, &Style::stroke("#1f77b4", 0.6).with_dash("2 1")));
     }
     for v in scene.vehicles() {
-        draw_vehicle(g, v, if v.is_ego() { "#1f77b4" } else { "#f2c12e" });
+        draw_vehicle(&mut g, v, if v.is_ego() { "#1f77b4" } else { "#f2c12e" });
     }
+    out.append(g);
     // The title last, on a white band, so that nothing drawn covers it.
-    svg.rect(x0, 0.0, width, 28.0, &Style::fill("#ffffff"));
-    svg.text(Text::new(x0 + width / 2.0, 20.0, &overlay.title).size(13.0).middle());
+    out.append(rect(x0, 0.0, width, 28.0, &Style::fill("#ffffff")));
+    out.append(text(x0 + width / 2.0, 20.0, 13.0, &overlay.title).set("text-anchor", "middle"));
 }
 
 /// Several scenes side by side (an episode strip), each `panel_width` pixels wide.
@@ -184,14 +192,19 @@ pub fn strip_svg(title: &str, panels: &[(Scene, Overlay)], panel_width: f64) -> 
     let gap = 10.0;
     let height = panels.iter().map(|(s, o)| svg_height(s, o, panel_width)).fold(0.0, f64::max);
     let width = panels.len() as f64 * (panel_width + gap) + gap;
-    let mut doc = Svg::new(0.0, 0.0, width, height + 40.0).with_size(width, height + 40.0);
-    doc.rect(0.0, 0.0, width, height + 40.0, &Style::fill("#ffffff"));
-    doc.text(Text::new(width / 2.0, 18.0, title).size(15.0).middle().bold());
+    let mut doc = document(width, height + 40.0);
+    doc.append(rect(0.0, 0.0, width, height + 40.0, &Style::fill("#ffffff")));
+    doc.append(
+        text(width / 2.0, 18.0, 15.0, title)
+            .set("text-anchor", "middle")
+            .set("font-weight", "bold"),
+    );
     for (i, (scene, overlay)) in panels.iter().enumerate() {
-        let g = doc.group(Group::new().translate(0.0, 30.0));
-        draw_panel(g, scene, overlay, gap + i as f64 * (panel_width + gap), panel_width);
+        let mut g = Group::new().set("transform", translate(0.0, 30.0));
+        draw_panel(&mut g, scene, overlay, gap + i as f64 * (panel_width + gap), panel_width);
+        doc.append(g);
     }
-    doc.to_string()
+    finish(&doc)
 }
 
 /// What [`prediction_figure`] predicts and samples.

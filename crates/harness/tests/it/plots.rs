@@ -29,8 +29,11 @@ fn returns_svg_draws_every_episode() {
     // Legend: one dot of each colour; then one dot per episode.
     assert_eq!(svg.matches("<circle").count(), records.len() + 2);
     assert_eq!(svg.matches("fill=\"#d62728\" opacity=\"0.7\"").count(), crashes);
-    // Agent names are escaped; the paper's reference ticks appear for the one agent that has them.
-    assert!(svg.contains("Nominal, random &quot;routes&quot;"));
+    // Agent names are escaped (the svg crate escapes `&`, `<` and `>` and leaves quotes, legal in
+    // text), in the row's tooltip and its label; the paper's reference ticks appear for the one
+    // agent that has them.
+    assert!(svg.contains("<title>Nominal, random \"routes\"</title>"), "{svg}");
+    assert!(svg.contains(">\nNominal, random \"routes\"\n</text>"), "{svg}");
     assert_eq!(svg.matches("stroke=\"#ff7f0e\" stroke-width=\"3\"").count(), 1 + 1);
     assert!(svg.contains("font-family=\"sans-serif\""));
     assert_eq!(svg, returns_svg(&config, records.iter().rev()), "independent of record order");

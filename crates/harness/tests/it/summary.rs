@@ -1,6 +1,6 @@
-//! Properties of the summary statistics over arbitrary records, and of the SVG number format.
+//! Properties of the summary statistics over arbitrary records.
 
-use harness::{EpisodeRecord, Summary, episode_seed, svg};
+use harness::{EpisodeRecord, Summary, episode_seed};
 use proptest::prelude::*;
 
 use crate::common::small_config;
@@ -76,14 +76,5 @@ proptest! {
             Err(harness::HarnessError::Incomplete { .. })
         );
         prop_assert!(is_incomplete);
-    }
-
-    /// SVG numbers are within half a unit of the fourth decimal and parse back.
-    #[test]
-    fn svg_numbers_round_to_four_decimals(v in -1e6f64..1e6) {
-        let s = svg::num(v);
-        let back: f64 = s.parse().expect("a number");
-        prop_assert!((back - v).abs() <= 5e-5 + 1e-9 * v.abs(), "{} -> {}", v, s);
-        prop_assert!(!s.contains('e') && !s.ends_with('.'));
     }
 }
