@@ -32,7 +32,7 @@
 use std::time::Instant;
 
 use drop::{Budget, Model, PlanError, Planner, PlannerConfig, PlannerFor, TerminalLeaves};
-use irc::{IrcError, OptimisticSearch, robust_control};
+use irc::{ActionSequence, IrcError, OptimisticSearch, SearchOutcome, robust_control};
 use mdp::{MdpError, checked_step};
 use traffic::{
     DT, FRAMES_PER_DECISION, IntervalRoundabout, IntervalScene, MetaAction, ParamBox,
@@ -114,6 +114,12 @@ impl EpisodeRunner for RoundaboutRunner {
     }
 }
 
+/// An IRC agent's machinery: on the interval states as given, or with refinement.
+enum Irc {
+    Plain(RoundaboutSystem, OptimisticSearch<IntervalScene, MetaAction>),
+    Refined(Refiner),
+}
+
 /// Sound IRC with lazy per-vehicle refinement: its system, search and settings.
 struct Refiner {
     system: RoundaboutSystem<RefinedScene>,
@@ -130,34 +136,34 @@ impl Refiner {
     /// (ties: the later, tighter round).
     fn decide(&mut self, base: IntervalScene) -> Result<Plan, AgentError> {
         let mut state = RefinedScene::new(base);
-        let mut best: Option<Plan> = None;
-        let mut expansions = 0;
-        for round in 0..=self.settings.rounds {
-            let found =
-                robust_control(&self.system, std::slice::from_ref(&state), &mut self.search)?;
-            expansions += found.evaluations;
-            let sequence = found.policy.actions().to_vec();
-            if best.as_ref().is_none_or(|b| found.surrogate >= b.value) {
-                best = Some(Plan {
-                    action: sequence[0],
-                    sequence: sequence.clone(),
-                    value: found.surrogate,
-                    expansions: 0,
-                });
-            }
-            if round == self.settings.rounds {
-                break;
-            }
-            let culprits = self.system.roundabout().culprits(&state, &sequence);
+        let search = |state: &RefinedScene, search: &mut OptimisticSearch<_, _>| {
+            irc_plan(robust_control(&self.system, std::slice::from_ref(state), search)?)
+        };
+        let mut last = search(&state, &mut self.search)?;
+        let mut best = last.clone();
+        let mut expansions = last.expansions;
+        for _ in 0..self.settings.rounds {
+            let culprits = self.system.roundabout().culprits(&state, &last.sequence);
             if culprits.is_empty() || state.refine(&culprits, self.settings.pieces)? == 0 {
                 break;
             }
+            last = search(&state, &mut self.search)?;
+            expansions += last.expansions;
+            if last.value >= best.value {
+                best = last.clone();
+            }
         }
         self.state = Some(state);
-        let mut plan = best.expect("at least one round ran");
-        plan.expansions = expansions;
-        Ok(plan)
+        best.expansions = expansions;
+        Ok(best)
     }
+}
+
+/// The plan of an IRC search: its action sequence (never empty) and surrogate value.
+fn irc_plan(found: SearchOutcome<ActionSequence<MetaAction>>) -> Result<Plan, AgentError> {
+    let sequence = found.policy.actions().to_vec();
+    let action = *sequence.first().ok_or(IrcError::NoActions)?;
+    Ok(Plan { action, sequence, value: found.surrogate, expansions: found.evaluations })
 }
 
 /// What an agent decided at one decision.
@@ -182,9 +188,8 @@ pub struct Agent {
     models_kind: ModelSet,
     env: Roundabout,
     planner: PlannerFor<Roundabout>,
-    interval: Option<(RoundaboutSystem, OptimisticSearch<IntervalScene, MetaAction>)>,
-    /// Sound IRC with refinement: the system and search on refined states, and the settings.
-    refined: Option<Refiner>,
+    /// IRC only: its interval system and search.
+    irc: Option<Irc>,
     /// IRC: the partition of Θ planned over, if any.
     split: Option<crate::ParamSplit>,
     behaviour_box: ParamBox,
@@ -238,28 +243,24 @@ impl Agent {
             ModelSet::IntervalBehaviour | ModelSet::IntervalRouteBranches => *planner.config(),
             _ => planner.config().with_terminal_leaves(TerminalLeaves::Absorb),
         };
-        let (interval, refined) = match (mdp, ep.agent.refine) {
-            (Some(mdp), Some(settings)) => (
-                None,
-                Some(Refiner {
-                    system: RoundaboutSystem::new(mdp),
-                    search: OptimisticSearch::with_config(search_config)?,
-                    settings,
-                    state: None,
-                }),
-            ),
-            (Some(mdp), None) => (
-                Some((RoundaboutSystem::new(mdp), OptimisticSearch::with_config(search_config)?)),
-                None,
-            ),
-            (None, _) => (None, None),
+        let irc = match (mdp, ep.agent.refine) {
+            (Some(mdp), Some(settings)) => Some(Irc::Refined(Refiner {
+                system: RoundaboutSystem::new(mdp),
+                search: OptimisticSearch::with_config(search_config)?,
+                settings,
+                state: None,
+            })),
+            (Some(mdp), None) => Some(Irc::Plain(
+                RoundaboutSystem::new(mdp),
+                OptimisticSearch::with_config(search_config)?,
+            )),
+            (None, _) => None,
         };
         Ok(Self {
             models_kind: ep.agent.models,
             env: env.clone(),
             planner,
-            interval,
-            refined,
+            irc,
             split: ep.agent.split,
             behaviour_box,
             rng: SceneRng::seed_from_u64(splitmix64(ep.seed ^ AGENT_SALT)),
@@ -303,54 +304,51 @@ impl Agent {
             | ModelSet::SoundIntervalRouteBranches
             | ModelSet::IntervalRouteBranches => {}
         }
-        if let Some(refiner) = self.refined.as_mut() {
-            let base = refiner.system.roundabout().interval_state(scene)?;
-            let plan = refiner.decide(base.clone())?;
-            self.states.push(base);
-            return Ok(plan);
-        }
-        if let Some((system, search)) = self.interval.as_mut() {
-            // The point scenes the interval states start from: the true one, a copy with
-            // random routes, or the route-branch copies (robust over both).
-            let starts = match self.models_kind {
-                ModelSet::SoundIntervalRandomRoutes => {
-                    vec![scene.with_random_routes(&mut self.rng)]
-                }
-                ModelSet::SoundIntervalRouteBranches | ModelSet::IntervalRouteBranches => {
-                    vec![scene.with_route_branch(0), scene.with_route_branch(1)]
-                }
-                _ => vec![scene.clone()],
-            };
-            for start in &starts {
-                let state = system.roundabout().interval_state(start)?;
-                match self.split {
-                    // Robust over the parts of Θ: each part's surrogate bounds the return of
-                    // every θ in it from below, so their minimum bounds it for every θ in Θ.
-                    Some(split) => {
-                        self.states.extend(state.split_parameter(split.component, split.parts)?);
-                    }
-                    None => self.states.push(state),
-                }
+        match self.irc.as_mut() {
+            Some(Irc::Refined(refiner)) => {
+                let base = refiner.system.roundabout().interval_state(scene)?;
+                refiner.decide(base)
             }
-            let found = robust_control(&*system, &self.states, search)?;
-            let sequence = found.policy.actions().to_vec();
-            Ok(Plan {
-                action: sequence[0],
-                sequence,
-                value: found.surrogate,
-                expansions: found.evaluations,
-            })
-        } else {
-            let env = &self.env;
-            let pairs: Vec<Model<'_, Roundabout>> =
-                self.models.iter().map(|s| Model::new(env, s)).collect();
-            let d = self.planner.plan(&pairs)?;
-            Ok(Plan {
-                action: d.action,
-                sequence: d.sequence,
-                value: d.u,
-                expansions: d.expansions,
-            })
+            Some(Irc::Plain(system, search)) => {
+                // The point scenes the interval states start from: the true one, a copy with
+                // random routes, or the route-branch copies (robust over both).
+                let copies: Vec<Scene>;
+                let starts = match self.models_kind {
+                    ModelSet::SoundIntervalRandomRoutes => {
+                        copies = vec![scene.with_random_routes(&mut self.rng)];
+                        &copies[..]
+                    }
+                    ModelSet::SoundIntervalRouteBranches | ModelSet::IntervalRouteBranches => {
+                        copies = vec![scene.with_route_branch(0), scene.with_route_branch(1)];
+                        &copies[..]
+                    }
+                    _ => std::slice::from_ref(scene),
+                };
+                for start in starts {
+                    let state = system.roundabout().interval_state(start)?;
+                    match self.split {
+                        // Robust over the parts of Θ: each part's surrogate bounds the return
+                        // of every θ in it from below, so their minimum bounds it for every θ.
+                        Some(split) => {
+                            self.states.extend(state.split_parameter(split.component, split.parts)?)
+                        }
+                        None => self.states.push(state),
+                    }
+                }
+                irc_plan(robust_control(&*system, &self.states, search)?)
+            }
+            None => {
+                let env = &self.env;
+                let pairs: Vec<Model<'_, Roundabout>> =
+                    self.models.iter().map(|s| Model::new(env, s)).collect();
+                let d = self.planner.plan(&pairs)?;
+                Ok(Plan {
+                    action: d.action,
+                    sequence: d.sequence,
+                    value: d.u,
+                    expansions: d.expansions,
+                })
+            }
         }
     }
 
@@ -360,10 +358,11 @@ impl Agent {
         &self.models
     }
 
-    /// The interval state of the last decision (IRC only; with a split of Θ, its first part).
+    /// The interval state of the last decision (IRC only; with a split of Θ, its first part;
+    /// with refinement, the base scene of the refined state).
     #[must_use]
     pub fn interval_state(&self) -> Option<&IntervalScene> {
-        self.states.first()
+        self.states.first().or_else(|| self.refined_state().map(RefinedScene::base))
     }
 
     /// The interval states of the last decision: one, or every part of a split Θ (IRC only).
@@ -376,7 +375,10 @@ impl Agent {
     /// last round planned on.
     #[must_use]
     pub fn refined_state(&self) -> Option<&RefinedScene> {
-        self.refined.as_ref().and_then(|r| r.state.as_ref())
+        match &self.irc {
+            Some(Irc::Refined(r)) => r.state.as_ref(),
+            _ => None,
+        }
     }
 }
 

@@ -258,11 +258,7 @@ pub fn prediction_overlay(
     let tracked: Vec<usize> = interval.interval_vehicles().collect();
     let mut state = RefinedScene::new(interval);
     if predictor == Predictor::Sound {
-        for _ in 0..refine.min(8) {
-            for &j in &tracked {
-                state.refine_vehicle(j, 4096)?;
-            }
-        }
+        state.refine_every_vehicle(refine.min(8), 4096)?;
     }
     let mut hulls = Vec::new();
     for (k, piece) in state.scenes().enumerate() {

@@ -60,10 +60,7 @@ fn steps(c: &mut Criterion) {
         let mdp =
             IntervalRoundabout::sound(env.clone(), ParamBox::nominal(profile)).expect("valid box");
         let mut refined = mdp.refined_state(&scene).expect("refined state");
-        let tracked: Vec<usize> = refined.base().interval_vehicles().collect();
-        for j in tracked {
-            refined.refine_vehicle(j, 64).expect("refines");
-        }
+        refined.refine_every_vehicle(1, 64).expect("refines");
         c.bench_function(&format!("interval_refined_decision_{name}"), |b| {
             b.iter_batched_ref(
                 || refined.clone(),

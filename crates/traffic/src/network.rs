@@ -642,9 +642,8 @@ impl RoadNetwork {
                 let (s, _) = lane.local_coordinates(position);
                 let projected = lane.position(s, 0.0);
                 let pick = |road: u16, given: Option<u16>| -> (u16, f64) {
-                    let count = self.lane_count(road);
-                    let id = if count == current_count {
-                        given.filter(|&g| usize::from(g) < count).unwrap_or(current.id)
+                    let id = if self.lane_count(road) == current_count {
+                        given.unwrap_or(current.id)
                     } else {
                         self.closest_id_on(road, projected)
                     };

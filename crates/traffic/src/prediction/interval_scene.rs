@@ -32,6 +32,22 @@ pub(super) struct Tracked {
     pub(super) model: VehicleModel,
 }
 
+impl Tracked {
+    /// Restricts the parameter box to part `part` of its `component` (in [`ParamBox::at`]'s
+    /// order, at most 4) cut into `parts` ([`cut`]).
+    fn keep_part(&mut self, component: usize, part: usize, parts: usize) {
+        let (lo, hi) = match component {
+            0..=2 => (&mut self.theta.lo.theta_a[component], &mut self.theta.hi.theta_a[component]),
+            _ => (
+                &mut self.theta.lo.theta_b[component - 3],
+                &mut self.theta.hi.theta_b[component - 3],
+            ),
+        };
+        (*lo, *hi) = cut(*lo, *hi, part, parts);
+        self.theta_box = theta_box(&self.theta);
+    }
+}
+
 /// What a predictor keeps of one vehicle between frames.
 #[derive(Clone, Debug)]
 #[allow(
@@ -328,19 +344,8 @@ impl IntervalScene {
             let mut scene = self.clone();
             let mut code = combo;
             for t in &mut scene.tracked {
-                let part = code % parts;
+                t.keep_part(component, code % parts, parts);
                 code /= parts;
-                let (lo, hi) = match component {
-                    0..=2 => {
-                        (&mut t.theta.lo.theta_a[component], &mut t.theta.hi.theta_a[component])
-                    }
-                    _ => (
-                        &mut t.theta.lo.theta_b[component - 3],
-                        &mut t.theta.hi.theta_b[component - 3],
-                    ),
-                };
-                (*lo, *hi) = cut(*lo, *hi, part, parts);
-                t.theta_box = theta_box(&t.theta);
             }
             out.push(scene);
         }
@@ -377,15 +382,7 @@ impl IntervalScene {
         let mut out = Vec::with_capacity(parts);
         for part in 0..parts {
             let mut scene = self.clone();
-            let t = &mut scene.tracked[k];
-            let (lo, hi) = match component {
-                0..=2 => (&mut t.theta.lo.theta_a[component], &mut t.theta.hi.theta_a[component]),
-                _ => {
-                    (&mut t.theta.lo.theta_b[component - 3], &mut t.theta.hi.theta_b[component - 3])
-                }
-            };
-            (*lo, *hi) = cut(*lo, *hi, part, parts);
-            t.theta_box = theta_box(&t.theta);
+            scene.tracked[k].keep_part(component, part, parts);
             out.push(scene);
         }
         Ok(out)

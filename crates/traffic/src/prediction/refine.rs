@@ -134,6 +134,27 @@ impl RefinedScene {
         Ok(added)
     }
 
+    /// Refines every interval vehicle `levels` times ([`RefinedScene::refine_vehicle`] in
+    /// index order, level by level): each vehicle's box ends in `2^levels` parts, as far as
+    /// `max_pieces` allows. Returns the number of pieces added.
+    ///
+    /// # Errors
+    /// As [`RefinedScene::refine_vehicle`].
+    pub fn refine_every_vehicle(
+        &mut self,
+        levels: usize,
+        max_pieces: usize,
+    ) -> Result<usize, PredictionError> {
+        let vehicles: Vec<usize> = self.pieces[0].scene.interval_vehicles().collect();
+        let mut added = 0;
+        for _ in 0..levels {
+            for &j in &vehicles {
+                added += self.refine_vehicle(j, max_pieces)?;
+            }
+        }
+        Ok(added)
+    }
+
     /// Bisects piece `piece` (which must restrict a vehicle) along the next component of
     /// [`REFINE_ORDER`]: the piece becomes its first half and its second half is appended.
     fn bisect(&mut self, piece: usize) -> Result<usize, PredictionError> {

@@ -757,11 +757,7 @@ fn refined_boxes(
     let base =
         IntervalScene::new(scene, theta, Predictor::Sound, CollisionTest::Off).expect("scene");
     let mut state = traffic::RefinedScene::new(base);
-    for _ in 0..depth {
-        for &j in tracked {
-            state.refine_vehicle(j, 4096).expect("refines");
-        }
-    }
+    state.refine_every_vehicle(depth, 4096).expect("refines");
     let frames = 3 * FRAMES_PER_DECISION as usize;
     let mut acc: Vec<Vec<Option<StateBounds>>> = vec![vec![None; tracked.len()]; frames];
     let mut valid = vec![true; frames];

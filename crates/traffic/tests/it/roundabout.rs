@@ -137,7 +137,7 @@ fn reset_places_the_ego_as_the_env_does_and_is_seeded() {
 #[test]
 fn linear_traffic_gets_parameters_inside_the_box() {
     for profile in Profile::ALL {
-        let env = Roundabout::new(RoundaboutConfig::paper(profile)).unwrap();
+        let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
         let bounds = ParamBox::nominal(profile);
         for seed in 0..20 {
             let params = env.reset(seed).true_parameters();
@@ -152,7 +152,7 @@ fn linear_traffic_gets_parameters_inside_the_box() {
 #[test]
 fn episodes_end_after_the_duration_and_2018_rewards_stay_in_the_unit_interval() {
     for profile in Profile::ALL {
-        let env = Roundabout::new(RoundaboutConfig::paper(profile)).unwrap();
+        let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
         for seed in 0..10 {
             let mut scene = env.reset(seed);
             let mut buf = Vec::new();
@@ -183,7 +183,7 @@ fn episodes_end_after_the_duration_and_2018_rewards_stay_in_the_unit_interval() 
 
 #[test]
 fn available_actions_follow_the_env_order() {
-    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).unwrap();
+    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).expect("config");
     let mut scene = env.reset(0);
     let mut buf = Vec::new();
     env.actions(&scene, &mut buf);
@@ -239,7 +239,7 @@ fn route_models_set_the_branch_at_the_next_exit() {
 fn route_models_are_valid_scenes_in_both_profiles() {
     let mut foreign_ids = 0;
     for profile in Profile::ALL {
-        let env = Roundabout::new(RoundaboutConfig::paper(profile)).unwrap();
+        let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
         let net = env.network();
         let mdp = traffic::IntervalRoundabout::sound(env.clone(), ParamBox::nominal(profile))
             .expect("valid box");
@@ -270,7 +270,7 @@ fn route_models_are_valid_scenes_in_both_profiles() {
 
 #[test]
 fn resampled_behaviours_stay_in_the_box_and_change() {
-    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).unwrap();
+    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).expect("config");
     let scene = env.reset(5);
     let bounds = ParamBox::nominal(Profile::V1_12);
     let mut rng = SceneRng::seed_from_u64(1);
@@ -288,7 +288,7 @@ fn resampled_behaviours_stay_in_the_box_and_change() {
 
 #[test]
 fn resampling_in_an_invalid_box_is_an_error() {
-    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).unwrap();
+    let env = Roundabout::new(RoundaboutConfig::paper(Profile::V1_12)).expect("config");
     let scene = env.reset(5);
     let nominal = ParamBox::nominal(Profile::V1_12);
     let mut nan = nominal;
@@ -319,7 +319,7 @@ fn resampling_in_an_invalid_box_is_an_error() {
 #[test]
 fn clones_replay_identically() {
     for profile in Profile::ALL {
-        let env = Roundabout::new(RoundaboutConfig::paper(profile)).unwrap();
+        let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
         let scene = env.reset(11);
         let (mut a, mut b) = (scene.clone(), scene.clone());
         for action in
@@ -432,7 +432,7 @@ fn every_route_branch_gives_a_valid_scene() {
     // The exit roads have one lane, the ring two: a route's lane id on the ring must not be
     // copied onto an exit (the scene would fail `validate`, and could not be stepped in general).
     for profile in Profile::ALL {
-        let env = Roundabout::new(RoundaboutConfig::paper(profile)).unwrap();
+        let env = Roundabout::new(RoundaboutConfig::paper(profile)).expect("config");
         for seed in 0..20 {
             let scene = env.reset(seed);
             assert!(
