@@ -73,7 +73,9 @@ mod config;
 mod draw;
 mod episode;
 mod error;
+mod gym;
 mod plot;
+mod raster;
 mod records;
 pub mod render;
 mod robust;
@@ -95,7 +97,9 @@ pub use config::{
 };
 pub use episode::{Episode, EpisodeOutcome, EpisodeRunner, episode_seed, splitmix64};
 pub use error::{ConfigError, HarnessError};
+pub use gym::{GymConfig, GymEnv, GymError, StepInfo, StepOutcome};
 pub use plot::returns_svg;
+pub use raster::{MAX_SCREEN, RenderSettings, render_rgb};
 pub use records::{
     EpisodeRecord, FORMAT_VERSION, MANIFEST_FILE, Manifest, RECORDS_FILE, read_records,
     write_atomic,

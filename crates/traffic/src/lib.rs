@@ -162,6 +162,7 @@
 mod error;
 mod lane;
 mod network;
+mod observation;
 mod prediction;
 mod profile;
 mod replay;
@@ -172,6 +173,10 @@ mod vehicle;
 pub use error::TrafficError;
 pub use lane::{DEFAULT_WIDTH, Lane, LineType, Shape, VEHICLE_LENGTH, lmap, wrap_to_pi};
 pub use network::{LaneIndex, NodeId, ROUTE_CAPACITY, RoadNetwork, Route, RouteStep};
+pub use observation::{
+    Feature, KinematicsConfig, MAX_OBSERVED_VEHICLES, PERCEPTION_DISTANCE, RewardComponents,
+    RewardWeights, default_ranges, observe,
+};
 pub use prediction::{
     CollisionTest, Culprit, FrameDecision, IntervalRoundabout, IntervalScene, IntervalStep,
     LaneSet, MAX_SPLIT_SCENES, PredictionError, Predictor, REFINE_ORDER, RefinedScene,

@@ -7,6 +7,7 @@
 mod args;
 mod common;
 mod config;
+mod gym;
 mod irc;
 mod plots;
 mod resume;
