@@ -1,0 +1,71 @@
+"""The planners from Python: each returns an available action, leaves the env unchanged, and
+refuses bad settings with a ValueError naming them."""
+
+import gymnasium
+import numpy as np
+import pytest
+
+import robust_control
+from robust_control import DROP, IRC, OPD, Agent, RoundaboutEnv
+
+AGENTS = {
+    "opd-oracle": lambda: OPD(budget=50),
+    "opd-nominal": lambda: OPD(budget=50, gamma=0.8, models="random-routes", seed=3),
+    "drop": lambda: DROP(budget=50),
+    "irc-observer": lambda: IRC(budget=25, predictor="observer"),
+    "irc-sound": lambda: IRC(budget=25, predictor="sound"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(AGENTS))
+@pytest.mark.parametrize("profile", ["v1.12", "v2018"])
+def test_agent_acts_without_changing_the_env(name, profile):
+    env = gymnasium.make(robust_control.ENV_ID,
+                         config={"profile": profile, "other_vehicles_type": robust_control.LINEAR_VEHICLE})
+    obs, _ = env.reset(seed=5)
+    agent = AGENTS[name]()
+    before = env.unwrapped.vehicles()
+    plan = agent.plan(env)
+    np.testing.assert_array_equal(env.unwrapped.vehicles(), before)
+    assert plan.action in env.unwrapped.get_available_actions()
+    assert plan.sequence and plan.sequence[0] == plan.action and plan.expansions > 0
+    assert np.isfinite(plan.value)
+    # The same agent plays a short episode.
+    for _ in range(3):
+        obs, reward, terminated, truncated, _ = env.step(agent.act(env))
+        if terminated or truncated:
+            break
+
+
+def test_agents_are_deterministic():
+    env = RoundaboutEnv()
+    env.reset(seed=11)
+    a, b = DROP(budget=50).plan(env), DROP(budget=50).plan(env)
+    assert a == b
+
+
+@pytest.mark.parametrize("make, word", [
+    (lambda: OPD(budget=0), "budget"),
+    (lambda: OPD(gamma=1.5), "gamma"),
+    (lambda: OPD(gamma=float("nan")), "gamma"),
+    (lambda: Agent("mcts", "true"), "mcts"),
+    (lambda: OPD(models="route-branches"), "route-branches"),
+    (lambda: DROP(budget_unit="seconds"), "seconds"),
+    (lambda: IRC(predictor="oracle"), "oracle"),
+    (lambda: IRC(predictor="sound", refine=(0, 8)), "rounds"),
+])
+def test_bad_agent_settings(make, word):
+    with pytest.raises(ValueError, match=word):
+        make()
+
+
+def test_bad_agent_calls():
+    with pytest.raises(TypeError):
+        OPD(budget="many")
+    with pytest.raises((ValueError, OverflowError)):
+        OPD(budget=-5)
+    agent = OPD(budget=10)
+    with pytest.raises(ValueError, match="reset"):
+        agent.act(RoundaboutEnv())
+    with pytest.raises(TypeError, match="RoundaboutEnv"):
+        agent.act(object())
