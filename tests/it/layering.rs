@@ -1,7 +1,8 @@
 //! Architecture invariant: the crates form layers, and the planners stay generic.
 //!
 //! `interval` and `mdp` depend on nothing of ours; `drop` only on `mdp`; `traffic` on `interval`
-//! and `mdp`; `irc` on `interval`, `mdp` and `drop`; the harness on all of them. In particular no
+//! and `mdp`; `irc` on `interval`, `mdp` and `drop`; the harness, and the Python extension
+//! (`crates/python`, package `robust-control-python`), on all of them. In particular no
 //! traffic type can reach `mdp`, `drop` or `irc`, since they cannot name the crate.
 
 use std::collections::BTreeSet;
@@ -9,6 +10,10 @@ use std::collections::BTreeSet;
 use super::workspace_root;
 
 const INTERNAL: [&str; 6] = ["interval", "mdp", "drop", "traffic", "irc", "harness"];
+
+/// Crate folders that are not libraries of the layering: the Python extension (a leaf on top,
+/// like `xtask`).
+const LEAVES: [&str; 1] = ["python"];
 
 /// Internal crates that `krate` lists in `[dependencies]` (dev-dependencies are allowed to differ).
 fn internal_deps(krate: &str) -> BTreeSet<String> {
@@ -30,13 +35,14 @@ fn set(names: &[&str]) -> BTreeSet<String> {
 
 #[test]
 fn every_crate_depends_only_on_the_layers_below_it() {
-    let allowed: [(&str, &[&str]); 6] = [
+    let allowed: [(&str, &[&str]); 7] = [
         ("interval", &[]),
         ("mdp", &[]),
         ("drop", &["mdp"]),
         ("traffic", &["interval", "mdp"]),
         ("irc", &["interval", "mdp", "drop"]),
         ("harness", &["interval", "mdp", "drop", "traffic", "irc"]),
+        ("python", &["interval", "mdp", "drop", "traffic", "irc", "harness"]),
     ];
     for (krate, ok) in allowed {
         let deps = internal_deps(krate);
@@ -68,7 +74,8 @@ fn every_crate_folder_is_listed_in_the_layer_table() {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
     found.sort();
-    let mut expected: Vec<String> = INTERNAL.iter().map(|s| (*s).to_owned()).collect();
+    let mut expected: Vec<String> =
+        INTERNAL.iter().chain(&LEAVES).map(|s| (*s).to_owned()).collect();
     expected.sort();
     assert_eq!(found, expected, "a new crate needs a place in the layering (docs/ARCHITECTURE.md)");
 }
