@@ -69,3 +69,16 @@ def test_bad_agent_calls():
         agent.act(RoundaboutEnv())
     with pytest.raises(TypeError, match="RoundaboutEnv"):
         agent.act(object())
+
+
+@pytest.mark.parametrize("name", sorted(AGENTS))
+def test_agents_plan_on_a_recorded_scene(name):
+    """A scene read from a highway-env recording (its roads numbered in file order) is planned
+    on with its own network's action set."""
+    from conftest import roundabout_recordings
+
+    path = next(p for p in roundabout_recordings() if "linear" in p.name)
+    env = RoundaboutEnv(config={"other_vehicles_type": robust_control.LINEAR_VEHICLE, "duration": 35})
+    env.reset(options={"recording": path})
+    plan = AGENTS[name]().plan(env)
+    assert plan.action in env.get_available_actions()
