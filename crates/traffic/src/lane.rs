@@ -456,6 +456,49 @@ impl Lane {
         (d.x * d.x + d.y * d.y).sqrt() / self.bound_factor
     }
 
+    /// A lower bound, over every point `p` of the rectangle `[lo, hi]`, of the closest-lane
+    /// metric as [`Lane::metric_within`] computes it in floating point (with or without the
+    /// heading term, which only adds): the larger of the bounding-box bound
+    /// ([`Lane::distance_lower_bound`]'s) and the shape's own bound on `|r|` (the annulus of a
+    /// circular lane; the affine `r` and `s` of a straight lane; the affine lateral offset less
+    /// the amplitude of a sine lane), lowered by a pad that covers the rounding of both the
+    /// bound and the computed metric. Never negative.
+    pub(crate) fn metric_lower_bound_over(&self, lo: DVec2, hi: DVec2) -> f64 {
+        let gap = (self.bbox_min - hi).max(lo - self.bbox_max).max(DVec2::ZERO);
+        let by_box = (gap.x * gap.x + gap.y * gap.y).sqrt() / self.bound_factor;
+        let corners = [lo, DVec2::new(lo.x, hi.y), hi, DVec2::new(hi.x, lo.y)];
+        // The range of an affine function over the rectangle: its values at the corners.
+        let range = |f: &dyn Fn(DVec2) -> f64| {
+            corners.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &c| {
+                let v = f(c);
+                (a.min(v), b.max(v))
+            })
+        };
+        let above = |(a, b): (f64, f64), t: f64| (a - t).max(-t - b).max(0.0);
+        let overshoot = |(a, b): (f64, f64)| (a - self.length).max(-b).max(0.0);
+        let (by_shape, scale) = match self.shape {
+            Shape::Straight { start, .. } | Shape::Sine { start, .. } => {
+                let r = range(&|c| (c - start).dot(self.lat));
+                let s = range(&|c| (c - start).dot(self.dir));
+                let amplitude = match self.shape {
+                    Shape::Sine { amplitude, .. } => amplitude.abs(),
+                    _ => 0.0,
+                };
+                (above(r, amplitude) + overshoot(s), start.abs().max_element() + amplitude)
+            }
+            Shape::Circular { center, radius, .. } => {
+                let near = center.clamp(lo, hi) - center;
+                let far = (lo - center).abs().max((hi - center).abs());
+                let (rho_lo, rho_hi) = ((near.x * near.x + near.y * near.y).sqrt(), far.length());
+                ((rho_lo - radius).max(radius - rho_hi).max(0.0), center.abs().max_element())
+            }
+        };
+        let scale = 1.0 + scale + self.length.abs() + lo.abs().max(hi.abs()).max_element();
+        let bound = by_box.max(by_shape);
+        // NaN geometry gives no bound.
+        if bound.is_nan() { 0.0 } else { (bound * (1.0 - 1e-9) - 1e-9 * scale).max(0.0) }
+    }
+
     /// The bounding box and bound factor, `[min x, min y, max x, max y, factor²]`.
     pub(crate) fn prune_box(&self) -> [f64; 5] {
         [

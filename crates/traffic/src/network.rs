@@ -145,11 +145,38 @@ struct LaneGrid {
     cell: f64,
     nx: usize,
     ny: usize,
+    // `nx` and `ny` as floats (the conversion of a `usize` costs a dozen instructions).
+    nx_f: f64,
+    ny_f: f64,
     reach: f64,
     starts: Vec<u32>,
     items: Vec<Candidate>,
     // Every lane in scan order (the full scan, when the grid cannot answer).
     all: Vec<Candidate>,
+    // Per cell, the start of its `FINE × FINE` sub-cells in `owners`, or `u32::MAX` for a cell
+    // whose list is empty (no sub-cells stored).
+    fine_starts: Vec<u32>,
+    owners: Vec<Owner>,
+}
+
+/// Sub-cells per cell side of the grid's second level ([`Owner`]s); a power of two, so the
+/// sub-cell coordinates `FINE · q` of a cell coordinate `q` are exact and truncate to `FINE`
+/// times its cell index.
+const FINE: usize = 8;
+
+/// The lane that owns a sub-cell: every other lane's closest-lane metric, at every point of
+/// the sub-cell, exceeds `clear` (at most the grid's reach, and 0 when no lane owns it).
+#[derive(Clone, Copy, Debug)]
+struct Owner {
+    clear: f32,
+    lane: LaneIndex,
+    scan: u16,
+}
+
+/// The largest `f32` at most `x` (`x` ≥ 0 and finite, or +∞).
+fn round_down(x: f64) -> f32 {
+    let c = x as f32;
+    if f64::from(c) > x { c.next_down() } else { c }
 }
 
 /// `max(a, b, 0)` for the pruning test, with plain comparisons (a NaN gives 0, as
@@ -169,7 +196,7 @@ struct Candidate {
 }
 
 impl LaneGrid {
-    fn build(boxes: &[[f64; 5]], scan: &[LaneIndex]) -> Self {
+    fn build(lanes: &[Lane], boxes: &[[f64; 5]], scan: &[LaneIndex]) -> Self {
         let candidate = |k: usize| Candidate { bbox: boxes[k], scan: k as u16, lane: scan[k] };
         let reach = 3.0;
         let mut lo = DVec2::splat(f64::INFINITY);
@@ -202,7 +229,90 @@ impl LaneGrid {
         }
         starts.push(items.len() as u32);
         let all = (0..boxes.len()).map(candidate).collect();
-        Self { origin, cell, nx, ny, reach, starts, items, all }
+        let mut grid = Self {
+            origin,
+            cell,
+            nx,
+            ny,
+            nx_f: nx as f64,
+            ny_f: ny as f64,
+            reach,
+            starts,
+            items,
+            all,
+            fine_starts: Vec::new(),
+            owners: Vec::new(),
+        };
+        grid.build_owners(lanes);
+        grid
+    }
+
+    /// The second level: for each sub-cell of a cell with candidates, the lane of the cell's
+    /// list with the smallest metric lower bound over the sub-cell, and the smallest bound of
+    /// every other lane as its clearance (lanes off the list are beyond the reach there).
+    fn build_owners(&mut self, lanes: &[Lane]) {
+        let sub = self.cell / FINE as f64;
+        // Points whose computed cell coordinates fall in a sub-cell lie within this of it.
+        let slack = 1e-9
+            * (1.0 + self.origin.abs().max_element() + self.cell * self.nx.max(self.ny) as f64);
+        let mut fine_starts = Vec::with_capacity(self.nx * self.ny);
+        let mut owners = Vec::new();
+        for j in 0..self.ny {
+            for i in 0..self.nx {
+                let c = j * self.nx + i;
+                let list = &self.items[self.starts[c] as usize..self.starts[c + 1] as usize];
+                if list.is_empty() {
+                    fine_starts.push(u32::MAX);
+                    continue;
+                }
+                fine_starts.push(owners.len() as u32);
+                for fj in 0..FINE {
+                    for fi in 0..FINE {
+                        let at = DVec2::new((i * FINE + fi) as f64, (j * FINE + fj) as f64);
+                        let lo = self.origin + at * sub - DVec2::splat(slack);
+                        let hi = self.origin + (at + DVec2::ONE) * sub + DVec2::splat(slack);
+                        let mut best: (f64, Option<&Candidate>) = (f64::INFINITY, None);
+                        let mut second = f64::INFINITY;
+                        for cand in list {
+                            let b = lanes[usize::from(cand.scan)].metric_lower_bound_over(lo, hi);
+                            if b < best.0 {
+                                second = best.0;
+                                best = (b, Some(cand));
+                            } else if b < second {
+                                second = b;
+                            }
+                        }
+                        owners.push(match best.1 {
+                            Some(c) => Owner {
+                                clear: round_down(second.min(self.reach)),
+                                lane: c.lane,
+                                scan: c.scan,
+                            },
+                            None => Owner { clear: 0.0, lane: LaneIndex::default(), scan: 0 },
+                        });
+                    }
+                }
+            }
+        }
+        self.fine_starts = fine_starts;
+        self.owners = owners;
+    }
+
+    /// The owner of the sub-cell holding `p`, if `p` lies in a cell with candidates.
+    #[inline]
+    fn owner(&self, p: DVec2) -> Option<Owner> {
+        let q = (p - self.origin) / self.cell;
+        // NaN points fail every comparison.
+        let inside = q.x >= 0.0 && q.y >= 0.0 && q.x < self.nx_f && q.y < self.ny_f;
+        if !inside {
+            return None;
+        }
+        // `FINE · q` is exact, and truncates to `FINE` times the cell index plus the sub-cell's.
+        let (fx, fy) = ((q.x * FINE as f64) as u32 as usize, (q.y * FINE as f64) as u32 as usize);
+        let c = (fy / FINE) * self.nx + fx / FINE;
+        let start = *self.fine_starts.get(c)?;
+        let k = (fy % FINE) * FINE + fx % FINE;
+        self.owners.get((start as usize).checked_add(k)?).copied()
     }
 
     /// The candidate lanes (scan indices and their boxes) for a point: the cell's list when the
@@ -210,11 +320,8 @@ impl LaneGrid {
     fn candidates(&self, p: DVec2, cap: f64) -> &[Candidate] {
         let q = (p - self.origin) / self.cell;
         // NaN caps or points fall through to the full scan (every comparison is false).
-        let inside = cap <= self.reach
-            && q.x >= 0.0
-            && q.y >= 0.0
-            && q.x < self.nx as f64
-            && q.y < self.ny as f64;
+        let inside =
+            cap <= self.reach && q.x >= 0.0 && q.y >= 0.0 && q.x < self.nx_f && q.y < self.ny_f;
         if !inside {
             return &self.all;
         }
@@ -229,11 +336,8 @@ impl LaneGrid {
     fn candidates_box(&self, lo: DVec2, hi: DVec2, cap: f64) -> &[Candidate] {
         let (a, b) = ((lo - self.origin) / self.cell, (hi - self.origin) / self.cell);
         // NaN bounds fall through to the full scan (every comparison is false).
-        let inside = cap <= self.reach
-            && a.x >= 0.0
-            && a.y >= 0.0
-            && b.x < self.nx as f64
-            && b.y < self.ny as f64;
+        let inside =
+            cap <= self.reach && a.x >= 0.0 && a.y >= 0.0 && b.x < self.nx_f && b.y < self.ny_f;
         // In range and non-negative: the truncations are the cell indices.
         let (i, j) = (a.x as usize, a.y as usize);
         if !inside || b.x as usize != i || b.y as usize != j {
@@ -497,10 +601,45 @@ impl RoadNetwork {
         hint_distance: Option<f64>,
     ) -> LaneIndex {
         let cap = hint_distance.map_or(f64::INFINITY, |d| d * (1.0 + ROUND_PAD) + PRUNE_PAD);
+        let grid = self.grid();
+        // The owner's shortcut: when the hint owns the sub-cell of `p` and the cap is below the
+        // sub-cell's clearance (so below the reach: the scan would use the cell's list, which
+        // holds the owner), every other lane of the list is either pruned or has a metric above
+        // the cap, so the scan's first minimum is the hint, provided its own pruning test
+        // (replicated here) keeps it.
+        if let Some(h) = hint
+            && let Some(owner) = grid.owner(p)
+            && owner.lane == h
+            && cap < f64::from(owner.clear)
+        {
+            let b = &self.scan_boxes[usize::from(owner.scan)];
+            let (dx, dy) = (box_gap(b[0] - p.x, p.x - b[2]), box_gap(b[1] - p.y, p.y - b[3]));
+            if dx * dx + dy * dy <= cap * cap * b[4] {
+                return h;
+            }
+        }
+        self.scan_candidates(grid, p, heading, hint, hint_distance, cap)
+    }
+
+    /// The spatial index, built on first use.
+    fn grid(&self) -> &LaneGrid {
+        self.grid.get_or_init(|| LaneGrid::build(&self.scan_lanes, &self.scan_boxes, &self.scan))
+    }
+
+    /// The search of [`RoadNetwork::closest_lane_scan`] without the owner's shortcut: the first
+    /// minimum over the candidate lanes of `p`, given the cap derived from the hint's metric.
+    fn scan_candidates(
+        &self,
+        grid: &LaneGrid,
+        p: DVec2,
+        heading: Option<f64>,
+        hint: Option<LaneIndex>,
+        hint_distance: Option<f64>,
+        cap: f64,
+    ) -> LaneIndex {
         let cap2 = cap * cap;
         let mut best = f64::INFINITY;
         let mut best_index = self.scan.first().copied().unwrap_or_default();
-        let grid = self.grid.get_or_init(|| LaneGrid::build(&self.scan_boxes, &self.scan));
         for c in grid.candidates(p, cap) {
             let b = &c.bbox;
             let (dx, dy) = (box_gap(b[0] - p.x, p.x - b[2]), box_gap(b[1] - p.y, p.y - b[3]));
@@ -541,8 +680,7 @@ impl RoadNetwork {
         hi: DVec2,
         cap: f64,
     ) -> impl Iterator<Item = (LaneIndex, &[f64; 5])> + '_ {
-        let grid = self.grid.get_or_init(|| LaneGrid::build(&self.scan_boxes, &self.scan));
-        grid.candidates_box(lo, hi, cap).iter().map(|c| (c.lane, &c.bbox))
+        self.grid().candidates_box(lo, hi, cap).iter().map(|c| (c.lane, &c.bbox))
     }
 
     /// `side_lanes`: the lower id first, then the higher id.
@@ -790,7 +928,8 @@ mod tests {
     #[test]
     fn box_candidates_hold_at_cell_boundaries() {
         let net = crate::roundabout_network(crate::Profile::V1_12);
-        let grid = net.grid.get_or_init(|| LaneGrid::build(&net.scan_boxes, &net.scan));
+        let grid =
+            net.grid.get_or_init(|| LaneGrid::build(&net.scan_lanes, &net.scan_boxes, &net.scan));
         let mut checked = 0;
         for i in 0..grid.nx.min(40) {
             for j in 0..grid.ny.min(40) {
@@ -836,6 +975,75 @@ mod tests {
                 let dy = (b[1] - hi.y).max(lo.y - b[3]).max(0.0);
                 if dx * dx + dy * dy <= cap * cap * b[4] {
                     proptest::prop_assert!(listed.contains(&l), "{l:?} missing at {lo} {hi} {cap}");
+                }
+            }
+        }
+    }
+
+    /// The owner's shortcut never changes the closest lane: on points around the roundabout's
+    /// lanes (built from lane coordinates, so near every lane, its ends and its neighbours),
+    /// with headings and every lane near the point as the hint, the shortcut's answer is the
+    /// full scan's.
+    #[test]
+    fn the_owner_shortcut_gives_the_scan_result() {
+        let mut fired = 0;
+        let mut checked = 0;
+        for profile in crate::Profile::ALL {
+            let net = crate::roundabout_network(profile);
+            let grid = net.grid();
+            for &ix in net.lanes_in_order() {
+                let lane = net.lane(ix);
+                for i in -4..=44 {
+                    let s = lane.length() * f64::from(i) / 40.0;
+                    for r in [-5.9, -3.1, -2.0, -1.3, -0.4, 0.0, 0.2, 0.9, 1.7, 2.0, 2.6, 4.4] {
+                        let p = lane.position(s, r);
+                        let heading = lane.heading_at(s);
+                        for h in [None, Some(heading), Some(heading + 0.3), Some(heading - 1.1)] {
+                            let h = h.filter(|_| profile == crate::Profile::V1_12);
+                            for &hint in net.lanes_in_order() {
+                                let (_, d) = net.hint_metric(p, h, hint);
+                                if d > 4.0 {
+                                    continue;
+                                }
+                                let got = net.closest_lane_scan(p, h, Some(hint), Some(d));
+                                let cap = d * (1.0 + ROUND_PAD) + PRUNE_PAD;
+                                let want =
+                                    net.scan_candidates(grid, p, h, Some(hint), Some(d), cap);
+                                assert_eq!(got, want, "{profile:?} {p} {h:?} hint {hint:?}");
+                                checked += 1;
+                                fired +=
+                                    usize::from(grid.owner(p).is_some_and(|o| {
+                                        o.lane == hint && cap < f64::from(o.clear)
+                                    }));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(fired * 5 > checked, "{fired} of {checked}");
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3_000))]
+        /// The owner's clearance bounds every other lane's computed metric over its sub-cell.
+        #[test]
+        fn owner_clearance_bounds_the_other_lanes(
+            x in -80.0..80.0f64, y in -80.0..80.0f64, h in -4.0..4.0f64, v1_12 in proptest::bool::ANY,
+        ) {
+            let profile = if v1_12 { crate::Profile::V1_12 } else { crate::Profile::V2018 };
+            let net = crate::roundabout_network(profile);
+            let p = DVec2::new(x, y);
+            if let Some(o) = net.grid().owner(p) {
+                for &ix in net.lanes_in_order() {
+                    if ix == o.lane {
+                        continue;
+                    }
+                    let lane = net.lane(ix);
+                    let (s, r) = lane.local_coordinates(p);
+                    let heading = v1_12.then_some(h);
+                    let m = lane.metric_local(s, r, heading);
+                    proptest::prop_assert!(m > f64::from(o.clear), "{ix:?} {m} <= {} at {p}", o.clear);
                 }
             }
         }
