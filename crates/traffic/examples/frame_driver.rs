@@ -4,16 +4,22 @@
 //!
 //! ```text
 //! cargo build --profile bench -p traffic --example frame_driver
-//! valgrind --tool=callgrind --toggle-collect='traffic::prediction::scene::IntervalScene::step_frame' \
+//! valgrind --tool=callgrind \
+//!     --toggle-collect='traffic::prediction::interval_scene::IntervalScene::step_frame' \
 //!     target/release/examples/frame_driver sound 2018 2000
 //! valgrind --tool=callgrind --toggle-collect='traffic::scene::Scene::act' \
 //!     --toggle-collect='traffic::scene::Scene::step' target/release/examples/frame_driver point 2018 2000
+//! valgrind --tool=callgrind \
+//!     --toggle-collect='<traffic::roundabout::Roundabout*as*mdp::DeterministicMdp>::step' \
+//!     target/release/examples/frame_driver point 1.12 2000 decision
 //! ```
 //!
 //! Arguments: `point`, `sound` or `compat`; the profile (`2018` or `1.12`); the number of frames
 //! (each from a fresh clone of the same initial state). Divide the collected instructions by it.
-//! A fourth argument `decision` steps whole decisions (15 frames, reward and collision test;
-//! toggle on `…IntervalRoundabout>::predict`, or on `Roundabout`'s) instead.
+//! A fourth argument `decision` steps whole decisions (15 frames, reward and collision test)
+//! instead: toggle on `traffic::prediction::interval_scene::IntervalRoundabout::predict`, or for
+//! `point` on `Roundabout`'s `DeterministicMdp::step` as above (the frame toggles `Scene::act` and
+//! `Scene::step` miss a decision's frames, which run through the crate-internal step).
 
 use std::hint::black_box;
 

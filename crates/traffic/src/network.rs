@@ -593,6 +593,7 @@ impl RoadNetwork {
 
     /// The second half of [`RoadNetwork::closest_lane_local`]: the search, given the hint's
     /// metric from [`RoadNetwork::hint_metric`] (`None` without a hint).
+    #[inline]
     pub(crate) fn closest_lane_scan(
         &self,
         p: DVec2,
@@ -628,6 +629,7 @@ impl RoadNetwork {
 
     /// The search of [`RoadNetwork::closest_lane_scan`] without the owner's shortcut: the first
     /// minimum over the candidate lanes of `p`, given the cap derived from the hint's metric.
+    #[inline(never)]
     fn scan_candidates(
         &self,
         grid: &LaneGrid,

@@ -505,7 +505,7 @@ impl MemoEntry {
     };
 }
 
-const MEMO_LEN: usize = 16;
+const MEMO_LEN: usize = 8;
 
 struct Memo {
     entries: [MemoEntry; MEMO_LEN],
@@ -514,20 +514,14 @@ struct Memo {
 }
 
 impl<'a> World<'a> {
-    /// A decision context whose memo starts with the coordinates the last step left.
+    /// A decision context with an empty memo over the coordinates the last step left.
     fn new(
         net: &'a RoadNetwork,
         profile: Profile,
         grid: &'a SpeedGrid,
         carried: &'a [MemoEntry; CACHED_VEHICLES],
     ) -> Self {
-        let mut entries = [MemoEntry::EMPTY; MEMO_LEN];
-        let mut len = 0;
-        for e in carried.iter().filter(|e| e.lane != MemoEntry::EMPTY.lane) {
-            entries[len] = *e;
-            len += 1;
-        }
-        let memo = Memo { entries, len, next: len % MEMO_LEN };
+        let memo = Memo { entries: [MemoEntry::EMPTY; MEMO_LEN], len: 0, next: 0 };
         Self { net, profile, grid, memo: std::cell::RefCell::new(memo), carried }
     }
 
@@ -545,13 +539,15 @@ impl<'a> World<'a> {
         self.carried(j, u, lane).unwrap_or_else(|| self.local(lane, u.position))
     }
 
-    /// Local coordinates of `p` on `lane`, memoised.
+    /// Local coordinates of `p` on `lane`: the last step's, or memoised.
     fn local(&self, lane: LaneIndex, p: DVec2) -> (f64, f64) {
         let (x, y) = (p.x.to_bits(), p.y.to_bits());
+        let hit = |e: &&MemoEntry| e.lane == lane && e.x == x && e.y == y;
+        if let Some(e) = self.carried.iter().find(hit) {
+            return (e.s, e.r);
+        }
         let mut memo = self.memo.borrow_mut();
-        if let Some(e) =
-            memo.entries[..memo.len].iter().find(|e| e.lane == lane && e.x == x && e.y == y)
-        {
+        if let Some(e) = memo.entries[..memo.len].iter().find(hit) {
             return (e.s, e.r);
         }
         let (s, r) = self.net.lane(lane).local_coordinates(p);
@@ -910,13 +906,25 @@ pub(crate) fn check_dt(dt: f64) -> Result<(), TrafficError> {
     }
 }
 
+/// A cheap sufficient condition of `(d.x² + d.y²).sqrt() > reach` as computed in floating
+/// point: one coordinate alone exceeds a positive, not tiny reach by more than the rounding of
+/// the square root of the sum of squares (a few units in 2⁻⁵³; no square underflows then), so
+/// the coarse circle tests skip far pairs without the squares; when it is false, the exact
+/// test decides.
+#[inline]
+fn farther_on_an_axis(d: DVec2, reach: f64) -> bool {
+    let far = reach * (1.0 + 1e-12);
+    far > 1e-100 && (d.x.abs() > far || d.y.abs() > far)
+}
+
 /// 1.12.1 `handle_collisions`: coarse circle test, then the separating-axis test with swept
 /// displacement; impacts are applied at the next step (which also sets `crashed`), current
 /// overlaps crash both at once.
 pub(crate) fn handle_collision_sat(a: &mut Vehicle, b: &mut Vehicle, dt: f64) {
     let diagonal = (LENGTH * LENGTH + WIDTH * WIDTH).sqrt();
     let d = b.position - a.position;
-    if (d.x * d.x + d.y * d.y).sqrt() > diagonal + a.speed * dt {
+    let reach = diagonal + a.speed * dt;
+    if farther_on_an_axis(d, reach) || (d.x * d.x + d.y * d.y).sqrt() > reach {
         return;
     }
     let pa = polygon(a);
@@ -975,7 +983,7 @@ pub(crate) fn check_collision_2018(a: &mut Vehicle, b: &mut Vehicle) {
         return;
     }
     let d = b.position - a.position;
-    if (d.x * d.x + d.y * d.y).sqrt() > LENGTH {
+    if farther_on_an_axis(d, LENGTH) || (d.x * d.x + d.y * d.y).sqrt() > LENGTH {
         return;
     }
     let ra = (a.position, 0.9 * LENGTH, 0.9 * WIDTH, a.heading);
