@@ -11,6 +11,8 @@ Importing the package registers ``robust_control/roundabout-v0``::
     obs, reward, terminated, truncated, info = env.step(agent.act(env))
 """
 
+from importlib.metadata import PackageNotFoundError, version
+
 from gymnasium.envs.registration import register, registry
 
 from .agents import DROP, IRC, OPD, Agent, Plan
@@ -19,6 +21,11 @@ from .experiment import builtin_configs, merge, read_records, read_summary, run_
 from .prediction import COMPONENTS, Prediction, predict
 
 ENV_ID = "robust_control/roundabout-v0"
+
+try:
+    __version__ = version("robust-control")
+except PackageNotFoundError:  # pragma: no cover - imported from a source tree
+    __version__ = "unknown"
 
 if ENV_ID not in registry:
     register(id=ENV_ID, entry_point="robust_control.env:RoundaboutEnv")
