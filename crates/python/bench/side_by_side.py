@@ -5,56 +5,67 @@
 Purpose
     The speed-ups quoted in README.md and docs/benchmarks.md are ratios of CPU times taken in
     the same run: every repeat measures the Python figure and its Rust counterpart back to back
-    (the order alternates between repeats), the ratio is taken within that repeat, and the
-    script reports the median and the range (min-max) of those ratios, plus the median absolute
-    times. Nothing else is compared across runs. This is a benchmark, not a test: CI does not
-    run it.
+    (Python first in even repeats, ours first in odd ones), the ratio is taken within that
+    repeat, and the script reports the median and the range (min-max) of those ratios, plus the
+    median absolute times, as a Markdown table with the date, the command, the machine's load
+    (``os.getloadavg()`` before and after, nproc) and the versions. Nothing is compared across
+    runs. This is a benchmark, not a test: CI does not run it.
 
-Usage (from anywhere; a few minutes)
+Usage (from anywhere in the repository; about five minutes on 2 loaded cores)
     git clone https://github.com/eleurent/rl-agents /tmp/rl-agents   # optional; commit 84df15e tested
     python3 crates/python/bench/side_by_side.py --rl-agents /tmp/rl-agents
 
-    The script creates a virtualenv (default: a folder under the system temp dir; or
-    ``--venv PATH``, created if missing), installs highway-env==1.12.1 from PyPI and this
-    package (``pip install ./crates/python``, a maturin release build) into it, and re-executes
-    itself there with OMP_NUM_THREADS=1 and OPENBLAS_NUM_THREADS=1 (OPENBLAS_CORETYPE, where the
-    machine sets it, is left alone). rl-agents is not on PyPI: ``--rl-agents PATH`` puts a
-    checkout on sys.path (numba, which its tree-search modules import, is then installed too;
-    torch is not needed). Without it the planner rows are skipped, and the script says so.
+    The script creates a virtualenv (default: ``robust-control-side-by-side`` under the system
+    temp dir; or ``--venv PATH``, created if missing), installs highway-env==1.12.1 from PyPI
+    and this package (``pip install ./crates/python``: a maturin release build, redone on every
+    run so that a stale build is never measured; ``--no-install`` skips it) into it, and
+    re-executes itself there with OMP_NUM_THREADS=1 and OPENBLAS_NUM_THREADS=1
+    (OPENBLAS_CORETYPE, where the machine sets it, is left alone). rl-agents is not on PyPI:
+    ``--rl-agents PATH`` puts a checkout on sys.path (numba, which its tree-search modules
+    import, is then installed too; torch is not needed). Without it the planner rows are
+    skipped, and the script says so.
 
-Rows (all times are ``time.process_time`` CPU seconds of this single process)
-    env step (gymnasium), v1.12 / v2018
-        One decision step (15 frames of 1/15 s, ego + 4 LinearVehicles, Kinematics observation,
-        reward, info) through ``env.step`` of ``gymnasium.make(...)``, Python call overhead
-        included. highway-env: ``roundabout-v0`` with the config of the shipped recording
-        ``c_roundabout_linear_seed2_long.json``, ``reset(seed=2)`` (its initial positions are
-        checked against the recording), then the recording's first ``--steps`` actions. Ours:
-        ``robust_control/roundabout-v0`` with the same config, reset from that recording
-        (profile v1.12: the same scene; v2018, whose map differs: ``reset(seed=2)``), the same
-        actions. Resets are not timed.
-    env step (native), v1.12 / v2018
+Rows (all times are ``time.process_time`` CPU seconds of this one process; the fast side is
+repeated until it has run ``--min-time`` CPU seconds; every measurement runs once, untimed,
+before the first repeat)
+    env step, gymnasium, v1.12 / v2018
+        One decision step (15 frames of 1/15 s, ego + 4 LinearVehicles, Kinematics
+        observation, reward, info) through ``env.step`` of ``gymnasium.make(...)``, the Python
+        call overhead included. highway-env: ``roundabout-v0`` with the config of the shipped
+        recording ``c_roundabout_linear_seed2_long.json`` and ``reset(seed=2)`` (its initial
+        positions and speeds are checked against the recording), then the recording's actions.
+        Ours: ``robust_control/roundabout-v0`` with the same config; v1.12 is reset from the
+        recording (the same scene), v2018 (another map) from the first seed at which the same
+        actions do not end the episode. After each reset the first action is played untimed
+        (our env builds a recording's lane grid lazily, on that step: a reset cost), then
+        ``--steps`` actions are timed. highway-env plays one such episode per repeat.
+    env step, native, v1.12 / v2018
         The same steps through the extension's own call, ``env.unwrapped._core.step``: no
-        gymnasium wrappers, no numpy observation array.
+        gymnasium wrappers, no numpy observation. Divided into the same repeat's highway-env
+        figure of the gymnasium row.
     OPD, budget 50 / 75 (gamma 0.9)
         One planning decision in the recording's initial scene. rl-agents:
-        ``DeterministicPlannerAgent`` (``agent.plan(obs)`` on ``env.unwrapped``; budget // 5
-        expansions, a deep copy and an env step per child). Ours: ``robust_control.OPD``
-        (``agent.plan(env)``), the Oracle of Table 1.
+        ``DeterministicPlannerAgent`` on ``env.unwrapped``, ``agent.plan(obs)`` (budget // 5
+        expansions; a deep copy and an env step per child). Ours: ``robust_control.OPD``,
+        ``agent.plan(env)``. Budget 75 is Table 1's Oracle.
     DROP, M = 2, budget 50 (gamma 0.9)
         rl-agents: ``rl_agents.agents.robust.robust.DiscreteRobustPlannerAgent`` with the two
         route models of ``configs/RoundaboutEnv/agents/DiscreteRobustPlannerAgent/routes.json``
         (``set_route_at_intersection`` 0 and 1). Ours: ``robust_control.DROP``.
     IRC, observer, budget 75 (gamma 0.9)
-        rl-agents: ``IntervalRobustPlannerAgent`` (every other vehicle changed to
-        ``highway_env.vehicle.uncertainty.prediction.IntervalVehicle``, then the Oracle's OPD,
-        budget 75, on that copy). Ours: ``robust_control.IRC(predictor="observer")``.
+        rl-agents: ``IntervalRobustPlannerAgent``: every other vehicle changed to
+        ``highway_env.vehicle.uncertainty.prediction.IntervalVehicle``, then the Oracle's OPD
+        (``DeterministicPlannerAgent/baseline.json``: budget 75, gamma 0.9) on that copy. Ours:
+        ``robust_control.IRC(predictor="observer")``.
 
-    The planner rows also say whether both planners chose the same first action (rl-agents
-    breaks ties between equal lower bounds at random, ours deterministically).
+    The planner rows also count the repeats in which both planners returned the same action
+    sequence (rl-agents breaks ties between equal lower bounds at random, ours does not).
 
-Patches (specs: rl-agents on highway-env 1.12.1 needs them; applied by monkeypatching, only
-while the rl-agents rows run, no file changed)
-    P1  JointEnv.step returns gymnasium's 5-tuple (DROP fails on its first expansion without it).
+Patches (specs/rl-agents.md, section 7: rl-agents at HEAD on highway-env 1.12.1 needs them),
+monkeypatched only while an rl-agents row runs, no file changed; the env rows run on unpatched
+highway-env
+    P1  ``JointEnv.step`` returns gymnasium's 5-tuple (DROP fails on its first expansion
+        without it).
     P2  the roundabout reward is mapped to [0, 1] the 2018 way, from [collision + lane change,
         high speed] (the planners raise on a reward outside [0, 1] otherwise); our planners use
         the same mapping in the v1.12 profile.
@@ -62,11 +73,10 @@ while the rl-agents rows run, no file changed)
         in 2018 (current highway-env never calls it); our IRC uses that check too.
     P4  ``Vehicle.destination`` clamps a lane id that the route's last road does not have
         (``set_route_at_intersection`` copies one; observations then raise IndexError).
-    The env rows run on unpatched highway-env.
 
-Options: ``--repeats R`` (default 7), ``--planner-repeats`` (default R), ``--irc-repeats``
-(default 3: one rl-agents IRC decision takes about 10 CPU seconds), ``--steps`` (default 11),
-``--min-time`` (CPU seconds per fast-side measurement, default 0.25), ``--rows``, ``--json``.
+Options: ``--repeats R`` (default 7), ``--planner-repeats`` (OPD, DROP; default R),
+``--irc-repeats`` (default: the planner repeats), ``--steps`` (default 11), ``--min-time``
+(default 0.25 s), ``--rows env,opd,drop,irc``, ``--json PATH`` (every repeat's figures).
 """
 
 from __future__ import annotations
@@ -83,6 +93,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[3]
@@ -112,24 +123,27 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--setup-only", action="store_true", help="create and fill the venv, then stop")
     p.add_argument("--repeats", type=int, default=7, help="interleaved repeats of each row (default 7)")
     p.add_argument("--planner-repeats", type=int, default=None, help="repeats of the OPD and DROP rows (default: --repeats)")
-    p.add_argument("--irc-repeats", type=int, default=3, help="repeats of the IRC row (default 3)")
-    p.add_argument("--steps", type=int, default=11, help="env decision steps per env measurement (default 11, at most 35)")
+    p.add_argument("--irc-repeats", type=int, default=None,
+                   help="repeats of the IRC row (default: --planner-repeats; one rl-agents IRC decision takes about 10 CPU s)")
+    p.add_argument("--steps", type=int, default=11, help="timed env decision steps per episode (default 11, at most 34)")
     p.add_argument("--min-time", type=float, default=0.25,
                    help="CPU seconds per measurement of the fast (Rust) side (default 0.25)")
     p.add_argument("--rows", default=",".join(ROW_GROUPS),
                    help=f"comma-separated row groups to run, of {','.join(ROW_GROUPS)} (default all)")
     p.add_argument("--json", type=Path, default=None, help="also write every repeat's figures to this JSON file")
     args = p.parse_args(argv)
-    if args.repeats < 1 or (args.planner_repeats is not None and args.planner_repeats < 1) or args.irc_repeats < 0:
+    if args.repeats < 1 or any(n is not None and n < 1 for n in (args.planner_repeats, args.irc_repeats)):
         p.error("repeats must be positive")
-    if not 1 <= args.steps <= 35:
-        p.error("--steps must be in 1..35 (the recording's action sequence)")
+    if not 1 <= args.steps <= 34:
+        p.error("--steps must be in 1..34 (the recording's action sequence, less the untimed first step)")
     args.rows = [r.strip() for r in args.rows.split(",") if r.strip()]
     for r in args.rows:
         if r not in ROW_GROUPS:
             p.error(f"--rows: unknown group {r!r} (known: {', '.join(ROW_GROUPS)})")
     if args.planner_repeats is None:
         args.planner_repeats = args.repeats
+    if args.irc_repeats is None:
+        args.irc_repeats = args.planner_repeats
     return args
 
 
@@ -191,17 +205,21 @@ def cpu_per_call(fn, min_time: float) -> float:
 
 
 def cpu_per_step(reset, step, actions, min_time: float) -> float:
-    """CPU seconds per ``step(a)`` over the action sequence, episodes repeated (resets untimed)
-    until the timed steps add up to ``min_time``."""
+    """CPU seconds per ``step(a)`` for ``a`` in ``actions[1:]``, episodes repeated until the
+    timed steps add up to ``min_time``. Each episode's reset and first step are not timed (our
+    env builds a recording's lane grid lazily, on the first step: a reset cost)."""
     total, steps = 0.0, 0
-    while total < min_time:
+    first, timed = actions[0], actions[1:]
+    while True:
         reset()
+        step(first)
         t0 = cpu()
-        for a in actions:
+        for a in timed:
             step(a)
         total += cpu() - t0
-        steps += len(actions)
-    return total / steps
+        steps += len(timed)
+        if total >= min_time:
+            return total / steps
 
 
 # --------------------------------------------------------------------------------------------
@@ -240,20 +258,38 @@ def check_scene(env, recording) -> None:
                              f"{v.position}, {v.speed} against {r['x']}, {r['y']}, {r['speed']}")
 
 
-def ours_make(recording, recording_path, profile):
+def ours_make(recording, recording_path, profile, actions=None):
+    """Our gymnasium env and its reset: v1.12 from the recording's initial scene; v2018 (whose
+    map differs) from the first seed at which ``actions`` play without ending the episode."""
     import gymnasium
     import robust_control
 
     config = dict(recording["config_overrides"], profile=profile)
     env = gymnasium.make(robust_control.ENV_ID, config=config)
-
-    def reset():
-        if profile == "v1.12":
+    if profile == "v1.12":
+        def reset():
             return env.reset(options={"recording": str(recording_path)})
-        return env.reset(seed=recording["seed"])
+        reset()
+        return env, reset, "the recording's scene"
+    for seed in range(1000):
+        env.reset(seed=seed)
+        if survives(env, actions or []):
+            break
+    else:
+        raise SystemExit("no v2018 seed below 1000 plays the actions without ending the episode")
 
+    def reset(seed=seed):
+        return env.reset(seed=seed)
     reset()
-    return env, reset
+    return env, reset, f"reset(seed={seed})"
+
+
+def survives(env, actions) -> bool:
+    for a in actions:
+        _, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            return False
+    return True
 
 
 @contextlib.contextmanager
@@ -340,22 +376,19 @@ class Row:
 
 
 def env_rows(args, recording, recording_path):
-    actions = recording["action_sequence"][: args.steps]
+    actions = recording["action_sequence"][: args.steps + 1]  # the first one is not timed
     hw, _ = highway_env_make(recording)
     seed = recording["seed"]
 
     def highway_env_steps():
         return cpu_per_step(lambda: hw.reset(seed=seed), hw.step, actions, 0.0)
 
-    rows = {}
+    rows, native = {}, []
     for profile in ("v1.12", "v2018"):
-        env, reset = ours_make(recording, recording_path, profile)
-        rows[profile] = Row(f"env step, gymnasium, {profile}", "step", highway_env_steps,
+        env, reset, scene = ours_make(recording, recording_path, profile, actions)
+        rows[profile] = Row(f"env step, gymnasium, {profile} ({scene})", "step", highway_env_steps,
                             lambda env=env, reset=reset: cpu_per_step(reset, env.step, actions, args.min_time),
                             args.repeats, "≥ 4,000× (16); ≥ 1,000× (14)", group="env")
-    native = []
-    for profile in ("v1.12", "v2018"):
-        env, reset = ours_make(recording, recording_path, profile)
         core = env.unwrapped._core
         row = Row(f"env step, native `_core.step`, {profile}", "step", None,
                   lambda core=core, reset=reset: cpu_per_step(reset, core.step, actions, args.min_time),
@@ -371,7 +404,7 @@ def planner_rows(args, recording, recording_path, rl_agents):
     DeterministicPlannerAgent, DiscreteRobustPlannerAgent, IntervalRobustPlannerAgent = rl_agents
     hw, obs = highway_env_make(recording)
     base = hw.unwrapped
-    ours_env, _ = ours_make(recording, recording_path, "v1.12")
+    ours_env, _, _ = ours_make(recording, recording_path, "v1.12")
     baseline = Path(args.rl_agents).resolve() / "scripts/configs/RoundaboutEnv/agents/DeterministicPlannerAgent/baseline.json"
 
     def opd(budget):
@@ -415,7 +448,7 @@ def planner_rows(args, recording, recording_path, rl_agents):
                 t0 = cpu()
                 plan = theirs.plan(obs)
                 elapsed = cpu() - t0
-            row.agree.append(plan[0] == ours.plan(ours_env).action)
+            row.agree.append(list(plan) == ours.plan(ours_env).sequence)
             return elapsed
 
         row.python_fn = python_fn
@@ -428,6 +461,12 @@ def run(rows, args):
     """Runs the rows' repeats interleaved: repeat r measures every row once, Python first on
     even repeats and ours first on odd ones. A native env row divides the highway-env figure
     measured in the same repeat for the gymnasium row of its profile."""
+    for row in rows:  # warm-up, untimed: lazy imports, first-call caches
+        row.ours_fn()
+        if row.python_fn is not None:
+            row.python_fn()
+        if row.agree:
+            row.agree.clear()
     most = max((row.repeats for row in rows), default=0)
     for r in range(most):
         for row in rows:
@@ -500,7 +539,7 @@ def report(rows, args, started, load_before, load_after, wall):
         med = statistics.median(row.ratios)
         name = row.name
         if row.agree is not None:
-            name += f" (same first action: {sum(row.agree)}/{len(row.agree)})"
+            name += f" (same plan: {sum(row.agree)}/{len(row.agree)})"
         lines.append(
             f"| {name} | {fmt_time(statistics.median(row.python))} | {fmt_time(statistics.median(row.ours))} "
             f"| {fmt_ratio(med)} | {fmt_ratio(min(row.ratios))}–{fmt_ratio(max(row.ratios))} | {len(row.ratios)} "
@@ -529,6 +568,9 @@ def command_line() -> str:
 
 
 def main_in_venv(args) -> None:
+    import highway_env  # noqa: F401  (imported first: the filter below must come after gymnasium's)
+
+    warnings.filterwarnings("ignore", message=".*roundabout-v0 is out of date")
     started = datetime.datetime.now()
     load_before = os.getloadavg()
     w0 = time.time()
