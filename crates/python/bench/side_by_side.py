@@ -521,7 +521,7 @@ def report(rows, args, started, load_before, load_after, wall):
     affinity = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else nproc
     vs = versions(args.rl_agents)
     lines = [
-        f"Date: {started:%Y-%m-%d %H:%M} (local), wall time {wall:.0f} s.",
+        f"Date: {started:%Y-%m-%d %H:%M %Z}, wall time {wall:.0f} s.",
         f"Command: `{command_line()}`",
         f"Machine: {platform.machine()}, nproc {nproc} (usable {affinity}); load average (1, 5, 15 min) "
         f"before {fmt_load(load_before)}, after {fmt_load(load_after)}.",
@@ -571,7 +571,7 @@ def main_in_venv(args) -> None:
     import highway_env  # noqa: F401  (imported first: the filter below must come after gymnasium's)
 
     warnings.filterwarnings("ignore", message=".*roundabout-v0 is out of date")
-    started = datetime.datetime.now()
+    started = datetime.datetime.now().astimezone()
     load_before = os.getloadavg()
     w0 = time.time()
     with tempfile.TemporaryDirectory() as tmp:
