@@ -432,7 +432,7 @@ def planner_rows(args, recording, recording_path, rl_agents):
     ]
     rows = []
     for group, name, make_theirs, ours, repeats, target in specs:
-        if group not in args.rows or repeats == 0:
+        if group not in args.rows:
             continue
         with rl_agents_patches():
             theirs = make_theirs()
@@ -523,7 +523,7 @@ def report(rows, args, started, load_before, load_after, wall):
     lines = [
         f"Date: {started:%Y-%m-%d %H:%M %Z}, wall time {wall:.0f} s.",
         f"Command: `{command_line()}`",
-        f"Machine: {platform.machine()}, nproc {nproc} (usable {affinity}); load average (1, 5, 15 min) "
+        f"Machine: {cpu_model()}, nproc {nproc} (usable {affinity}); load average (1, 5, 15 min) "
         f"before {fmt_load(load_before)}, after {fmt_load(load_after)}.",
         "Threads: OMP_NUM_THREADS=1, OPENBLAS_NUM_THREADS=1"
         + (f", OPENBLAS_CORETYPE={os.environ['OPENBLAS_CORETYPE']}" if "OPENBLAS_CORETYPE" in os.environ else "")
@@ -545,6 +545,17 @@ def report(rows, args, started, load_before, load_after, wall):
             f"| {fmt_ratio(med)} | {fmt_ratio(min(row.ratios))}–{fmt_ratio(max(row.ratios))} | {len(row.ratios)} "
             f"| {row.target or ''}{met(med, row.target)} |")
     return "\n".join(lines)
+
+
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
 
 
 def met(ratio, target) -> str:
