@@ -82,3 +82,16 @@ def test_agents_plan_on_a_recorded_scene(name):
     env.reset(options={"recording": path})
     plan = AGENTS[name]().plan(env)
     assert plan.action in env.get_available_actions()
+
+
+def test_the_readme_example_runs():
+    """The five-line example of README.md, verbatim."""
+    from conftest import REPO
+
+    text = (REPO / "README.md").read_text()
+    start = text.index("```python\n") + len("```python\n")
+    example = text[start : text.index("```", start)]
+    assert "DROP" in example and len(example.strip().splitlines()) == 5
+    scope = {}
+    exec(compile(example, "README.md", "exec"), scope)  # noqa: S102 - the repository's own README
+    assert scope["reward"] >= 0.0 and not scope["terminated"]
