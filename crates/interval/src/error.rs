@@ -44,6 +44,14 @@ pub enum IntervalError {
         /// The variable's interval.
         interval: Interval,
     },
+    /// A Taylor model of a degree above [`crate::MAX_DEGREE`] was requested.
+    #[error("Taylor model degree {degree}: expected at most {max}")]
+    DegreeTooHigh {
+        /// The requested degree.
+        degree: u8,
+        /// The highest degree supported.
+        max: u8,
+    },
     /// A hull of no values was requested.
     #[error("the hull of an empty list of values is empty: expected at least one value")]
     EmptyHull,

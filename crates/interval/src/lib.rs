@@ -132,6 +132,7 @@ mod error;
 mod interval;
 mod paper;
 mod round;
+mod taylor;
 mod vector;
 
 pub use dual::{Dual, centred};
@@ -140,4 +141,5 @@ pub use error::IntervalError;
 pub use interval::Interval;
 pub use paper::{n, p};
 pub use round::{product_down, sum_down};
+pub use taylor::{MAX_DEGREE, TaylorModel};
 pub use vector::{IntervalVec, IntervalVec2, IntervalVec3, IntervalVec4, PointMatrix, dot};

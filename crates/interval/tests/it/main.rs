@@ -6,4 +6,5 @@
 mod containment;
 mod itf1788;
 mod strategies;
+mod taylor;
 mod vectors;
