@@ -95,6 +95,15 @@ pub fn render_rgb(scene: &Scene, settings: &RenderSettings) -> Vec<u8> {
         );
     #[allow(clippy::cast_possible_truncation)] // screen coordinates
     let px = |p: glam::DVec2| (((p.x - origin.x) * s) as f32, ((p.y - origin.y) * s) as f32);
+    let view_hi =
+        origin + glam::DVec2::new(f64::from(settings.width) / s, f64::from(settings.height) / s);
+    let margin = 2.0;
+    let in_view = |p: glam::DVec2| {
+        p.x >= origin.x - margin
+            && p.y >= origin.y - margin
+            && p.x <= view_hi.x + margin
+            && p.y <= view_hi.y + margin
+    };
     let marking = paint(MARKING);
     let network = scene.network();
     for &index in network.lanes_in_order() {
@@ -109,9 +118,21 @@ pub fn render_rgb(scene: &Scene, settings: &RenderSettings) -> Vec<u8> {
             let r = if side == 0 { -0.5 } else { 0.5 } * lane.width();
             let mut pb = PathBuilder::new();
             let steps = (length / 1.0).ceil().max(1.0) as usize;
+            // Only the parts of the line near the screen are drawn (one sub-path per visible run).
+            let mut drawing = false;
             for k in 0..=steps {
-                let (x, y) = px(lane.position(length * k as f64 / steps as f64, r));
-                if k == 0 { pb.move_to(x, y) } else { pb.line_to(x, y) }
+                let p = lane.position(length * k as f64 / steps as f64, r);
+                if !in_view(p) {
+                    drawing = false;
+                    continue;
+                }
+                let (x, y) = px(p);
+                if drawing {
+                    pb.line_to(x, y)
+                } else {
+                    pb.move_to(x, y)
+                }
+                drawing = true;
             }
             if let Some(path) = pb.finish() {
                 let stroke = Stroke {
