@@ -81,6 +81,12 @@ impl EpisodeOutcome {
         if let Some((i, r)) = self.rewards.iter().enumerate().find(|(_, r)| !r.is_finite()) {
             return Some(format!("reward {i} is {r}, expected a finite number"));
         }
+        let total = self.total_return();
+        if !total.is_finite() {
+            return Some(format!(
+                "the return (sum of rewards) is {total}, expected a finite number"
+            ));
+        }
         if !(self.planning_seconds.is_finite() && self.planning_seconds >= 0.0) {
             return Some(format!(
                 "planning time {} s, expected a finite non-negative number",
@@ -146,6 +152,8 @@ mod tests {
         assert!(o.contract_violation(1).is_some_and(|m| m.contains("2 rewards")));
         let nan = EpisodeOutcome { rewards: vec![f64::NAN], ..o.clone() };
         assert!(nan.contract_violation(2).is_some_and(|m| m.contains("NaN")));
+        let huge = EpisodeOutcome { rewards: vec![f64::MAX, f64::MAX], ..o.clone() };
+        assert!(huge.contract_violation(2).is_some_and(|m| m.contains("sum of rewards")));
         let neg = EpisodeOutcome { planning_seconds: -1.0, ..o };
         assert!(neg.contract_violation(2).is_some_and(|m| m.contains("-1")));
     }

@@ -143,10 +143,14 @@ fn json_floats_parse_to_the_nearest_double() {
 proptest::proptest! {
     #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
 
-    /// A record's floats (rewards, return, time) read back to the bit.
+    /// A record's floats (rewards, return, time) read back to the bit. Every float is finite
+    /// and drawn on its own: a record's return is the sum of rewards in [0, 1], always finite,
+    /// while the sum of arbitrary finite floats can overflow to infinity, which JSON cannot
+    /// hold (this strategy once drew such sums: seen in 1 of 5 runs).
     #[test]
     fn records_round_trip_bit_for_bit(
         rewards in proptest::collection::vec(proptest::num::f64::NORMAL | proptest::num::f64::SUBNORMAL | proptest::num::f64::ZERO, 1..12),
+        total_return in proptest::num::f64::NORMAL | proptest::num::f64::SUBNORMAL | proptest::num::f64::ZERO,
         time in 0.0f64..1e4,
     ) {
         let record = harness::EpisodeRecord {
@@ -154,7 +158,7 @@ proptest::proptest! {
             episode: 1,
             seed: 2,
             fingerprint: "0123456789abcdef".into(),
-            total_return: rewards.iter().sum(),
+            total_return,
             crashed: false,
             decisions: rewards.len(),
             planning_seconds: time,
