@@ -122,7 +122,7 @@ impl GymEnv {
     /// pixels a side, a non-finite or non-positive scaling).
     pub fn new(config: GymConfig) -> Result<Self, GymError> {
         config.observation.validate()?;
-        config.reward.validate()?;
+        config.reward.validate(config.profile)?;
         config.render.validate()?;
         let roundabout = Roundabout::new(RoundaboutConfig {
             profile: config.profile,
@@ -190,9 +190,9 @@ impl GymEnv {
         }
         if scene.profile() != self.config.profile {
             return Err(GymError::BadScene(format!(
-                "profile {:?}, but the env runs {:?}",
-                scene.profile(),
-                self.config.profile
+                "a {} scene, but the env runs the {} profile",
+                crate::profile_name(scene.profile()),
+                crate::profile_name(self.config.profile)
             )));
         }
         scene.validate().map_err(|e| GymError::BadScene(e.to_string()))?;

@@ -69,11 +69,12 @@ fn order<const N: usize>(e: &[u8; N]) -> u32 {
     e.iter().map(|&k| u32::from(k)).sum()
 }
 
-/// Keeps the midpoint of `c` as the coefficient and returns it with the rounding radius.
+/// Keeps the midpoint of `c` as the coefficient and returns it with the rounding radius (0 for
+/// a point: the coefficient is then exact).
 fn split(c: Interval) -> (f64, f64) {
     let m = c.mid();
     let r = (m - c.lo()).max(c.hi() - m);
-    (m, r.next_up())
+    if r == 0.0 { (m, 0.0) } else { (m, r.next_up()) }
 }
 
 impl<const N: usize> TaylorModel<N> {
@@ -111,11 +112,13 @@ impl<const N: usize> TaylorModel<N> {
         Ok(Self { terms, remainder: Interval::new(-r, r)?, degree })
     }
 
-    /// Symbol `i` spanning `range`: `mid + rad·u_i`, so that `u_i ∈ [−1, 1]` sweeps the range.
+    /// Symbol `i` spanning `range`: `mid + rad·u_i`, so that `u_i ∈ [−1, 1]` sweeps the range
+    /// (and slightly more: `rad` is rounded up). Read `mid` and `rad` back from
+    /// [`TaylorModel::terms`] to map a parameter value to its `u`.
     ///
     /// # Errors
     /// [`IntervalError::IndexOutOfBounds`] for `i ≥ N`, [`IntervalError::InvalidBounds`] for an
-    /// unbounded range, [`IntervalError::DegreeTooHigh`].
+    /// unbounded range or one too wide for a finite radius, [`IntervalError::DegreeTooHigh`].
     pub fn symbol(i: usize, range: Interval, degree: u8) -> Result<Self, IntervalError> {
         Self::check_degree(degree)?;
         if i >= N {
@@ -124,10 +127,13 @@ impl<const N: usize> TaylorModel<N> {
         if !range.is_bounded() {
             return Err(IntervalError::InvalidBounds { lo: range.lo(), hi: range.hi() });
         }
-        // mid + rad·u must cover [lo, hi]: round the radius up, and add what the rounded mid
-        // misses to the remainder.
+        // mid + rad·u must cover [lo, hi] for u in [−1, 1]: with mid a double inside the range,
+        // a radius rounded up past both distances does.
         let mid = range.mid();
         let rad = ((mid - range.lo()).max(range.hi() - mid)).next_up();
+        if !rad.is_finite() {
+            return Err(IntervalError::InvalidBounds { lo: range.lo(), hi: range.hi() });
+        }
         let mut model = Self { terms: Vec::new(), remainder: Interval::ZERO, degree };
         if mid != 0.0 {
             model.terms.push(([0; N], mid));
@@ -203,7 +209,7 @@ impl<const N: usize> TaylorModel<N> {
     }
 
     /// Builds a model from exact-interval coefficients (merged by exponents) and a remainder,
-    /// moving every coefficient's rounding into the remainder.
+    /// moving every coefficient's rounding, and every term above `degree`, into the remainder.
     fn assemble(mut raw: Vec<([u8; N], Interval)>, mut remainder: Interval, degree: u8) -> Self {
         raw.sort_by_key(|a| a.0);
         let mut terms: Vec<([u8; N], f64)> = Vec::with_capacity(raw.len());
@@ -216,6 +222,10 @@ impl<const N: usize> TaylorModel<N> {
         }
         let mut slack = Interval::ZERO;
         for (e, c) in merged {
+            if order(&e) > u32::from(degree) {
+                slack += c * monomial_range(&e);
+                continue;
+            }
             let (m, r) = split(c);
             if r > 0.0 {
                 slack += Interval::new(-r, r).unwrap_or(Interval::ENTIRE);
@@ -228,16 +238,18 @@ impl<const N: usize> TaylorModel<N> {
         Self { terms, remainder, degree }
     }
 
-    fn exact_terms(&self, s: f64) -> impl Iterator<Item = ([u8; N], Interval)> + '_ {
-        self.terms
-            .iter()
-            .map(move |(e, c)| (*e, Interval::point(*c).unwrap_or(Interval::ENTIRE) * s))
+    /// The terms times `s` (`None`: unscaled), each as an enclosing interval.
+    fn exact_terms(&self, s: Option<f64>) -> impl Iterator<Item = ([u8; N], Interval)> + '_ {
+        self.terms.iter().map(move |(e, c)| {
+            let p = Interval::point(*c).unwrap_or(Interval::ENTIRE);
+            (*e, s.map_or(p, |s| p * s))
+        })
     }
 
     /// `self + other` (degrees: the smaller of the two).
     #[must_use]
     pub fn add(&self, other: &Self) -> Self {
-        let raw = self.exact_terms(1.0).chain(other.exact_terms(1.0)).collect();
+        let raw = self.exact_terms(None).chain(other.exact_terms(None)).collect();
         Self::assemble(raw, self.remainder + other.remainder, self.degree.min(other.degree))
     }
 
@@ -260,14 +272,14 @@ impl<const N: usize> TaylorModel<N> {
     /// `s · self` for a finite scalar `s` (a non-finite one gives an unbounded remainder).
     #[must_use]
     pub fn scale(&self, s: f64) -> Self {
-        Self::assemble(self.exact_terms(s).collect(), self.remainder * s, self.degree)
+        Self::assemble(self.exact_terms(Some(s)).collect(), self.remainder * s, self.degree)
     }
 
     /// `self + x` for an interval `x`: its midpoint joins the constant term, its radius the
     /// remainder.
     #[must_use]
     pub fn add_interval(&self, x: Interval) -> Self {
-        let mut raw: Vec<_> = self.exact_terms(1.0).collect();
+        let mut raw: Vec<_> = self.exact_terms(None).collect();
         raw.push(([0; N], Interval::point(x.mid()).unwrap_or(Interval::ENTIRE)));
         let off = x - x.mid();
         Self::assemble(raw, self.remainder + off, self.degree)
@@ -306,7 +318,7 @@ impl<const N: usize> TaylorModel<N> {
     #[must_use]
     pub fn mul_interval(&self, x: Interval) -> Self {
         let m = x.mid();
-        let raw = self.exact_terms(m).collect();
+        let raw = self.exact_terms(Some(m)).collect();
         let remainder = self.polynomial_bound() * (x - m) + self.remainder * x;
         Self::assemble(raw, remainder, self.degree)
     }

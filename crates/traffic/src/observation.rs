@@ -334,11 +334,12 @@ impl Default for RewardWeights {
 }
 
 impl RewardWeights {
-    /// Checks that every weight is finite and, when normalising, that the range is not empty.
+    /// Checks that every weight is finite and, when normalising, that `profile`'s range is not
+    /// empty (see [`RewardWeights::reward`]).
     ///
     /// # Errors
     /// [`TrafficError::BadConfig`] naming the weight.
-    pub fn validate(&self) -> Result<(), TrafficError> {
+    pub fn validate(&self, profile: crate::Profile) -> Result<(), TrafficError> {
         for (field, w) in [
             ("collision_reward", self.collision),
             ("high_speed_reward", self.high_speed),
@@ -352,14 +353,29 @@ impl RewardWeights {
                 });
             }
         }
-        if self.normalize && self.collision + self.lane_change >= self.high_speed {
-            return Err(TrafficError::BadConfig {
-                field: "collision_reward",
-                value: self.collision.to_string(),
-                expected: "below high_speed_reward, so that the normalisation range is not empty",
-            });
+        if !self.normalize {
+            return Ok(());
         }
-        Ok(())
+        match profile {
+            crate::Profile::V1_12 if self.collision >= self.high_speed => {
+                Err(TrafficError::BadConfig {
+                    field: "collision_reward",
+                    value: self.collision.to_string(),
+                    expected: "below high_speed_reward, so that the normalisation range [collision_reward, high_speed_reward] is not empty",
+                })
+            }
+            crate::Profile::V2018 if self.collision + self.lane_change >= self.high_speed => {
+                Err(TrafficError::BadConfig {
+                    field: "collision_reward",
+                    value: format!(
+                        "{} (+ lane_change_reward {})",
+                        self.collision, self.lane_change
+                    ),
+                    expected: "collision_reward + lane_change_reward below high_speed_reward, so that the 2018 normalisation range is not empty",
+                })
+            }
+            _ => Ok(()),
+        }
     }
 
     /// The reward of the components in `profile`: the weighted sum (in highway-env's order:
@@ -461,8 +477,13 @@ mod tests {
         assert!("speed".parse::<Feature>().is_err());
         let w = RewardWeights { collision: f64::NAN, ..RewardWeights::default() };
         assert!(matches!(
-            w.validate(),
+            w.validate(Profile::V1_12),
             Err(TrafficError::BadConfig { field: "collision_reward", .. })
         ));
+        // 1.12.1 normalises over [collision, high_speed]: a positive lane-change weight is fine
+        // there, not in 2018, whose range also holds the lane change.
+        let w = RewardWeights { lane_change: 1.5, ..RewardWeights::default() };
+        assert!(w.validate(Profile::V1_12).is_ok());
+        assert!(w.validate(Profile::V2018).is_err());
     }
 }

@@ -4,6 +4,8 @@
 //! interval arithmetic wraps.
 
 use interval::{Interval, TaylorModel};
+use num_rational::BigRational;
+use num_traits::Zero;
 use proptest::prelude::*;
 
 /// A formula over the symbols `θ0 ∈ R0`, `θ1 ∈ R1`.
@@ -58,30 +60,112 @@ fn model(f: &Formula, ranges: [Interval; 2], degree: u8) -> TaylorModel<2> {
     }
 }
 
-/// A rigorous enclosure of the formula's real value at the point θ (point intervals).
-fn at(f: &Formula, theta: [f64; 2]) -> Interval {
+/// A rigorous enclosure of the formula's real value where the symbols are `theta`
+/// (intervals around the exact reals).
+fn at(f: &Formula, theta: [Interval; 2]) -> Interval {
     let p = |x: f64| Interval::point(x).expect("finite");
     match f {
-        Formula::Sym(i) => p(theta[*i]),
+        Formula::Sym(i) => theta[*i],
         Formula::Const(c) => p(*c),
         Formula::Add(a, b) => at(a, theta) + at(b, theta),
         Formula::Sub(a, b) => at(a, theta) - at(b, theta),
         Formula::Mul(a, b) => at(a, theta) * at(b, theta),
         Formula::Scale(a, s) => at(a, theta) * *s,
-        Formula::AddInterval(a, lo, hi, t) => {
-            at(a, theta) + p(lo + t * (hi - lo)).intersect(iv(*lo, *hi)).unwrap_or(p(*lo))
-        }
-        Formula::MulInterval(a, lo, hi, t) => {
-            at(a, theta) * p(lo + t * (hi - lo)).intersect(iv(*lo, *hi)).unwrap_or(p(*lo))
-        }
+        Formula::AddInterval(a, lo, hi, t) => at(a, theta) + pick(*lo, *hi, *t),
+        Formula::MulInterval(a, lo, hi, t) => at(a, theta) * pick(*lo, *hi, *t),
     }
+}
+
+/// The point `lo + t·(hi − lo)` of `[lo, hi]` (clamped into it) as a point interval.
+fn pick(lo: f64, hi: f64, t: f64) -> Interval {
+    Interval::point((lo + t * (hi - lo)).clamp(lo, hi)).expect("finite")
+}
+
+/// The symbol's own map `u ↦ mid + rad·u` (read back from the model), enclosed.
+fn symbol_at(range: Interval, degree: u8, i: usize, u: f64) -> Interval {
+    let s = TaylorModel::<2>::symbol(i, range, degree).expect("valid symbol");
+    let mut acc = s.remainder();
+    for (e, c) in s.terms() {
+        let c = Interval::point(*c).expect("finite");
+        acc += if e[i] == 1 { c * Interval::point(u).expect("finite") } else { c };
+    }
+    acc
+}
+
+fn exact(x: f64) -> BigRational {
+    BigRational::from_float(x).expect("finite")
+}
+
+/// The formula's exact real value where the symbols are the exact `theta`.
+fn exact_at(f: &Formula, theta: &[BigRational; 2]) -> BigRational {
+    match f {
+        Formula::Sym(i) => theta[*i].clone(),
+        Formula::Const(c) => exact(*c),
+        Formula::Add(a, b) => exact_at(a, theta) + exact_at(b, theta),
+        Formula::Sub(a, b) => exact_at(a, theta) - exact_at(b, theta),
+        Formula::Mul(a, b) => exact_at(a, theta) * exact_at(b, theta),
+        Formula::Scale(a, s) => exact_at(a, theta) * exact(*s),
+        Formula::AddInterval(a, lo, hi, t) => exact_at(a, theta) + exact(pick(*lo, *hi, *t).lo()),
+        Formula::MulInterval(a, lo, hi, t) => exact_at(a, theta) * exact(pick(*lo, *hi, *t).lo()),
+    }
+}
+
+/// The symbol's own map `u ↦ mid + rad·u`, exactly (degree 0 keeps only `mid`: its remainder
+/// is the ±rad, and the exact θ is taken at the same `mid + rad·u`).
+fn exact_symbol(range: Interval, i: usize, u: f64) -> BigRational {
+    let s = TaylorModel::<2>::symbol(i, range, 1).expect("valid symbol");
+    let mut acc = BigRational::zero();
+    for (e, c) in s.terms() {
+        acc += if e[i] == 1 { exact(*c) * exact(u) } else { exact(*c) };
+    }
+    acc
+}
+
+/// The model's polynomial at `u`, exactly.
+fn exact_poly(m: &TaylorModel<2>, u: [f64; 2]) -> BigRational {
+    let mut acc = BigRational::zero();
+    for (e, c) in m.terms() {
+        let mut term = exact(*c);
+        for (k, &p) in e.iter().enumerate() {
+            for _ in 0..p {
+                term *= exact(u[k]);
+            }
+        }
+        acc += term;
+    }
+    acc
 }
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(4096))]
 
-    /// The model at a point of the box meets the rigorous enclosure of the real value there
-    /// (both contain it), and the model's range contains its value at that point.
+    /// Exactly, in rational arithmetic: at a point `u` of the box, the real value of the
+    /// formula lies in the model's polynomial at `u` plus its remainder. One ulp of rounding
+    /// left out of a remainder fails this.
+    #[test]
+    fn every_operation_encloses_the_function_exactly(
+        f in formula(),
+        lo0 in -3.0..3.0f64, w0 in 0.0..2.0f64,
+        lo1 in -3.0..3.0f64, w1 in 0.0..2.0f64,
+        u0 in -1.0..=1.0f64, u1 in -1.0..=1.0f64,
+        degree in 0u8..7,
+    ) {
+        let ranges = [iv(lo0, lo0 + w0), iv(lo1, lo1 + w1)];
+        let m = model(&f, ranges, degree);
+        let theta = [exact_symbol(ranges[0], 0, u0), exact_symbol(ranges[1], 1, u1)];
+        let gap = exact_at(&f, &theta) - exact_poly(&m, [u0, u1]);
+        let rem = m.remainder();
+        prop_assert!(
+            exact(rem.lo()) <= gap && gap <= exact(rem.hi()),
+            "{f:?} at u = ({u0}, {u1}): the value is {} off the polynomial, remainder {rem}",
+            num_traits::ToPrimitive::to_f64(&gap).unwrap_or(f64::NAN)
+        );
+    }
+
+    /// At a point `u` of the box, the model's enclosure meets the rigorous enclosure of the real
+    /// value there, with no slack (both contain it); and the model's range contains its value.
+    /// (Point intervals make both sides only a few ulps wide, so an error of the model larger
+    /// than that fails; one-ulp rounding slips could hide in the overlap.)
     #[test]
     fn every_operation_encloses_the_function(
         f in formula(),
@@ -92,22 +176,25 @@ proptest! {
     ) {
         let ranges = [iv(lo0, lo0 + w0), iv(lo1, lo1 + w1)];
         let m = model(&f, ranges, degree);
-        // The symbol's point for u: mid + rad·u, clamped into the range.
-        let theta = [0, 1].map(|i| {
-            let r = ranges[i];
-            (r.mid() + r.rad() * [u0, u1][i]).clamp(r.lo(), r.hi())
-        });
-        let us = [0, 1].map(|i| {
-            let r = ranges[i];
-            if r.rad() > 0.0 { ((theta[i] - r.mid()) / r.rad()).clamp(-1.0, 1.0) } else { 0.0 }
-        });
+        let theta = [symbol_at(ranges[0], degree, 0, u0), symbol_at(ranges[1], degree, 1, u1)];
         let value = at(&f, theta);
-        let enclosed = m.eval(us).expect("in the box");
-        // `us` is itself rounded: allow the model's own slope times that rounding.
-        let slack = 1e-12 * (1.0 + enclosed.mag() + value.mag());
-        let widened = enclosed.inflate(slack).expect("finite");
-        prop_assert!(widened.overlaps(value), "{f:?} at {theta:?}: model {enclosed}, value {value}");
-        prop_assert!(m.bound().inflate(slack).expect("finite").contains_interval(enclosed));
+        let enclosed = m.eval([u0, u1]).expect("in the box");
+        prop_assert!(enclosed.overlaps(value), "{f:?} at u = ({u0}, {u1}): model {enclosed}, value {value}");
+        prop_assert!(m.bound().contains_interval(enclosed));
+    }
+
+    /// A symbol covers its whole range, at the ends and inside, with no slack.
+    #[test]
+    fn symbols_cover_their_range(lo in -1e6..1e6f64, w in 0.0..1e6f64, t in 0.0..=1.0f64, degree in 0u8..7) {
+        let range = iv(lo, lo + w);
+        let s = TaylorModel::<1>::symbol(0, range, degree).expect("valid");
+        let (mid, rad) = s.terms().iter().fold((0.0, 0.0), |(m, r), (e, c)| if e[0] == 0 { (*c, r) } else { (m, *c) });
+        let theta = (lo + t * w).clamp(range.lo(), range.hi());
+        // The u of θ, rounded either way: one of the two maps back onto θ's enclosure.
+        let u = if rad > 0.0 { ((theta - mid) / rad).clamp(-1.0, 1.0) } else { 0.0 };
+        let near = [u, u.next_up().min(1.0), u.next_down().max(-1.0)];
+        prop_assert!(near.iter().any(|&u| s.eval([u]).expect("in the box").contains(theta)), "θ = {theta} from {s:?}");
+        prop_assert!(s.bound().contains_interval(range));
     }
 }
 
