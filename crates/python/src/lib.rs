@@ -143,6 +143,19 @@ impl Env {
         Ok(Self { inner: GymEnv::new(config).map_err(value_error)? })
     }
 
+    /// A copy in the same state (an independent episode from here).
+    fn clone(&self) -> Self {
+        Self { inner: self.inner.clone() }
+    }
+
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+
     /// The observation's (rows, columns).
     #[getter]
     fn observation_shape(&self) -> (usize, usize) {
@@ -442,7 +455,7 @@ impl Planner {
         ))
     }
 
-    /// The validated settings, as a config row (TOML).
+    /// The validated settings.
     fn __repr__(&self) -> String {
         format!(
             "Planner(planner={:?}, models={:?}, expansions={}, gamma={})",

@@ -126,7 +126,7 @@ def test_bad_calls_raise_python_errors():
     with pytest.raises(ValueError, match="render_mode"):
         RoundaboutEnv(render_mode="human")
     env.reset(seed=0)
-    for action, error in [(5, ValueError), (-1, ValueError), (2**70, (ValueError, OverflowError)),
+    for action, error in [(5, ValueError), (-1, ValueError), (2**70, ValueError),
                           (1.5, TypeError), ("1", TypeError), (None, TypeError)]:
         with pytest.raises(error):
             env.step(action)
@@ -167,3 +167,59 @@ def test_bad_recordings_raise_value_errors(tmp_path):
     nan.write_text(json.dumps(data))
     with pytest.raises(ValueError):
         env.reset(options={"recording": nan})
+
+
+def test_highway_env_config_semantics():
+    # An empty features_range means "none given": highway-env's default ranges, normalised.
+    a = RoundaboutEnv(config={"observation": {"type": "Kinematics", "features_range": {}}})
+    b = RoundaboutEnv(config={"observation": {"type": "Kinematics"}})
+    np.testing.assert_array_equal(a.reset(seed=1)[0], b.reset(seed=1)[0])
+    assert np.abs(a.reset(seed=1)[0]).max() <= 1.0
+    # The action dict is replaced whole: without target_speeds highway-env's grid is [20, 25, 30].
+    with pytest.raises(ValueError, match="target_speeds"):
+        RoundaboutEnv(config={"action": {"type": "DiscreteMetaAction"}})
+    with pytest.raises(TypeError, match="target_speeds"):
+        RoundaboutEnv(config={"action": {"type": "DiscreteMetaAction", "target_speeds": ["a"]}})
+    # 1.12.1 normalises over [collision, high_speed]: a positive lane-change weight is valid.
+    env = RoundaboutEnv(config={"lane_change_reward": 1.5})
+    env.reset(seed=0)
+    assert env.step(0)[1] > 1.0
+    with pytest.raises(ValueError, match="collision_reward"):
+        RoundaboutEnv(config={"profile": "v2018", "lane_change_reward": 1.5})
+    # A fractional duration truncates when the time (one per decision) reaches it.
+    env = RoundaboutEnv(config={"duration": 2.5, "other_vehicles_type": robust_control.LINEAR_VEHICLE})
+    env.reset(seed=0)
+    flags = [env.step(1)[3] for _ in range(3)]
+    assert flags == [False, False, True]
+
+
+def test_configure_reset_config_and_in_place_edits():
+    env = RoundaboutEnv()
+    env.configure({"duration": 2})
+    env.reset(seed=0)
+    assert [env.step(1)[3] for _ in range(2)] == [False, True]
+    env.reset(seed=0, options={"config": {"observation": {"type": "Kinematics", "vehicles_count": 3}}})
+    assert env.observation_space.shape == (3, 5) and env.reset(seed=0)[0].shape == (3, 5)
+    env.config["duration"] = 1  # highway-env reads the config again at every reset
+    env.reset(seed=0)
+    assert env.step(1)[3] is True
+    with pytest.raises(ValueError, match="durration"):
+        env.configure({"durration": 3})
+    with pytest.raises(TypeError, match="config"):
+        env.reset(options={"config": "duration=3"})
+
+
+def test_deepcopy_is_an_independent_env_in_the_same_state():
+    import copy
+
+    env = gymnasium.make(robust_control.ENV_ID)
+    env.reset(seed=3)
+    env.step(3)
+    twin = copy.deepcopy(env)
+    a = [env.step(1)[0] for _ in range(3)]
+    b = [twin.step(1)[0] for _ in range(3)]
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x, y)
+    before = env.unwrapped.vehicles()
+    twin.step(3)
+    np.testing.assert_array_equal(env.unwrapped.vehicles(), before)

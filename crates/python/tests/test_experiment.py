@@ -43,7 +43,8 @@ def test_builtin_configs_and_bad_arguments(tmp_path):
 
 
 def test_sweep_on_local_ray_matches_single_runs(small_config, tmp_path):
-    ray = pytest.importorskip("ray")
+    import ray  # a test extra: CI installs it, and a missing Ray must fail, not skip
+
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
         results = robust_control.sweep(small_config, profiles=["v1.12", "v2018"], seeds=[3, 4], shards=2,
@@ -56,3 +57,16 @@ def test_sweep_on_local_ray_matches_single_runs(small_config, tmp_path):
         assert without_times(records) == without_times(single), (profile, seed)
         assert summary is not None
         assert [a["mean"] for a in summary["agents"]] == [a["mean"] for a in single_summary["agents"]]
+
+
+def test_sweep_keeps_configs_with_one_stem_apart_and_reruns(small_config, tmp_path):
+    import ray
+
+    other = small_config.replace('name = "pytest-small"', 'name = "pytest-other"').replace("episodes = 4", "episodes = 2")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        for _ in range(2):  # the second sweep into the same folder replaces the first's
+            results = robust_control.sweep([small_config, other], shards=2, out=tmp_path / "sweep")
+            assert [len(r) for r, _ in results.values()] == [8, 4]
+    finally:
+        ray.shutdown()

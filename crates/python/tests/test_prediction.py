@@ -55,3 +55,13 @@ def test_bad_prediction_arguments():
         predict(env, predictor="zonotope")
     with pytest.raises(ValueError, match="action 9"):
         predict(env, actions=[9])
+
+
+def test_numpy_arguments_are_accepted():
+    env = RoundaboutEnv()
+    env.reset(seed=0)
+    a = predict(env, horizon=np.float32(1.0), actions=np.array([3, 1]))
+    b = predict(env, horizon=1.0, actions=[3, 1])
+    np.testing.assert_array_equal(a.lo, b.lo)
+    with pytest.raises(TypeError, match="1.9"):
+        predict(env, actions=[1.9])

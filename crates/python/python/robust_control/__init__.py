@@ -32,10 +32,11 @@ if ENV_ID not in registry:
 
 
 def sweep(*args, **kwargs):
-    """Runs experiments as Ray tasks (see :func:`robust_control.sweep.sweep`; needs the ``ray`` extra)."""
-    from .sweep import sweep as _sweep  # noqa: PLC0415
+    """Runs (config, profile, seed) experiments as Ray tasks and merges their shards (needs the
+    ``ray`` extra; the arguments and the cluster set-up: ``robust_control._sweep.sweep``)."""
+    from ._sweep import sweep as _run  # noqa: PLC0415 - Ray is imported only when used
 
-    return _sweep(*args, **kwargs)
+    return _run(*args, **kwargs)
 
 
 __all__ = [

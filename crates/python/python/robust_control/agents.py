@@ -3,6 +3,11 @@
 Each agent plans in the env's current scene and returns an action index; the env is left
 unchanged. The settings are those of a Table 1 config row (``crates/harness/experiments``),
 validated the same way: a bad value raises ``ValueError`` naming it.
+
+The planners plan on the roundabout's own reward mapped to [0, 1] (the 2018 mapping, with which
+the authors' planners ran on 1.12.1 too), not on the env's configured reward weights. An
+agent's own generator (random routes or behaviours) runs on across the episodes it plays; build
+a new agent (or give another ``seed``) for independent draws.
 """
 
 from __future__ import annotations
@@ -96,7 +101,10 @@ class IRC(Agent):
 
     ``predictor="observer"`` is the authors' interval observer (the paper's row; not a
     guaranteed enclosure); ``"sound"`` is this project's sound predictor with the sound
-    collision test, so that the plan's value bounds its robust return from below.
+    collision test. With ``LinearVehicle`` traffic whose θ lies in the parameter box (the
+    paper's setting: ``other_vehicles_type=robust_control.LINEAR_VEHICLE``), the sound plan's
+    value bounds its robust return from below; other traffic (the env's default, IDM) is
+    predicted as linear vehicles, and the bound says nothing about it.
     """
 
     def __init__(self, budget: int = 75, gamma: float = 0.9, predictor: str = "observer", **kwargs):

@@ -90,6 +90,15 @@ def _int(key: str, value: Any, low: int, high: int) -> int:
     return int(value)
 
 
+def _duration(value: Any) -> int:
+    """highway-env truncates when its time (one per decision) reaches `duration`: a duration of
+    5.5 ends after 6 decisions."""
+    d = _float("duration", value)
+    if not 1 <= d <= 100_000:
+        raise ValueError(f"duration = {value!r}: expected a number of decisions in [1, 100000]")
+    return int(math.ceil(d))
+
+
 def _float(key: str, value: Any) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise TypeError(f"{key} = {value!r}: expected a number")
@@ -127,6 +136,8 @@ def _observation(obs: Any) -> Dict[str, Any]:
         if f not in _FEATURES:
             raise ValueError(f"observation.features: {f!r} is not supported (supported: {list(_FEATURES)})")
     ranges = o["features_range"]
+    if not ranges:
+        ranges = None  # highway-env: no ranges given, the defaults are taken at the first observation
     if ranges is not None:
         if not isinstance(ranges, dict):
             raise TypeError(f"observation.features_range = {ranges!r}: expected a dict")
@@ -174,10 +185,14 @@ def parse_config(config: Optional[Dict[str, Any]]) -> Tuple[Dict[str, Any], Dict
     _fixed("action.type", action.get("type"), "DiscreteMetaAction")
     _fixed("action.longitudinal", action.get("longitudinal", True), True)
     _fixed("action.lateral", action.get("lateral", True), True)
-    speeds = action.get("target_speeds", _TARGET_SPEEDS[profile])
-    if not isinstance(speeds, (list, tuple, np.ndarray)):
+    # highway-env replaces the whole `action` dict: without `target_speeds` its MDPVehicle uses
+    # its class default [20, 25, 30], which is not the roundabout's grid.
+    speeds = action.get("target_speeds", [20, 25, 30])
+    if not isinstance(speeds, (list, tuple, np.ndarray)) or not all(
+        isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool) for x in speeds
+    ):
         raise TypeError(f"action.target_speeds = {speeds!r}: expected a list of numbers")
-    if [float(s) for s in speeds] != _TARGET_SPEEDS[profile]:
+    if [float(x) for x in speeds] != _TARGET_SPEEDS[profile]:
         raise ValueError(
             f"action.target_speeds = {list(speeds)!r}: unsupported value (the {profile} profile's grid is {_TARGET_SPEEDS[profile]})"
         )
@@ -201,7 +216,7 @@ def parse_config(config: Optional[Dict[str, Any]]) -> Tuple[Dict[str, Any], Dict
         profile=profile,
         other_vehicles=_VEHICLE_TYPES[vehicles],
         incoming_destination=destination,
-        duration=_int("duration", full["duration"], 1, 100_000),
+        duration=_duration(full["duration"]),
         **_observation(full["observation"]),
         collision_reward=_float("collision_reward", full["collision_reward"]),
         high_speed_reward=_float("high_speed_reward", full["high_speed_reward"]),
@@ -223,24 +238,51 @@ class RoundaboutEnv(gymnasium.Env):
             ``"profile"``: ``"v1.12"`` (default) or ``"v2018"``.
         render_mode: ``None`` or ``"rgb_array"`` (an H×W×3 ``uint8`` picture).
 
-    ``reset(seed=...)`` is deterministic; ``reset(options={"recording": path})`` starts from the
-    initial scene of a highway-env recording. Actions are highway-env's ``DiscreteMetaAction``
+    ``reset(seed=...)`` is deterministic, but a seed does not give highway-env's episode for the
+    same seed (the spawning draws come from another generator); ``reset(options={"recording":
+    path})`` starts from the initial scene of a highway-env recording, which then replays as in
+    highway-env. ``reset(options={"config": {...}})`` and :meth:`configure` change the config,
+    as in highway-env; so does editing ``env.config`` before a reset. Actions are highway-env's ``DiscreteMetaAction``
     indices: 0 LANE_LEFT, 1 IDLE, 2 LANE_RIGHT, 3 FASTER, 4 SLOWER.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 15}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}  # highway-env 1.12.1's
 
     def __init__(self, config: Optional[Dict[str, Any]] = None, render_mode: Optional[str] = None):
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r}: expected None or 'rgb_array'")
-        self.config, args = parse_config(config)
         self.render_mode = render_mode
-        self._core = _core.Env(**args)
-        self._shape = tuple(self._core.observation_shape)
+        self.config: Dict[str, Any] = {}
+        self._build(config)
         self.action_space = spaces.Discrete(5)
+        self._reset_once = False
+
+    def _build(self, config: Optional[Dict[str, Any]]) -> None:
+        """Parses `config` (a shallow update of the defaults) and builds the native env."""
+        full, args = parse_config(config)
+        core = _core.Env(**args)
+        self.config, self._core, self._parsed = full, core, copy.deepcopy(full)
+        self._shape = tuple(core.observation_shape)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=self._shape, dtype=np.float32)
         self._reset_once = False
+
+    def configure(self, config: Dict[str, Any]) -> None:
+        """Updates the config (a shallow update, as highway-env's ``configure``); it takes effect
+        now, and the next ``reset`` starts an episode under it."""
+        if not isinstance(config, dict):
+            raise TypeError(f"config = {config!r}: expected a dict")
+        merged = dict(self.config)
+        merged.update(copy.deepcopy(config))
+        self._build(merged)
+
+    def __deepcopy__(self, memo):
+        """A copy with its own native env in the same state (planners that copy the env)."""
+        new = self.__class__.__new__(self.__class__)
+        memo[id(self)] = new
+        for key, value in self.__dict__.items():
+            new.__dict__[key] = self._core.clone() if key == "_core" else copy.deepcopy(value, memo)
+        return new
 
     def _obs(self, raw: bytes) -> np.ndarray:
         return np.frombuffer(raw, dtype="<f4").reshape(self._shape).astype(np.float32)
@@ -267,8 +309,13 @@ class RoundaboutEnv(gymnasium.Env):
         if not isinstance(options, dict):
             raise TypeError(f"options = {options!r}: expected a dict")
         for key in options:
-            if key != "recording":
-                raise ValueError(f"reset option {key!r}: unknown (known: 'recording')")
+            if key not in ("recording", "config"):
+                raise ValueError(f"reset option {key!r}: unknown (known: 'recording', 'config')")
+        if "config" in options:
+            self.configure(options["config"])
+        elif self.config != self._parsed:
+            # The config was edited in place (highway-env reads it again at every reset).
+            self._build(self.config)
         if "recording" in options:
             path = options["recording"]
             if not isinstance(path, (str, os.PathLike)):
@@ -291,6 +338,8 @@ class RoundaboutEnv(gymnasium.Env):
             index = operator.index(action)
         except TypeError:
             raise TypeError(f"action = {action!r}: expected an integer index in 0..5") from None
+        if not 0 <= index < 5:
+            raise ValueError(f"action {index}: expected an index in 0..5 (0 LANE_LEFT, 1 IDLE, 2 LANE_RIGHT, 3 FASTER, 4 SLOWER)")
         if not self._reset_once:
             raise ValueError("step called before reset: call reset first")
         (raw, reward, terminated, truncated, speed, crashed, played, collision, high_speed, lane_change, on_road) = (

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import numbers
+import operator
 from dataclasses import dataclass
 from typing import Optional, Sequence
 
@@ -41,11 +43,16 @@ def predict(env, horizon: float = 2.0, predictor: str = "sound", actions: Option
     guaranteed enclosure), ``"observer"`` (the authors' interval observer) or ``"lpv"`` (the
     authors' LPV predictor). The ego plays ``actions`` (one per decision, then IDLE).
     """
-    if isinstance(horizon, bool) or not isinstance(horizon, (int, float)):
+    if isinstance(horizon, bool) or not isinstance(horizon, numbers.Real):
         raise TypeError(f"horizon = {horizon!r}: expected seconds")
-    if not math.isfinite(horizon):
+    if not math.isfinite(float(horizon)):
         raise ValueError(f"horizon = {horizon!r}: expected a finite number of seconds")
-    acts = [int(a) for a in (actions or [])]
+    acts = []
+    for a in ([] if actions is None else list(actions)):
+        try:
+            acts.append(operator.index(a))
+        except TypeError:
+            raise TypeError(f"action {a!r}: expected an integer index in 0..5") from None
     lo, hi, vehicles, frames = _core_env(env).predict(float(horizon), predictor, acts)
     shape = (vehicles, frames, len(COMPONENTS))
     return Prediction(

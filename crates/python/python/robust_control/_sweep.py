@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Any, Dict, Iterable, List, Optional, Tuple, Union
@@ -48,10 +49,13 @@ def _config_text(config: str) -> str:
     return Path(config).read_text(encoding="utf-8")
 
 
-def _folder_name(key: Key) -> str:
+def _folder_name(index: int, key: Key) -> str:
+    """`NNN-stem-profile-seed`: the index keeps two configs with one stem (or two TOML texts)
+    apart."""
     config, profile, seed = key
     stem = Path(config).stem if "\n" not in config else "config"
-    return "-".join(str(p) for p in (stem, profile or "default", seed if seed is not None else "default"))
+    parts = (f"{index:03}", stem, profile or "default", seed if seed is not None else "default")
+    return "-".join(str(p) for p in parts)
 
 
 def sweep(
@@ -74,8 +78,10 @@ def sweep(
         episodes: overrides the configs' episode counts.
         shards: Ray tasks per experiment (shard k runs episodes i with i mod shards = k).
         threads_per_shard: worker threads inside each task.
-        out: where the shard and merged folders go (default: a temporary folder).
-        address: passed to ``ray.init`` if Ray is not initialised yet.
+        out: where the shard and merged folders go, one folder per experiment
+            (``NNN-config-profile-seed``; an earlier sweep's folders there are replaced);
+            default: a temporary folder.
+        address: passed to ``ray.init`` if Ray is not initialised yet (ignored otherwise).
 
     Returns a dict from (config, profile, seed) to (records, summary) of the merged run,
     the same records as one single-process run (but for their planning times).
@@ -97,8 +103,11 @@ def sweep(
     results: Dict[Key, Tuple[List[Dict[str, Any]], Optional[Dict[str, Any]]]] = {}
     with tempfile.TemporaryDirectory(prefix="robust-control-sweep-") as scratch:
         root = Path(out) if out is not None else Path(scratch)
-        for key in keys:
-            base = root / _folder_name(key)
+        for index, key in enumerate(keys):
+            base = root / _folder_name(index, key)
+            # A sweep recomputes its shards: what an earlier sweep left in `out` is replaced.
+            if base.exists():
+                shutil.rmtree(base)
             inputs = []
             for k in range(shards):
                 records, manifest = ray.get(futures[(key, k)])
