@@ -36,14 +36,22 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-fn f32_bytes<'py>(py: Python<'py>, values: &[f32]) -> Bound<'py, PyBytes> {
-    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+/// Little-endian bytes of a float array (the package views them with `numpy.frombuffer`).
+fn le_bytes<'py, T: Copy, const K: usize>(
+    py: Python<'py>,
+    values: &[T],
+    to_le: fn(T) -> [u8; K],
+) -> Bound<'py, PyBytes> {
+    let bytes: Vec<u8> = values.iter().flat_map(|&v| to_le(v)).collect();
     PyBytes::new(py, &bytes)
 }
 
+fn f32_bytes<'py>(py: Python<'py>, values: &[f32]) -> Bound<'py, PyBytes> {
+    le_bytes(py, values, f32::to_le_bytes)
+}
+
 fn f64_bytes<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyBytes> {
-    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
-    PyBytes::new(py, &bytes)
+    le_bytes(py, values, f64::to_le_bytes)
 }
 
 fn profile_of(name: &str) -> PyResult<Profile> {

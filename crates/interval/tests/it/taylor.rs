@@ -139,11 +139,14 @@ fn exact_poly(m: &TaylorModel<2>, u: [f64; 2]) -> BigRational {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(4096))]
 
-    /// Exactly, in rational arithmetic: at a point `u` of the box, the real value of the
-    /// formula lies in the model's polynomial at `u` plus its remainder. One ulp of rounding
-    /// left out of a remainder fails this.
+    /// At a point `u` of the box, for random formulas, degrees and ranges:
+    /// * exactly, in rational arithmetic, the real value of the formula lies in the model's
+    ///   polynomial at `u` plus its remainder (one ulp of rounding left out of a remainder fails
+    ///   this);
+    /// * the model's interval enclosure at `u` meets the rigorous interval enclosure of the real
+    ///   value there, with no slack, and the model's range contains its value.
     #[test]
-    fn every_operation_encloses_the_function_exactly(
+    fn every_operation_encloses_the_function(
         f in formula(),
         lo0 in -3.0..3.0f64, w0 in 0.0..2.0f64,
         lo1 in -3.0..3.0f64, w1 in 0.0..2.0f64,
@@ -160,22 +163,6 @@ proptest! {
             "{f:?} at u = ({u0}, {u1}): the value is {} off the polynomial, remainder {rem}",
             num_traits::ToPrimitive::to_f64(&gap).unwrap_or(f64::NAN)
         );
-    }
-
-    /// At a point `u` of the box, the model's enclosure meets the rigorous enclosure of the real
-    /// value there, with no slack (both contain it); and the model's range contains its value.
-    /// (Point intervals make both sides only a few ulps wide, so an error of the model larger
-    /// than that fails; one-ulp rounding slips could hide in the overlap.)
-    #[test]
-    fn every_operation_encloses_the_function(
-        f in formula(),
-        lo0 in -3.0..3.0f64, w0 in 0.0..2.0f64,
-        lo1 in -3.0..3.0f64, w1 in 0.0..2.0f64,
-        u0 in -1.0..=1.0f64, u1 in -1.0..=1.0f64,
-        degree in 0u8..7,
-    ) {
-        let ranges = [iv(lo0, lo0 + w0), iv(lo1, lo1 + w1)];
-        let m = model(&f, ranges, degree);
         let theta = [symbol_at(ranges[0], degree, 0, u0), symbol_at(ranges[1], degree, 1, u1)];
         let value = at(&f, theta);
         let enclosed = m.eval([u0, u1]).expect("in the box");
