@@ -122,6 +122,26 @@ pub enum IntervalError {
         /// The value at the upper end.
         at_hi: f64,
     },
+    /// An affine form's symbol index at or past the form's symbol capacity.
+    #[error(
+        "symbol index {index} is out of range: expected an index below the capacity {capacity}"
+    )]
+    SymbolOutOfRange {
+        /// The offending index.
+        index: usize,
+        /// The number of symbols a form holds.
+        capacity: usize,
+    },
+    /// A symbol that already has a non-zero coefficient in the form it is to be introduced in.
+    #[error(
+        "symbol {index} already has coefficient {coeff} in this form: expected an unused symbol (coefficient 0)"
+    )]
+    SymbolInUse {
+        /// The offending index.
+        index: usize,
+        /// Its coefficient in the form.
+        coeff: f64,
+    },
     /// A user-supplied function returned NaN at a point inside its declared domain.
     #[error("{op} returned NaN at {x}, which lies inside its declared domain {domain}")]
     NanResult {

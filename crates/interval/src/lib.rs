@@ -100,6 +100,16 @@
 //! evaluates the mean-value form `f(c) + ∇f(X)·(X − c)`, whose width keeps the cancellation
 //! (see the [`Dual`] docs for an example).
 //!
+//! # Affine forms
+//!
+//! [`Affine<M>`] is affine arithmetic in `M` shared noise symbols `ε ∈ [−1, 1]^M`:
+//! `c + Σ aᵢ·εᵢ ± e`. Forms that share a symbol stay correlated through it, so linear maps act
+//! exactly on the coefficients (no wrapping effect where a box would grow), and non-linear
+//! functions are linearised soundly over the form's range by the mean-value theorem. Every
+//! rounding of a coefficient is bounded into the form's private error term `e`; overflow
+//! saturates to [`Affine::ENTIRE`]. [`Affine::reduce`] (Girard's order reduction) and
+//! [`Affine::promote`] manage the symbols of a family of forms.
+//!
 //! # Verification
 //!
 //! * proptest containment properties for every operation (10 000 cases per operator, inputs
@@ -125,6 +135,7 @@
 //! Measured figures (add, products, `recip`, `sin`/`cos`, a 4×4 Euler step): docs/benchmarks.md,
 //! section "`interval`: operations".
 
+mod affine;
 mod arith;
 mod dual;
 mod elementary;
@@ -135,6 +146,7 @@ mod round;
 mod taylor;
 mod vector;
 
+pub use affine::Affine;
 pub use dual::{Dual, centred};
 pub use elementary::{LIBM_ULPS, REDUCTION_LIMIT};
 pub use error::IntervalError;

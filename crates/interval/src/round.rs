@@ -71,7 +71,7 @@ const SPLIT: f64 = 134_217_729.0;
 /// nothing overflows or underflows (|a|, |b| well inside the normal range), which holds for
 /// the moderate arguments it is used on (multiples of π/2 below the reduction limit).
 #[inline]
-fn two_product_err(a: f64, b: f64, p: f64) -> f64 {
+pub(crate) fn two_product_err(a: f64, b: f64, p: f64) -> f64 {
     let split = |x: f64| {
         let c = SPLIT * x;
         let hi = c - (c - x);
