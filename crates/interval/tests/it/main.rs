@@ -3,6 +3,7 @@
 
 #![allow(clippy::float_cmp)]
 
+mod affine;
 mod containment;
 mod itf1788;
 mod strategies;
