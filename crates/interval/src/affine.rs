@@ -628,7 +628,7 @@ impl<const M: usize> Affine<M> {
         let mut idx = [0usize; M];
         let mut score = [(0.0f64, 0.0f64); M];
         let mut n = 0;
-        for j in protected..M {
+        for (j, slot) in score.iter_mut().enumerate().skip(protected) {
             let (mut sum, mut max) = (0.0f64, 0.0f64);
             for f in forms.iter() {
                 let v = f.a[j].abs();
@@ -637,7 +637,7 @@ impl<const M: usize> Affine<M> {
             }
             if max > 0.0 {
                 idx[n] = j;
-                score[j] = (sum - max, sum);
+                *slot = (sum - max, sum);
                 n += 1;
             }
         }
