@@ -21,6 +21,38 @@ fn up_mul(a: f64, b: f64) -> f64 {
     if r == 0.0 { p } else { ru(p) }
 }
 
+/// A bound on the total rounding error of `n` round-to-nearest sums or differences whose
+/// magnitudes add up, in floating point, to `abs_sum`: each result `r` is within
+/// `u/(1 − u)·|r|` of its exact value (`u = 2⁻⁵³`; a sum in the subnormal range is exact), and
+/// the float sum of the `n` magnitudes is at least their exact sum divided by
+/// `1 + n·u/(1 − n·u)`. The factor `1 + 2(n + 4)·u` covers both for `n·u ≤ 1/4` (the callers'
+/// `n` is a few times `M`), and the product rounds up. Exact zeros stay exact.
+#[inline]
+fn sum_bound(abs_sum: f64, n: usize) -> f64 {
+    if abs_sum == 0.0 {
+        return 0.0;
+    }
+    ru(abs_sum * (U * (1.0 + 2.0 * (n as f64 + 4.0) * U)))
+}
+
+/// An upper bound of the exact sum of `n` non-negative numbers whose floating-point sum is `s`
+/// (relative error at most `n·u/(1 − n·u)`, covered by `2(n + 4)·u` as in [`sum_bound`]); 0 for
+/// 0.
+#[inline]
+fn sum_up(s: f64, n: usize) -> f64 {
+    if s == 0.0 {
+        return 0.0;
+    }
+    ru(s * (1.0 + 2.0 * (n as f64 + 4.0) * U))
+}
+
+/// [`sum_bound`] for `n` results among which products: a product may also lose up to half
+/// the smallest subnormal to underflow, once per result.
+#[inline]
+fn product_bound(abs_sum: f64, n: usize) -> f64 {
+    ru(sum_bound(abs_sum, n) + n as f64 * f64::from_bits(1))
+}
+
 /// `fl(a + b)` and the magnitude of its rounding error, exactly (TwoSum). On overflow the
 /// error is NaN, which makes the result [`Affine::ENTIRE`].
 #[inline]
@@ -46,6 +78,30 @@ fn prod_err(a: f64, b: f64) -> (f64, f64) {
         (p, two_product_err(a, b, p).abs())
     } else {
         (p, ru(ap * U))
+    }
+}
+
+/// The curvature of a function on an interval, for [`Affine::map_convex`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Curvature {
+    /// `f'' ≥ 0`.
+    Convex,
+    /// `f'' ≤ 0`.
+    Concave,
+}
+
+impl Curvature {
+    /// The curvature whose `f''` has the sign of the interval `second` (an enclosure of `f''`
+    /// over the range), if it has one.
+    #[must_use]
+    pub fn of_sign(second: Interval) -> Option<Self> {
+        if second.lo() >= 0.0 {
+            Some(Self::Convex)
+        } else if second.hi() <= 0.0 {
+            Some(Self::Concave)
+        } else {
+            None
+        }
     }
 }
 
@@ -210,7 +266,39 @@ impl<const M: usize> Affine<M> {
     /// largest deviation from its centre.
     #[must_use]
     pub fn radius(&self) -> f64 {
-        self.a.iter().fold(self.e, |acc, a| up_sum(acc, a.abs()))
+        // Four partial sums (any order: the bound below holds for every summation order); a
+        // sum of at most one non-zero term is exact, otherwise the float sum of the M + 1
+        // non-negative terms is within a relative (M + 1)·u/(1 − (M + 1)·u) of the exact one,
+        // which `sum_up` covers.
+        let mut lanes = [0.0f64; 4];
+        let mut nonzero = usize::from(self.e != 0.0);
+        for (k, a) in self.a.iter().enumerate() {
+            lanes[k % 4] += a.abs();
+            nonzero += usize::from(*a != 0.0);
+        }
+        let s = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + self.e;
+        if nonzero <= 1 || s == f64::INFINITY {
+            return s;
+        }
+        sum_up(s, M + 1)
+    }
+
+    /// An upper bound of `|c| + radius`: the largest magnitude of the form's values.
+    #[must_use]
+    pub fn mag(&self) -> f64 {
+        up_sum(self.c.abs(), self.radius())
+    }
+
+    /// The form with `r ≥ 0` more error (rounded up): it encloses every function within `r` of
+    /// one the form encloses. A negative or NaN `r` gives [`Affine::ENTIRE`].
+    #[must_use]
+    pub fn widen(&self, r: f64) -> Self {
+        let e = up_sum(self.e, r);
+        // (Only e changes: c and the coefficients are finite already.)
+        if r.is_nan() || r < 0.0 || e == f64::INFINITY {
+            return Self::ENTIRE;
+        }
+        Self { e, ..*self }
     }
 
     /// An interval containing the form's values over the whole box: `c ± radius`, rounded
@@ -258,18 +346,18 @@ impl<const M: usize> Affine<M> {
         Self { c: -self.c, a: self.a.map(|a| -a), e: self.e }
     }
 
-    /// `self + other`, symbol by symbol; the error terms add.
+    /// `self + other`, symbol by symbol; the error terms add, with the exact rounding error of
+    /// every sum (TwoSum), accumulated and rounded up once.
     #[must_use]
     pub fn add(&self, other: &Self) -> Self {
-        let mut e = up_sum(self.e, other.e);
-        let (c, r) = sum_err(self.c, other.c);
-        e = up_sum(e, r);
+        let (c, mut err) = sum_err(self.c, other.c);
         let mut a = [0.0; M];
         for (ai, (x, y)) in a.iter_mut().zip(self.a.iter().zip(&other.a)) {
-            let (s, r) = sum_err(*x, *y);
-            *ai = s;
-            e = up_sum(e, r);
+            let (v, r) = sum_err(*x, *y);
+            *ai = v;
+            err += r;
         }
+        let e = up_sum(up_sum(self.e, other.e), sum_up(err, M + 1));
         Self::finish(c, a, e)
     }
 
@@ -289,15 +377,14 @@ impl<const M: usize> Affine<M> {
         if s == 0.0 {
             return Self { c: 0.0, a: [0.0; M], e: 0.0 };
         }
-        let mut e = up_mul(s.abs(), self.e);
-        let (c, r) = prod_err(s, self.c);
-        e = up_sum(e, r);
+        let c = s * self.c;
+        let mut abs = c.abs();
         let mut a = [0.0; M];
         for (ai, x) in a.iter_mut().zip(&self.a) {
-            let (p, r) = prod_err(s, *x);
-            *ai = p;
-            e = up_sum(e, r);
+            *ai = s * x;
+            abs += ai.abs();
         }
+        let e = up_sum(up_mul(s.abs(), self.e), product_bound(abs, M + 1));
         Self::finish(c, a, e)
     }
 
@@ -323,22 +410,21 @@ impl<const M: usize> Affine<M> {
     }
 
     /// `self · other`: `c₁c₂ + c₁·A₂ + c₂·A₁` in the symbols, and
-    /// `|c₁|·e₂ + |c₂|·e₁ + radius₁·radius₂` plus every rounding error in `e`.
+    /// `|c₁|·e₂ + |c₂|·e₁ + radius₁·radius₂` plus every rounding error in `e` (see
+    /// the bulk bound of every result's rounding, `u·|result|` each).
     #[must_use]
     pub fn mul(&self, other: &Self) -> Self {
-        let (c, r) = prod_err(self.c, other.c);
-        let mut e = r;
+        let c = self.c * other.c;
+        let mut abs = c.abs();
         let mut a = [0.0; M];
         for (ai, (x, y)) in a.iter_mut().zip(self.a.iter().zip(&other.a)) {
-            let (p, r1) = prod_err(self.c, *y);
-            let (q, r2) = prod_err(other.c, *x);
-            let (s, r3) = sum_err(p, q);
-            *ai = s;
-            e = up_sum(up_sum(up_sum(e, r1), r2), r3);
+            let (p, q) = (self.c * y, other.c * x);
+            *ai = p + q;
+            abs += p.abs() + q.abs() + ai.abs();
         }
-        e = up_sum(e, up_mul(self.c.abs(), other.e));
-        e = up_sum(e, up_mul(other.c.abs(), self.e));
-        e = up_sum(e, up_mul(self.radius(), other.radius()));
+        let cross = up_sum(up_mul(self.c.abs(), other.e), up_mul(other.c.abs(), self.e));
+        let quad = up_mul(self.radius(), other.radius());
+        let e = up_sum(up_sum(cross, quad), product_bound(abs, 3 * M + 1));
         Self::finish(c, a, e)
     }
 
@@ -404,31 +490,146 @@ impl<const M: usize> Affine<M> {
         })
     }
 
-    /// `sin self` by [`Affine::map`] (derivative `cos`).
+    /// `sin self`: by [`Affine::map_convex`] where `sin` has one curvature sign over the range
+    /// (`sin'' = −sin`), else by [`Affine::map`] (derivative `cos`).
     #[must_use]
     pub fn sin(&self) -> Self {
-        self.map(|x| Ok(x.sin()), |x| Ok(x.cos())).unwrap_or(Self::ENTIRE)
+        let x = self.range();
+        let s = x.sin();
+        let f = |x: Interval| Ok(x.sin());
+        let df = |x: Interval| Ok(x.cos());
+        let out = match Curvature::of_sign(-s) {
+            Some(c) => self.map_convex(f, df, c, |_| x.mid()),
+            None => self.map(f, df),
+        };
+        out.unwrap_or(Self::ENTIRE)
     }
 
-    /// `cos self` by [`Affine::map`] (derivative `−sin`).
+    /// `cos self`: by [`Affine::map_convex`] where `cos` has one curvature sign over the range
+    /// (`cos'' = −cos`), else by [`Affine::map`] (derivative `−sin`).
     #[must_use]
     pub fn cos(&self) -> Self {
-        self.map(|x| Ok(x.cos()), |x| Ok(-x.sin())).unwrap_or(Self::ENTIRE)
+        let x = self.range();
+        let c = x.cos();
+        let f = |x: Interval| Ok(x.cos());
+        let df = |x: Interval| Ok(-x.sin());
+        let out = match Curvature::of_sign(-c) {
+            Some(k) => self.map_convex(f, df, k, |_| x.mid()),
+            None => self.map(f, df),
+        };
+        out.unwrap_or(Self::ENTIRE)
     }
 
-    /// `tan self` by [`Affine::map`] (derivative `1 + tan²`).
+    /// `tan self`: by [`Affine::map_convex`] on a range inside `[0, π/2)` (convex) or
+    /// `(−π/2, 0]` (concave), with the tangent point `±atan(√(α − 1))` where `tan' = α`; else by
+    /// [`Affine::map`] (derivative `1 + tan²`).
     ///
     /// # Errors
     /// [`IntervalError::OutOfDomain`] if the range is unbounded or may contain a pole
     /// `(k + ½)π` (see [`Interval::tan`]).
     pub fn tan(&self) -> Result<Self, IntervalError> {
-        self.map(Interval::tan, |x| Ok(x.tan()?.sqr() + 1.0))
+        let x = self.range();
+        let df = |x: Interval| Ok(x.tan()?.sqr() + 1.0);
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        let crit = |alpha: f64, sign: f64| sign * (alpha - 1.0).max(0.0).sqrt().atan();
+        if x.lo() >= 0.0 && x.hi() < half_pi {
+            x.tan()?;
+            self.map_convex(Interval::tan, df, Curvature::Convex, |a| crit(a, 1.0))
+        } else if x.hi() <= 0.0 && x.lo() > -half_pi {
+            x.tan()?;
+            self.map_convex(Interval::tan, df, Curvature::Concave, |a| crit(a, -1.0))
+        } else {
+            self.map(Interval::tan, df)
+        }
     }
 
-    /// `atan self` by [`Affine::map`] (derivative `1 / (1 + x²)`).
+    /// `atan self`: by [`Affine::map_convex`] on a range of one sign (concave on `[0, ∞)`,
+    /// convex on `(−∞, 0]`), with the tangent point `±√(1/α − 1)` where `atan' = α`; else by
+    /// [`Affine::map`] (derivative `1 / (1 + x²)`).
     #[must_use]
     pub fn atan(&self) -> Self {
-        self.map(|x| Ok(x.atan()), |x| (x.sqr() + 1.0).recip()).unwrap_or(Self::ENTIRE)
+        let x = self.range();
+        let f = |x: Interval| Ok(x.atan());
+        let df = |x: Interval| (x.sqr() + 1.0).recip();
+        let crit = |alpha: f64, sign: f64| {
+            if alpha > 0.0 { sign * (1.0 / alpha - 1.0).max(0.0).sqrt() } else { x.mid() }
+        };
+        let out = if x.lo() >= 0.0 {
+            self.map_convex(f, df, Curvature::Concave, |a| crit(a, 1.0))
+        } else if x.hi() <= 0.0 {
+            self.map_convex(f, df, Curvature::Convex, |a| crit(a, -1.0))
+        } else {
+            self.map(f, df)
+        };
+        out.unwrap_or(Self::ENTIRE)
+    }
+
+    /// `f(self)` for a function `f` that is convex (or concave) on the range `X = [l, h]`, by
+    /// its min-range (Chebyshev) linearisation: the secant slope `α = (f(h) − f(l))/(h − l)` (any
+    /// float: only the bounds below need rigour), and the range of `g(x) = f(x) − α·x` over `X`
+    /// enclosed without the mean-value theorem's loss on wide ranges:
+    ///
+    /// * convex `g`: its maximum is at an end, so `sup g ≤ max(sup g(l), sup g(h))`; every
+    ///   tangent lies below it, so for any point `t ∈ X`,
+    ///   `g(x) ≥ g(t) + g'(t)·(x − t) ≥ inf(g(t) + g'(t)·(X − t))` — tight at the tangent point
+    ///   where `f'(t) = α`, which `tangent(α)` suggests (any value is sound; it is clamped
+    ///   into `X`);
+    /// * concave: the same with the roles of the bounds exchanged.
+    ///
+    /// The result is `α·self + [inf g, sup g]` in interval arithmetic (`g` and `g'` at the
+    /// points `l`, `h`, `t` evaluated with `f` and `df` on point intervals). Falls back to
+    /// [`Affine::map`] when `X` is a point or unbounded, and to the interval form of `f(X)` as
+    /// `map` does when the linear form's error is not below half that interval form's radius.
+    ///
+    /// Contract (the caller's): `f` has the stated curvature on `X`, `f(Y)` encloses `f` on
+    /// `Y` (`X` and point intervals of `X`), `df` encloses `f'`.
+    ///
+    /// # Errors
+    /// Whatever `f` or `df` return.
+    pub fn map_convex<F, D>(
+        &self,
+        f: F,
+        df: D,
+        curvature: Curvature,
+        tangent: impl Fn(f64) -> f64,
+    ) -> Result<Self, IntervalError>
+    where
+        F: Fn(Interval) -> Result<Interval, IntervalError>,
+        D: Fn(Interval) -> Result<Interval, IntervalError>,
+    {
+        let x = self.range();
+        if !x.is_bounded() || x.is_point() {
+            return self.map(f, df);
+        }
+        let (l, h) = (Interval::point(x.lo())?, Interval::point(x.hi())?);
+        let (fl, fh) = (f(l)?, f(h)?);
+        let alpha = (fh.mid() - fl.mid()) / (x.hi() - x.lo());
+        let hull = || Ok(Self::enclose(f(x)?));
+        if !alpha.is_finite() {
+            return hull();
+        }
+        let g = |p: Interval, fp: Interval| fp - p * alpha;
+        let ends = g(l, fl).hull(g(h, fh));
+        let t = tangent(alpha);
+        let t = if t.is_finite() { t.clamp(x.lo(), x.hi()) } else { x.mid() };
+        let tp = Interval::point(t)?;
+        let tangent_bound = g(tp, f(tp)?) + (df(tp)? - alpha) * (x - tp);
+        let range = match curvature {
+            Curvature::Convex => Interval::new(tangent_bound.lo(), ends.hi()),
+            Curvature::Concave => Interval::new(ends.lo(), tangent_bound.hi()),
+        };
+        let Ok(range) = range else { return hull() };
+        if !range.is_bounded() {
+            return hull();
+        }
+        let lin = self.scale(alpha).add_interval(range);
+        // The interval form of f(X) is evaluated only when the linear form's error is large
+        // enough to consider it (its radius is at most the linear form's).
+        if 2.0 * lin.error() < lin.radius() - lin.error() {
+            return Ok(lin);
+        }
+        let hull = hull()?;
+        Ok(if 2.0 * lin.error() < hull.radius() { lin } else { hull })
     }
 
     /// `f(self)` for a function `f` given by two interval enclosures, by the mean-value theorem
@@ -645,7 +846,8 @@ impl<const M: usize> Affine<M> {
             return;
         }
         let candidates = &mut idx[..n];
-        candidates.sort_unstable_by(|&x, &y| {
+        // Only which n − keep are the least important matters, not their order.
+        candidates.select_nth_unstable_by(n - keep - 1, |&x, &y| {
             let ((sx, tx), (sy, ty)) = (score[x], score[y]);
             sx.total_cmp(&sy).then(tx.total_cmp(&ty)).then(x.cmp(&y))
         });
@@ -720,8 +922,10 @@ mod tests {
         let zero = x.sub(&x);
         assert_eq!((zero.center(), zero.coeffs(), zero.error()), (0.0, &[0.0; 4], 0.0));
         let z = x.add(&y).scale(2.0).shift(1.0).sub(&y.scale(2.0));
-        // 2x + 1, exactly.
-        assert_eq!((z.center(), z.coeffs(), z.error()), (5.0, &[2.0, 0.0, 0.0, 0.0], 0.0));
+        // 2x + 1: sums are exact (TwoSum), products carry their bulk rounding bound, a few
+        // ulps of the results' magnitudes.
+        assert_eq!((z.center(), z.coeffs()), (5.0, &[2.0, 0.0, 0.0, 0.0]));
+        assert!(z.error() <= 32.0 * f64::EPSILON, "{}", z.error());
         assert_eq!(x.scale(0.0), Affine::constant(0.0).expect("finite"));
         // Rounded coefficients go into e.
         let t = sym(0, 0.0, 0.2).scale(1.0 / 3.0);
@@ -751,13 +955,15 @@ mod tests {
         let y = sym(1, 1.0, 3.0);
         let p = x.mul(&y); // εx·(2 + εy) = 2εx + εxεy
         assert_eq!((p.center(), p.coeffs()), (0.0, &[2.0, 0.0, 0.0, 0.0]));
-        assert_eq!(p.error(), 1.0);
+        // The quadratic part, plus the products' bulk rounding bound (a few ulps).
+        assert!((1.0..=1.0 + 32.0 * f64::EPSILON).contains(&p.error()), "{}", p.error());
         // x² = εx² ∈ [0, 1]: sqr centres it, mul cannot.
         let q = x.sqr();
         assert_eq!((q.center(), q.error(), q.coeffs()), (0.5, 0.5, &[0.0; 4]));
-        assert_eq!(x.mul(&x).error(), 1.0);
+        assert!((1.0..=1.0 + 32.0 * f64::EPSILON).contains(&x.mul(&x).error()));
         let xi = x.mul_interval(iv(1.0, 3.0));
-        assert_eq!((xi.coeffs()[0], xi.error()), (2.0, 1.0));
+        assert_eq!(xi.coeffs()[0], 2.0);
+        assert!((1.0..=1.0 + 32.0 * f64::EPSILON).contains(&xi.error()));
     }
 
     #[test]
@@ -879,8 +1085,9 @@ mod tests {
         assert_eq!(Affine::free_symbol(&[x, y], 4), None);
         assert_eq!(x.promote(2), Ok(()));
         assert_eq!((x.coeffs(), x.error()), (&[1.0, 0.0, 0.5, 0.0], 0.0));
-        // Promotion keeps the range.
-        assert_eq!(x.range(), iv(0.5, 3.5));
+        // Promotion keeps the range (up to the radius's bulk rounding bound, a few ulps).
+        let r = x.range();
+        assert!(r.contains_interval(iv(0.5, 3.5)) && r.width() < 3.0 + 1e-14, "{r}");
         let mut e = Affine::<4>::ENTIRE;
         assert_eq!(e.promote(1), Ok(()));
         assert!(e.is_entire());

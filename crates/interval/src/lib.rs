@@ -146,7 +146,7 @@ mod round;
 mod taylor;
 mod vector;
 
-pub use affine::Affine;
+pub use affine::{Affine, Curvature};
 pub use dual::{Dual, centred};
 pub use elementary::{LIBM_ULPS, REDUCTION_LIMIT};
 pub use error::IntervalError;

@@ -7,6 +7,7 @@
 //! of [`Predictor`], so that it appears in the public docs; measured widths, miss rates and
 //! costs are in docs/benchmarks.md.
 
+mod affine;
 mod boxes;
 mod collision;
 mod compat;
@@ -128,17 +129,36 @@ use crate::vehicle::Vehicle;
 /// docs/benchmarks.md, section "`traffic`: the interval predictor against the point
 /// simulation".
 ///
-/// What remains: in 2018 the lateral loop `(r, ψ − ψ_L)`, a non-cooperative pair (r′ grows
-/// with the relative heading, the relative heading's update falls with r) with complex
-/// eigenvalues, whose box image grows every frame with the paper's ±50% steering gains
-/// whatever the bounds of each component (no sheared coordinate `χ + k·r` contracts for
-/// every θ of that box); and in
-/// both profiles the θ spread: every frame adds the spread of the trajectories' different θ
-/// (largest where the lateral error is, on turning into an exit lane), which a box cannot
-/// take back when those trajectories converge again. Both need the state's dependence on θ
-/// carried (affine or Taylor forms in θ, or splitting Θ), not a better box. The possible
-/// crashes between the other vehicles once their boxes can touch widen both boxes (1.12.1
-/// pushes a crashed pair apart by an impact, bounded as in the list below).
+/// What a box cannot do: in 2018 the lateral loop `(r, ψ − ψ_L)`, a non-cooperative pair (r′
+/// grows with the relative heading, the relative heading's update falls with r) with complex
+/// eigenvalues, has a box image that grows every frame with the paper's ±50% steering gains
+/// whatever the bounds of each component (no sheared coordinate `χ + k·r` contracts for every
+/// θ of that box); and in both profiles every frame adds the spread of the trajectories'
+/// different θ (largest where the lateral error is, on turning into an exit lane), which a box
+/// cannot take back when those trajectories converge again. Both need the state's dependence
+/// on θ carried, which the next remedy does.
+///
+/// **The θ-keeping forms.** Beside its box, each interval vehicle carries its state as affine
+/// forms ([`interval::Affine`]) in noise symbols shared by its four components, three of them
+/// its own θ_a0, θ_b0, θ_b1, on each cell of a grid of its steering gains (each gain cut until
+/// every part is within ±12.5% of its centre, at most 4 parts per gain; module `affine`).
+/// Linear operations act on the symbols exactly, so the loop's rotation no longer wraps, and
+/// the first-order dependence on θ is kept; on cells, the bilinear `θ_b·state` terms the forms
+/// bound as errors stay below what the loop damps. Each frame whose discrete decisions the box
+/// predictor found regular (a complete set of targets, no possible crash) mirrors the point
+/// code's steering law towards every possible target (hulled), the acceleration law (its
+/// front terms taken from the box predictor's sets, as an interval), and the kinematics, on
+/// the forms, each operation widened by the point code's own rounding (a correctly rounded
+/// primitive, or libm within [`interval::LIBM_ULPS`] ulps); nonlinear functions use the
+/// min-range linearisation where they are convex or concave over the form's range, else the
+/// mean-value one. The hull of the cells' ranges then cuts the box, and the box cuts each
+/// cell's forms (a component restarts from the box where the box is much narrower). Other
+/// frames restart the forms from the box. Both are enclosures of the same states, so the cut
+/// is one: the forms can only tighten.
+///
+/// The possible crashes between the other vehicles once their boxes can touch widen both
+/// boxes (1.12.1 pushes a crashed pair apart by an impact, bounded as in the list below), and
+/// from then on the forms restart from the box.
 ///
 /// **Discrete decisions, as sets.** A vehicle's trajectory also depends on discrete choices
 /// that comparisons over its state make: its current (closest) lane, its target lane

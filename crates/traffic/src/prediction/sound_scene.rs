@@ -5,6 +5,7 @@
 
 use interval::Interval;
 
+use super::affine::AffineCells;
 use super::collision::rectangles_may_touch;
 use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
 use super::geometry;
@@ -54,6 +55,14 @@ pub(super) struct SoundVehicle {
     crash_step: bool,
     /// 2018: the lowest speed a crash within this frame may give after the step.
     crash_floor: Option<Interval>,
+    /// The θ-keeping forms of the state (see `affine`), when they hold for the current
+    /// parameter box; `None` restarts them from the box.
+    affine: Option<AffineCells>,
+    /// Whether the forms hold for the vehicle's states (else they restart from the box before
+    /// their next use; their storage is kept).
+    affine_live: bool,
+    /// Whether this frame's commands on the forms are set (the frame is regular).
+    affine_ready: bool,
 }
 
 impl SoundVehicle {
@@ -76,6 +85,9 @@ impl SoundVehicle {
             speed_floor: None,
             crash_step: false,
             crash_floor: None,
+            affine: None,
+            affine_live: false,
+            affine_ready: false,
         }
     }
 }
@@ -234,12 +246,23 @@ impl IntervalScene {
             let view = View { net: &net, profile, agents, memo: &memo };
             let at = |lane: LaneIndex| view.local(&agents[i], lane);
             let full_acc = symmetric(v.params.acc_max);
+            // The θ-keeping forms apply to a regular frame: known targets, no possible crash.
+            let regular = d.modes.complete && !ts.maybe_crashed;
+            let affine_on = regular;
+            // The law's front terms alone (θ_a0 = 0), for the forms' acceleration.
+            let theta_front =
+                sound::ThetaBox { a: [Interval::ZERO, theta.a[1], theta.a[2]], ..theta };
+            let mut front_ok = affine_on;
+            let mut front: Option<Interval> = None;
+            let mut hull_front =
+                |a: Interval| front = Some(front.map_or(a, |x: Interval| x.hull(a)));
             // The longitudinal law on each possible lane behind each possible front; 1.12.1
             // also takes the minimum with the law behind each front on a different target.
             let mut acc: Option<Interval> = None;
             let mut hull = |a: Interval| acc = Some(acc.map_or(a, |x: Interval| x.hull(a)));
             if !lanes.is_complete() || !d.modes.complete {
                 hull(full_acc);
+                front_ok = false;
             } else {
                 for l in lanes.iter() {
                     let mut mine = agents[i];
@@ -247,32 +270,49 @@ impl IntervalScene {
                     let (fronts, _) = view.neighbours(i, at(l).0, l);
                     if !fronts.complete {
                         hull(full_acc);
+                        front_ok = false;
                         continue;
                     }
-                    let ahead = |c: &decide::Cands| {
+                    let ahead = |c: &decide::Cands, th: &sound::ThetaBox| {
                         let (fronts, n) = view.options(c);
-                        view.law_over(&theta, &v.params, &[Some(&mine)], &fronts[..n])
+                        view.law_over(th, &v.params, &[Some(&mine)], &fronts[..n])
                     };
-                    let a_lane = ahead(&fronts);
+                    let a_lane = ahead(&fronts, &theta);
+                    let f_lane =
+                        if front_ok { ahead(&fronts, &theta_front) } else { Interval::ZERO };
                     if profile == Profile::V2018 {
                         hull(a_lane);
+                        hull_front(f_lane);
                         continue;
                     }
                     for &(c, _) in d.modes.iter() {
                         if c == l {
                             hull(a_lane);
+                            hull_front(f_lane);
                             continue;
                         }
                         let (target_fronts, _) = view.neighbours(i, at(c).0, c);
                         if target_fronts.complete {
-                            hull(a_lane.min(ahead(&target_fronts)));
+                            hull(a_lane.min(ahead(&target_fronts, &theta)));
+                            if front_ok {
+                                hull_front(f_lane.min(ahead(&target_fronts, &theta_front)));
+                            }
                         } else {
                             hull(full_acc);
+                            front_ok = false;
                         }
                     }
                 }
             }
             let acceleration = sound::clip_acceleration(acc.unwrap_or(full_acc), &v.params);
+            // The forms' targets (the box predictor's, complete in a regular frame).
+            let mut target_lanes = [v.target_lane; decide::SET_CAPACITY];
+            let mut n_targets = 0;
+            for (slot, &(c, _)) in target_lanes.iter_mut().zip(d.modes.iter()) {
+                *slot = c;
+                n_targets += 1;
+            }
+            let front = front.filter(|_| front_ok);
             // The steering towards each possible target, and each one's monotone heading bound.
             let clip = symmetric(profile.control().max_steering);
             let mut steering: Option<Interval> = None;
@@ -330,6 +370,30 @@ impl IntervalScene {
             ts.acceleration = acceleration;
             ts.heading = heading;
             ts.heading_monotone = monotone;
+            ts.affine_ready = false;
+            if let Some(front) = front {
+                // The forms restart from the box unless they hold for this parameter box
+                // (reusing their cells' storage).
+                match ts.affine.as_mut() {
+                    Some(a) if a.is_for(&theta) && ts.affine_live => {}
+                    Some(a) => {
+                        if !a.restart(&me, &theta) {
+                            ts.affine = None;
+                        }
+                    }
+                    None => ts.affine = AffineCells::from_box(&me, &theta),
+                }
+                ts.affine_live = ts.affine.is_some();
+                if let Some(a) = ts.affine.as_mut() {
+                    let v = &self.nominal.vehicles()[i];
+                    let mut lanes = [net.lane(v.target_lane); decide::SET_CAPACITY];
+                    for (slot, &c) in lanes.iter_mut().zip(&target_lanes[..n_targets]) {
+                        *slot = net.lane(c);
+                    }
+                    let (speed, acc_max) = (v.target_speed, v.params.acc_max);
+                    ts.affine_ready = a.decide(&lanes[..n_targets], speed, front, acc_max, profile);
+                }
+            }
             tr.decision = FrameDecision { lanes, targets, maybe_crashed };
         }
         self.nominal.step_unchecked(dt);
@@ -383,6 +447,16 @@ impl IntervalScene {
             if let Some(floor) = ts.crash_floor.take() {
                 // A 2018 crash after the step sets the speed to the minimum of the two.
                 b.speed = b.speed.hull(floor);
+                ts.affine_ready = false;
+            }
+            // The θ-keeping forms, one step on, cut the box (both enclose the next states);
+            // a frame they do not cover (a possible crash within it, a pending impact, several
+            // targets) restarts them from the box at the next one.
+            let ready = std::mem::take(&mut ts.affine_ready) && !ts.maybe_crashed;
+            match ts.affine.as_mut().filter(|_| ready).and_then(|a| a.step(&b, dt, profile)) {
+                Some(cut) => b = cut,
+                // (The storage is kept for the restart.)
+                None => ts.affine_live = false,
             }
             t.bounds = bounds_of(&b);
             ts.timer.advance(dt);

@@ -742,7 +742,7 @@ const REFINE_DEPTH: usize = 3;
 
 /// The mean x widths of the sound boxes at 1, 2 and 3 s that `sampled_hull_against_the_boxes`
 /// accepts, m: [2018, 1.12.1].
-const WIDTH_CEILINGS: [[f64; 3]; 2] = [[4.2, 33.0, 75.0], [0.2, 1.25, 23.5]];
+const WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.4, 8.3, 28.0], [0.1, 0.18, 2.9]];
 
 /// Per frame (3 decisions, idle ego), per tracked vehicle: the hull of the vehicle's boxes over
 /// the pieces of a uniform refinement in which every vehicle's box is cut into `2^depth` parts,
