@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 use glam::DVec2;
 use interval::{n, p};
 
-use super::interval_scene::{IntervalScene, VehicleModel};
+use super::interval_scene::{FramePredictor, IntervalScene, VehicleModel};
 use super::lpv::{LpvInputs, LpvPair};
 use super::{FrameDecision, StateBounds};
 use crate::lane::{Lane, wrap_to_pi};
@@ -222,6 +222,16 @@ pub(crate) fn partial_step(
         y: [lo.y[0], hi.y[1]],
         heading,
         speed: [lo.speed[0], hi.speed[1]],
+    }
+}
+
+/// highway-env's observers' frame (partial and LPV, [`FramePredictor`]).
+pub(super) struct ObserverFrame;
+
+impl FramePredictor for ObserverFrame {
+    fn frame(scene: &mut IntervalScene, dt: f64) {
+        scene.nominal.act();
+        scene.compat_frame(dt);
     }
 }
 

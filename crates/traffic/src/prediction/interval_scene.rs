@@ -7,10 +7,9 @@
 use interval::Interval;
 
 use super::collision::{CollisionTest, possible_collision, worst_case_collision};
-use super::decide::Agent;
 use super::lpv::LpvPair;
 use super::sound::{SoundBox, ThetaBox};
-use super::sound_scene::{SoundVehicle, with_buf};
+use super::sound_scene::SoundVehicle;
 use super::{FrameDecision, PredictionError, Predictor, StateBounds};
 use crate::lane::VEHICLE_LENGTH;
 use crate::profile::{DriverParams, LinearParams, ParamBox, Profile};
@@ -88,13 +87,35 @@ pub(super) fn symmetric(m: f64) -> Interval {
     Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
 }
 
+/// One interval predictor's frame over the scene: `act()` of the nominal scene, the interval
+/// update of every interval vehicle and the nominal `step(dt)` (the collision test follows in
+/// [`IntervalScene::step_frame`]). Each predictor's module implements it: the sound predictor
+/// in `sound_scene`, highway-env's observers (partial and LPV) in `compat`.
+pub(super) trait FramePredictor {
+    /// Runs one frame of this predictor.
+    fn frame(scene: &mut IntervalScene, dt: f64);
+}
+
+/// The frame of `predictor`'s module, chosen once when a scene is built.
+fn frame_of(predictor: Predictor) -> fn(&mut IntervalScene, f64) {
+    match predictor {
+        Predictor::Sound => <super::sound_scene::SoundFrame as FramePredictor>::frame,
+        Predictor::Compat | Predictor::CompatLpv => {
+            <super::compat::ObserverFrame as FramePredictor>::frame
+        }
+    }
+}
+
 /// A traffic scene whose other vehicles are interval vehicles (see the `prediction` module
-/// docs). Cloning copies the nominal scene and a few hundred bytes per interval vehicle.
+/// docs). Cloning copies the nominal scene, a few hundred bytes per interval vehicle and, for
+/// the sound predictor, each vehicle's θ-keeping forms (one heap block per vehicle).
 #[derive(Clone, Debug)]
 pub struct IntervalScene {
     pub(super) nominal: Scene,
     pub(super) tracked: Vec<Tracked>,
     pub(super) predictor: Predictor,
+    /// The frame of the predictor's module (see [`FramePredictor`]).
+    frame: fn(&mut IntervalScene, f64),
     pub(super) collision: CollisionTest,
     pub(super) possibly_crashed: bool,
     /// 2018: whether the interval vehicles' trajectories may have drawn from the scene's
@@ -278,6 +299,7 @@ impl IntervalScene {
             nominal,
             tracked,
             predictor,
+            frame: frame_of(predictor),
             collision,
             possibly_crashed: false,
             draws_spread: false,
@@ -464,20 +486,7 @@ impl IntervalScene {
         for t in &mut self.tracked {
             t.pre_bounds = t.bounds;
         }
-        match self.predictor {
-            Predictor::Sound => {
-                self.check_ego_draw();
-                with_buf(self.nominal.vehicles().len(), Agent::PLACEHOLDER, |agents| {
-                    self.fill_agents(agents);
-                    self.nominal.act();
-                    self.sound_frame(dt, agents);
-                });
-            }
-            Predictor::Compat | Predictor::CompatLpv => {
-                self.nominal.act();
-                self.compat_frame(dt);
-            }
-        }
+        (self.frame)(self, dt);
         self.collide(dt);
     }
 
@@ -493,7 +502,7 @@ impl IntervalScene {
 
     /// Marks the ego uncertain if its next `follow_road` draws among several roads while the
     /// draws of the interval vehicles may differ between trajectories.
-    fn check_ego_draw(&mut self) {
+    pub(super) fn check_ego_draw(&mut self) {
         if !self.draws_spread || self.predictor != Predictor::Sound {
             return;
         }

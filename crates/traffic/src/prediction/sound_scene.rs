@@ -9,7 +9,9 @@ use super::affine::AffineCells;
 use super::collision::rectangles_may_touch;
 use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
 use super::geometry;
-use super::interval_scene::{IntervalScene, bounds_of, point, sound_box, symmetric};
+use super::interval_scene::{
+    FramePredictor, IntervalScene, bounds_of, point, sound_box, symmetric,
+};
 use super::local::{self, Local};
 use super::segment;
 use super::sound::{self, SoundBox};
@@ -121,6 +123,20 @@ pub(super) fn with_buf<T: Copy, R>(n: usize, init: T, f: impl FnOnce(&mut [T]) -
     } else {
         let mut v = vec![init; n];
         f(&mut v)
+    }
+}
+
+/// The sound predictor's frame ([`FramePredictor`]).
+pub(super) struct SoundFrame;
+
+impl FramePredictor for SoundFrame {
+    fn frame(scene: &mut IntervalScene, dt: f64) {
+        scene.check_ego_draw();
+        with_buf(scene.nominal.vehicles().len(), Agent::PLACEHOLDER, |agents| {
+            scene.fill_agents(agents);
+            scene.nominal.act();
+            scene.sound_frame(dt, agents);
+        });
     }
 }
 
