@@ -1202,12 +1202,23 @@ fn refined_run(profile: Profile, seed: u64, rounds: usize, extra: usize) -> Refi
     run
 }
 
+/// Property 1 on refined states for one case (see the two property tests below).
+fn check_refined(seed: u64, v2018: bool, rounds: usize, extra: usize) -> Result<(), TestCaseError> {
+    let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
+    let run = refined_run(profile, seed, rounds, extra);
+    prop_assert!(run.failure.is_none(), "{}", run.failure.unwrap_or_default());
+    prop_assert!(run.lower <= run.point + 1e-12, "lower {} > point {}", run.lower, run.point);
+    Ok(())
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 10_000, ..ProptestConfig::default() })]
+    // 10,000 cases in all, as two tests of 5,000 (even and odd seeds) that the test harness
+    // runs on two threads: each case runs every piece of a refined state for 5 s.
+    #![proptest_config(ProptestConfig { cases: 5_000, ..ProptestConfig::default() })]
 
     /// Property 1 on refined states: the minimum over the pieces of the reward lower bounds,
     /// summed, never exceeds the point return of the same actions with any θ ∈ Θ, and every
-    /// piece whose box holds the sampled θ bounds the sample.
+    /// piece whose box holds the sampled θ bounds the sample (even seeds).
     #[test]
     fn refined_rewards_lower_bound_the_point_return(
         seed in any::<u64>(),
@@ -1215,10 +1226,18 @@ proptest! {
         rounds in 0_usize..4,
         extra in 0_usize..3,
     ) {
-        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
-        let run = refined_run(profile, seed, rounds, extra);
-        prop_assert!(run.failure.is_none(), "{}", run.failure.unwrap_or_default());
-        prop_assert!(run.lower <= run.point + 1e-12, "lower {} > point {}", run.lower, run.point);
+        check_refined(seed & !1, v2018, rounds, extra)?;
+    }
+
+    /// The same on odd seeds.
+    #[test]
+    fn refined_rewards_lower_bound_the_point_return_odd_seeds(
+        seed in any::<u64>(),
+        v2018 in any::<bool>(),
+        rounds in 0_usize..4,
+        extra in 0_usize..3,
+    ) {
+        check_refined(seed | 1, v2018, rounds, extra)?;
     }
 }
 
