@@ -264,7 +264,9 @@ impl IntervalScene {
             let full_acc = symmetric(v.params.acc_max);
             // The θ-keeping forms apply to a regular frame: known targets, no possible crash.
             let regular = d.modes.complete && !ts.maybe_crashed;
-            let affine_on = regular;
+            // Only for the vehicles the scene reports (a refined piece's scene watches one):
+            // the others' boxes stay sound without them, and a refined state holds many scenes.
+            let affine_on = regular && self.watches(i);
             // The law's front terms alone (θ_a0 = 0), for the forms' acceleration.
             let theta_front =
                 sound::ThetaBox { a: [Interval::ZERO, theta.a[1], theta.a[2]], ..theta };

@@ -744,6 +744,11 @@ const REFINE_DEPTH: usize = 3;
 /// accepts, m: [2018, 1.12.1].
 const WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.4, 8.3, 28.0], [0.1, 0.18, 2.9]];
 
+/// The same for the hull of the refined pieces (measured + 25 %). Not bounded by the box's
+/// widths: a piece's scene carries the θ-keeping forms only for the vehicle it watches, so the
+/// other vehicles it sees are wider there than in the unrefined scene.
+const REFINED_CEILINGS: [[f64; 3]; 2] = [[1.4, 11.4, 43.8], [0.1, 0.18, 10.1]];
+
 /// Per frame (3 decisions, idle ego), per tracked vehicle: the hull of the vehicle's boxes over
 /// the pieces of a uniform refinement in which every vehicle's box is cut into `2^depth` parts,
 /// each part's scene giving that vehicle's box; `None` once the ego may have crashed or left
@@ -914,11 +919,16 @@ fn sampled_hull_against_the_boxes() {
                 counts[m]
             );
             // Ceilings on the mean x widths (m), so that a loosening fails: the measured widths
-            // (docs/benchmarks.md) with a 25% margin for other scenes' spread. The refined
-            // pieces are never wider than the box.
+            // (docs/benchmarks.md) with a 25% margin for other scenes' spread, for the box and
+            // for the refined pieces' hull (see REFINED_CEILINGS).
             let ceiling = WIDTH_CEILINGS[usize::from(profile == Profile::V1_12)][m];
             assert!(w[1] <= ceiling, "{profile:?} at {f} frames: sound x {} > {ceiling}", w[1]);
-            assert!(w[6] <= w[1] + 1e-9, "{profile:?}: refined {} > box {}", w[6], w[1]);
+            let refined_ceiling = REFINED_CEILINGS[usize::from(profile == Profile::V1_12)][m];
+            assert!(
+                w[6] <= refined_ceiling,
+                "{profile:?} at {f} frames: refined x {} > {refined_ceiling}",
+                w[6]
+            );
         }
         assert!(counts.iter().all(|&c| c > 0));
     }
