@@ -36,7 +36,7 @@ use std::f64::consts::{PI, TAU};
 
 use interval::{Affine, Interval};
 
-use super::boxes::{SoundBox, ThetaBox};
+use super::boxes::{SoundBox, ThetaBox, symmetric};
 use super::geometry::ANGLE_MARGIN;
 use crate::lane::{Lane, Shape};
 use crate::profile::Profile;
@@ -59,10 +59,6 @@ const REPLACE: f64 = 0.5;
 
 /// The unit roundoff `2⁻⁵³`.
 const U: f64 = f64::EPSILON / 2.0;
-
-fn symmetric(m: f64) -> Interval {
-    Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
-}
 
 /// Adds the error of one correctly rounded primitive to the form of its exact result `z`:
 /// `|fl(z) − z| ≤ u·|z|` for normal results, and at most half the smallest subnormal below
@@ -306,14 +302,10 @@ fn parts(x: Interval) -> usize {
     (rel / CELL_SPREAD).ceil().clamp(1.0, MAX_PARTS as f64) as usize
 }
 
-/// Part `part` of `[lo, hi]` cut into `parts` (the last part ends at `hi`, so the parts cover
-/// the interval).
+/// Part `part` of `x` cut into `parts` ([`super::boxes::cut`]: the parts cover `x`).
 fn cut(x: Interval, part: usize, parts: usize) -> Option<Interval> {
-    let (lo, hi) = x.bounds();
-    let at = |k: usize| {
-        if k == parts { hi } else { (lo + (hi - lo) * (k as f64 / parts as f64)).clamp(lo, hi) }
-    };
-    Interval::new(at(part), at(part + 1)).ok()
+    let (lo, hi) = super::boxes::cut(x.lo(), x.hi(), part, parts);
+    Interval::new(lo, hi).ok()
 }
 
 /// One cell's forms and this frame's commands on them.

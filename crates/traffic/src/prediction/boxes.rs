@@ -39,3 +39,18 @@ pub(crate) struct ThetaBox {
 pub(crate) fn ftz(x: Interval) -> Interval {
     x.flush_tiny()
 }
+
+/// The interval `[−m, m]` (the whole line for a NaN or infinite `m`): a clip range.
+pub(crate) fn symmetric(m: f64) -> Interval {
+    Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
+}
+
+/// Part `part` of `[lo, hi]` cut into `parts` equal parts: adjacent parts share a bound bit for
+/// bit, the ends are exact (the last part ends at `hi`, so the parts cover the interval), and
+/// rounding is kept inside `[lo, hi]`.
+pub(crate) fn cut(lo: f64, hi: f64, part: usize, parts: usize) -> (f64, f64) {
+    let at = |k: usize| {
+        if k == parts { hi } else { (lo + (hi - lo) * (k as f64 / parts as f64)).max(lo).min(hi) }
+    };
+    (at(part), at(part + 1))
+}

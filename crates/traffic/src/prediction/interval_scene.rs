@@ -4,6 +4,8 @@
 //! `lpv`); frame and decision stepping, the collision test against the ego, and the interval
 //! roundabout a robust planner runs on.
 
+use super::boxes::cut;
+pub(super) use super::boxes::symmetric;
 use interval::Interval;
 
 use super::collision::{CollisionTest, possible_collision, worst_case_collision};
@@ -83,10 +85,6 @@ pub(super) fn point(x: f64) -> Interval {
     Interval::point(x).unwrap_or(Interval::ENTIRE)
 }
 
-pub(super) fn symmetric(m: f64) -> Interval {
-    Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
-}
-
 /// One interval predictor's frame over the scene: `act()` of the nominal scene, the interval
 /// update of every interval vehicle and the nominal `step(dt)` (the collision test follows in
 /// [`IntervalScene::step_frame`]). Each predictor's module implements it: the sound predictor
@@ -151,16 +149,6 @@ fn check_pairing(predictor: Predictor, collision: CollisionTest) -> Result<(), P
 
 /// The most scenes [`IntervalScene::split_parameter`] returns.
 pub const MAX_SPLIT_SCENES: usize = 4096;
-
-/// Part `part` of `[lo, hi]` cut into `parts` equal pieces: the same formula at both ends of a
-/// cut (adjacent parts share a bound bit for bit), the exact bounds at the ends, and rounding
-/// kept inside `[lo, hi]`.
-fn cut(lo: f64, hi: f64, part: usize, parts: usize) -> (f64, f64) {
-    let at = |k: usize| {
-        if k == parts { hi } else { (lo + (hi - lo) * (k as f64 / parts as f64)).max(lo).min(hi) }
-    };
-    (at(part), at(part + 1))
-}
 
 fn theta_box(b: &ParamBox) -> ThetaBox {
     let iv = |lo: f64, hi: f64| Interval::new(lo, hi).unwrap_or(Interval::ENTIRE);

@@ -18,9 +18,7 @@ use crate::lane::Lane;
 use crate::profile::{DriverParams, Profile};
 use crate::vehicle::{LENGTH, MAX_SPEED};
 
-fn symmetric(m: f64) -> Interval {
-    Interval::new(-m, m).unwrap_or(Interval::ENTIRE)
-}
+use super::boxes::symmetric;
 
 /// `(−1.5, 1.5)` rad: inside `(−π/2, π/2)`, where `sin` and `tan` are increasing.
 const MONOTONE: Interval = match Interval::new(-1.5, 1.5) {
