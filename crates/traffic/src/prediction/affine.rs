@@ -327,9 +327,14 @@ pub(crate) struct AffineCells {
 }
 
 impl AffineCells {
+    /// The number of cells for parameter box `theta`.
+    pub(crate) fn count(theta: &ThetaBox) -> usize {
+        parts(theta.b[0]) * parts(theta.b[1])
+    }
+
     /// Every cell holding the box (see [`AffineState::from_box`]).
     pub(crate) fn from_box(b: &SoundBox, theta: &ThetaBox) -> Option<Self> {
-        let n = parts(theta.b[0]) * parts(theta.b[1]);
+        let n = Self::count(theta);
         let cell = Cell { state: AffineState::from_box(b, theta)?, commands: None };
         let mut cells = Self { cells: vec![cell; n].into_boxed_slice(), theta: *theta };
         cells.refill(b).then_some(cells)
@@ -391,11 +396,28 @@ impl AffineCells {
         all
     }
 
-    /// Steps every cell with its commands and returns the next box `b` cut by the hull of
-    /// the cells' ranges (each cell then meets the cut box, see [`AffineState::meet`]). `None`
+    /// Joins `other`'s forms into these, cell by cell (each joined cell encloses both
+    /// cells' sets: the two families are read at the same noise values, see
+    /// [`Affine::hull`]); `false` if the two were made for different parameter boxes.
+    pub(crate) fn join(&mut self, other: &Self) -> bool {
+        if !self.is_for(&other.theta) || self.cells.len() != other.cells.len() {
+            return false;
+        }
+        for (c, o) in self.cells.iter_mut().zip(other.cells.iter()) {
+            let (a, b) = (&mut c.state, &o.state);
+            a.x = a.x.hull(&b.x);
+            a.y = a.y.hull(&b.y);
+            a.heading = a.heading.hull(&b.heading);
+            a.speed = a.speed.hull(&b.speed);
+            a.promote_errors();
+        }
+        true
+    }
+
+    /// Steps every cell with its commands and returns the hull of the cells' ranges. `None`
     /// when some cell has no commands or its step fails: the cells must then restart from
     /// the box.
-    pub(crate) fn step(&mut self, b: &SoundBox, dt: f64, profile: Profile) -> Option<SoundBox> {
+    pub(crate) fn advance(&mut self, dt: f64, profile: Profile) -> Option<SoundBox> {
         let mut hull: Option<SoundBox> = None;
         for c in self.cells.iter_mut() {
             let next = c.state.step(&c.commands.take()?, dt, profile)?;
@@ -408,18 +430,37 @@ impl AffineCells {
             }));
             c.state = next;
         }
-        let h = hull?;
-        let cut = SoundBox {
-            x: b.x.intersect(h.x)?,
-            y: b.y.intersect(h.y)?,
-            heading: b.heading.intersect(h.heading)?,
-            speed: b.speed.intersect(h.speed)?,
-        };
-        for c in self.cells.iter_mut() {
-            c.state.meet(&cut)?;
-        }
-        Some(cut)
+        hull
     }
+
+    /// The hull of the cells' x and y ranges.
+    pub(crate) fn position_range(&self) -> [Interval; 2] {
+        let mut out: Option<[Interval; 2]> = None;
+        for c in self.cells.iter() {
+            let r = [c.state.x.range(), c.state.y.range()];
+            out = Some(out.map_or(r, |o| [o[0].hull(r[0]), o[1].hull(r[1])]));
+        }
+        out.unwrap_or([Interval::ENTIRE; 2])
+    }
+
+    /// Every cell meets box `b` (see [`AffineState::meet`]); `None` if some cell's range is
+    /// disjoint from it.
+    pub(crate) fn meet(&mut self, b: &SoundBox) -> Option<()> {
+        for c in self.cells.iter_mut() {
+            c.state.meet(b)?;
+        }
+        Some(())
+    }
+}
+
+/// `b` cut by `h` (`None` if they are disjoint).
+pub(crate) fn cut_box(b: &SoundBox, h: &SoundBox) -> Option<SoundBox> {
+    Some(SoundBox {
+        x: b.x.intersect(h.x)?,
+        y: b.y.intersect(h.y)?,
+        heading: b.heading.intersect(h.heading)?,
+        speed: b.speed.intersect(h.speed)?,
+    })
 }
 
 /// Encloses the point code's `wrap_to_pi(a)` for every `a` of the form. The point code

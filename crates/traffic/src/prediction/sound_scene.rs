@@ -5,7 +5,7 @@
 
 use interval::Interval;
 
-use super::affine::AffineCells;
+use super::affine::{self, AffineCells};
 use super::collision::rectangles_may_touch;
 use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
 use super::geometry;
@@ -57,11 +57,11 @@ pub(super) struct SoundVehicle {
     crash_step: bool,
     /// 2018: the lowest speed a crash within this frame may give after the step.
     crash_floor: Option<Interval>,
-    /// The θ-keeping forms of the state (see `affine`), when they hold for the current
-    /// parameter box; `None` restarts them from the box.
-    affine: Option<AffineCells>,
-    /// Whether the forms hold for the vehicle's states (else they restart from the box before
-    /// their next use; their storage is kept).
+    /// The θ-keeping forms of the state (see `affine`), one branch per target lane (see
+    /// [`Branch`]), when they hold for the current parameter box.
+    branches: Vec<Branch>,
+    /// Whether the branches hold for the vehicle's states (else they restart from the box
+    /// before their next use; the storage of the first is kept).
     affine_live: bool,
     /// Whether this frame's commands on the forms are set (the frame is regular).
     affine_ready: bool,
@@ -87,14 +87,217 @@ impl SoundVehicle {
             speed_floor: None,
             crash_step: false,
             crash_floor: None,
-            affine: None,
+            branches: Vec::new(),
             affine_live: false,
             affine_ready: false,
         }
     }
 }
 
+/// One branch of a vehicle's θ-keeping forms: cells enclosing the states of the trajectories
+/// whose targets (with route offsets) are in `modes` and whose lane-change timers are in
+/// `timer`. Every trajectory the vehicle's box encloses is in some branch, so the hull of the
+/// branches' ranges encloses its states.
+///
+/// Each frame every branch takes the discrete decisions of its own trajectories
+/// ([`IntervalScene::decide`] on its modes and timers: sound for any subset of the vehicle's
+/// trajectories), and splits into one branch per possible target; branches reaching the same
+/// target are joined cell by cell. A branch then steers towards one lane, so the forms keep
+/// the dependence on θ where a hull of the steering towards two lanes (a possible lane change,
+/// a possible switch to the next lane) would forget it.
+#[derive(Clone, Debug)]
+struct Branch {
+    modes: Modes,
+    timer: Timers,
+    cells: AffineCells,
+}
+
+/// At most this many branches per vehicle, and at most [`MAX_BRANCH_CELLS`] cells in all (the
+/// cost of a frame is linear in the cells): beyond, successors are joined (see [`successors`]).
+const MAX_BRANCHES: usize = 8;
+/// At most this many cells over a vehicle's branches.
+const MAX_BRANCH_CELLS: usize = 32;
+
+/// A branch's successor in one frame: its modes and timers, the branches it comes from (a bit
+/// mask over [`MAX_BRANCHES`]), and the hull of their position ranges.
+#[derive(Clone, Copy, Debug)]
+struct Successor {
+    modes: Modes,
+    timer: Timers,
+    parents: u8,
+    reach: [Interval; 2],
+}
+
+impl Successor {
+    fn absorb(&mut self, o: &Self) {
+        self.modes.union(&o.modes);
+        self.timer.union(&o.timer);
+        self.parents |= o.parents;
+        self.reach = [self.reach[0].hull(o.reach[0]), self.reach[1].hull(o.reach[1])];
+    }
+}
+
+/// Successors considered before joining: each branch's own per target.
+const SUCCESSORS: usize = MAX_BRANCHES * decide::SET_CAPACITY;
+
+/// The successors of a vehicle's branches this frame (see [`Branch`]) from each branch's
+/// decisions and position range, in the branches' order, or `None` when some branch's
+/// decisions are not complete (the forms then restart from the box). Each branch has one
+/// successor per target; while there are more than `cap` (at most [`MAX_BRANCHES`]), the two
+/// with the same
+/// target whose ranges are closest are joined (the join of two distant groups, say the two
+/// lanes of a road reaching the same exit, would forget both), and when no two share a target,
+/// all are joined into one.
+fn successors(
+    parents: &mut dyn Iterator<Item = (Decided, [Interval; 2])>,
+    cap: usize,
+) -> Option<([Successor; MAX_BRANCHES], usize)> {
+    let cap = cap.clamp(1, MAX_BRANCHES);
+    let none = Successor {
+        modes: Modes::one(LaneIndex::default(), 0),
+        timer: Timers::one(0.0),
+        parents: 0,
+        reach: [Interval::ZERO; 2],
+    };
+    let mut all = [none; SUCCESSORS];
+    let mut n = 0;
+    for (p, (d, reach)) in parents.enumerate() {
+        if !d.modes.complete || p >= MAX_BRANCHES {
+            return None;
+        }
+        for &(c, offset) in d.modes.iter() {
+            // (At most SET_CAPACITY modes per branch.)
+            let parents = 1 << p;
+            all[n] = Successor { modes: Modes::one(c, offset), timer: d.timer, parents, reach };
+            n += 1;
+        }
+    }
+    if n == 0 {
+        return None;
+    }
+    let same = |a: &Successor, b: &Successor| a.modes.iter().eq(b.modes.iter());
+    let spread = |a: &Successor, b: &Successor| {
+        let w = |k: usize| a.reach[k].hull(b.reach[k]).width();
+        w(0) + w(1)
+    };
+    while n > cap {
+        let mut best: Option<(usize, usize, f64)> = None;
+        for a in 0..n {
+            for b in a + 1..n {
+                let w = spread(&all[a], &all[b]);
+                if same(&all[a], &all[b]) && best.is_none_or(|x| w < x.2) {
+                    best = Some((a, b, w));
+                }
+            }
+        }
+        match best {
+            Some((a, b, _)) => {
+                let o = all[b];
+                all[a].absorb(&o);
+                all[b] = all[n - 1];
+                n -= 1;
+            }
+            None => {
+                for k in 1..n {
+                    let o = all[k];
+                    all[0].absorb(&o);
+                }
+                n = 1;
+            }
+        }
+    }
+    if !all[..n].iter().all(|s| s.modes.complete) {
+        return None;
+    }
+    let mut out = [none; MAX_BRANCHES];
+    out[..n].copy_from_slice(&all[..n]);
+    Some((out, n))
+}
+
+/// Replaces `branches` by their successors `succ` (see [`successors`]; when `fresh`, one
+/// parent restarted from box `me` for parameter box `theta`), each successor's cells the join
+/// of its parents', and sets each one's commands with `decide` (its modes, its cells). `false`
+/// when the forms cannot be used this frame (a box is unbounded, the cells do not match, some
+/// cell has no commands).
+fn split_branches(
+    branches: &mut Vec<Branch>,
+    fresh: bool,
+    succ: &[Successor],
+    (me, theta): (&SoundBox, &sound::ThetaBox),
+    mut decide: impl FnMut(&Modes, &mut AffineCells) -> bool,
+) -> bool {
+    if fresh {
+        // One parent from the box, reusing the first branch's storage.
+        branches.truncate(1);
+        match branches.first_mut() {
+            Some(b) => {
+                if !b.cells.restart(me, theta) {
+                    branches.clear();
+                    return false;
+                }
+            }
+            None => {
+                let Some(cells) = AffineCells::from_box(me, theta) else { return false };
+                branches.push(Branch { modes: succ[0].modes, timer: succ[0].timer, cells });
+            }
+        }
+    }
+    let mut old: Vec<Option<Branch>> = std::mem::take(branches).into_iter().map(Some).collect();
+    let mut ok = true;
+    for (k, s) in succ.iter().enumerate() {
+        let first = s.parents.trailing_zeros() as usize;
+        // A parent with this one successor gives its storage, the others a copy.
+        let sole = s.parents.count_ones() == 1
+            && succ.iter().enumerate().all(|(j, t)| j == k || t.parents & s.parents == 0);
+        let cells = if sole {
+            old.get_mut(first).and_then(Option::take).map(|b| b.cells)
+        } else {
+            old.get(first).and_then(Option::as_ref).map(|b| b.cells.clone())
+        };
+        let Some(mut cells) = cells else { return false };
+        for p in first + 1..MAX_BRANCHES {
+            if s.parents & (1 << p) != 0 {
+                match old.get(p).and_then(Option::as_ref) {
+                    Some(o) => ok &= cells.join(&o.cells),
+                    None => return false,
+                }
+            }
+        }
+        ok &= decide(&s.modes, &mut cells);
+        branches.push(Branch { modes: s.modes, timer: s.timer, cells });
+    }
+    ok
+}
+
+/// Steps every branch (see [`AffineCells::advance`]) and returns `b` cut by the hull of their
+/// ranges, each branch then meeting the cut box and its timers one frame on; `None` when some
+/// branch cannot be stepped (the forms then restart from the box).
+fn step_branches(
+    branches: &mut [Branch],
+    b: &SoundBox,
+    dt: f64,
+    profile: Profile,
+) -> Option<SoundBox> {
+    let mut hull: Option<SoundBox> = None;
+    for br in branches.iter_mut() {
+        let r = br.cells.advance(dt, profile)?;
+        hull = Some(hull.map_or(r, |h| SoundBox {
+            x: h.x.hull(r.x),
+            y: h.y.hull(r.y),
+            heading: h.heading.hull(r.heading),
+            speed: h.speed.hull(r.speed),
+        }));
+    }
+    let cut = affine::cut_box(b, &hull?)?;
+    for br in branches.iter_mut() {
+        br.cells.meet(&cut)?;
+        br.timer.advance(dt);
+    }
+    Some(cut)
+}
+
 /// What [`IntervalScene::decide`] returns.
+#[derive(Clone, Copy)]
 struct Decided {
     modes: Modes,
     timer: Timers,
@@ -255,18 +458,36 @@ impl IntervalScene {
             let me = sound_box(&t.bounds);
             let theta = t.theta_box;
             let lanes = ts.lanes;
-            let d = self.decide(k, &me, agents, &net, &memo);
+            let d = self.decide(k, &me, (&ts.modes, &ts.timer), agents, &net, &memo);
+            // The θ-keeping forms apply to a regular frame: known targets, no possible crash.
+            let regular = d.modes.complete && !ts.maybe_crashed;
+            // Only for the vehicles the scene reports (a refined piece's scene watches one):
+            // the others' boxes stay sound without them, and a refined state holds many scenes.
+            let affine_on = regular && self.watches(i);
+            // The forms' branches' successors this frame; branches that do not hold restart
+            // from the box, as one branch with the vehicle's modes and timers (decisions `d`).
+            let live =
+                ts.affine_live && ts.branches.first().is_some_and(|b| b.cells.is_for(&theta));
+            let cap = MAX_BRANCH_CELLS / AffineCells::count(&theta);
+            let plan = if !affine_on {
+                None
+            } else if live {
+                successors(
+                    &mut ts.branches.iter().map(|b| {
+                        let d = self.decide(k, &me, (&b.modes, &b.timer), agents, &net, &memo);
+                        (d, b.cells.position_range())
+                    }),
+                    cap,
+                )
+            } else {
+                successors(&mut std::iter::once((d, [me.x, me.y])), cap)
+            };
             self.draws_spread |= d.draw_spread;
             let targets = d.modes.lanes();
             agents[i].targets = targets;
             let view = View { net: &net, profile, agents, memo: &memo };
             let at = |lane: LaneIndex| view.local(&agents[i], lane);
             let full_acc = symmetric(v.params.acc_max);
-            // The θ-keeping forms apply to a regular frame: known targets, no possible crash.
-            let regular = d.modes.complete && !ts.maybe_crashed;
-            // Only for the vehicles the scene reports (a refined piece's scene watches one):
-            // the others' boxes stay sound without them, and a refined state holds many scenes.
-            let affine_on = regular && self.watches(i);
             // The law's front terms alone (θ_a0 = 0), for the forms' acceleration.
             let theta_front =
                 sound::ThetaBox { a: [Interval::ZERO, theta.a[1], theta.a[2]], ..theta };
@@ -323,13 +544,6 @@ impl IntervalScene {
                 }
             }
             let acceleration = sound::clip_acceleration(acc.unwrap_or(full_acc), &v.params);
-            // The forms' targets (the box predictor's, complete in a regular frame).
-            let mut target_lanes = [v.target_lane; decide::SET_CAPACITY];
-            let mut n_targets = 0;
-            for (slot, &(c, _)) in target_lanes.iter_mut().zip(d.modes.iter()) {
-                *slot = c;
-                n_targets += 1;
-            }
             let front = front.filter(|_| front_ok);
             // The steering towards each possible target, and each one's monotone heading bound.
             let clip = symmetric(profile.control().max_steering);
@@ -389,28 +603,28 @@ impl IntervalScene {
             ts.heading = heading;
             ts.heading_monotone = monotone;
             ts.affine_ready = false;
-            if let Some(front) = front {
-                // The forms restart from the box unless they hold for this parameter box
-                // (reusing their cells' storage).
-                match ts.affine.as_mut() {
-                    Some(a) if a.is_for(&theta) && ts.affine_live => {}
-                    Some(a) => {
-                        if !a.restart(&me, &theta) {
-                            ts.affine = None;
-                        }
-                    }
-                    None => ts.affine = AffineCells::from_box(&me, &theta),
-                }
-                ts.affine_live = ts.affine.is_some();
-                if let Some(a) = ts.affine.as_mut() {
+            match (front, plan) {
+                (Some(front), Some((succ, n))) => {
                     let v = &self.nominal.vehicles()[i];
-                    let mut lanes = [net.lane(v.target_lane); decide::SET_CAPACITY];
-                    for (slot, &c) in lanes.iter_mut().zip(&target_lanes[..n_targets]) {
-                        *slot = net.lane(c);
-                    }
                     let (speed, acc_max) = (v.target_speed, v.params.acc_max);
-                    ts.affine_ready = a.decide(&lanes[..n_targets], speed, front, acc_max, profile);
+                    ts.affine_ready = split_branches(
+                        &mut ts.branches,
+                        !live,
+                        &succ[..n],
+                        (&me, &theta),
+                        |modes, cells| {
+                            let mut lanes = [net.lane(v.target_lane); decide::SET_CAPACITY];
+                            let mut n = 0;
+                            for (slot, &(c, _)) in lanes.iter_mut().zip(modes.iter()) {
+                                *slot = net.lane(c);
+                                n += 1;
+                            }
+                            cells.decide(&lanes[..n], speed, front, acc_max, profile)
+                        },
+                    );
+                    ts.affine_live = ts.affine_ready;
                 }
+                _ => ts.affine_live = false,
             }
             tr.decision = FrameDecision { lanes, targets, maybe_crashed };
         }
@@ -468,10 +682,12 @@ impl IntervalScene {
                 ts.affine_ready = false;
             }
             // The θ-keeping forms, one step on, cut the box (both enclose the next states);
-            // a frame they do not cover (a possible crash within it, a pending impact, several
-            // targets) restarts them from the box at the next one.
+            // a frame they do not cover (a possible crash within it, a pending impact, an
+            // unknown target) restarts them from the box at the next one.
             let ready = std::mem::take(&mut ts.affine_ready) && !ts.maybe_crashed;
-            match ts.affine.as_mut().filter(|_| ready).and_then(|a| a.step(&b, dt, profile)) {
+            let stepped =
+                if ready { step_branches(&mut ts.branches, &b, dt, profile) } else { None };
+            match stepped {
                 Some(cut) => b = cut,
                 // (The storage is kept for the restart.)
                 None => ts.affine_live = false,
@@ -487,11 +703,14 @@ impl IntervalScene {
     }
 
     /// The discrete decisions of tracked vehicle `k` this frame (`follow_road`, then the lane
-    /// change policy), as sets.
+    /// change policy), as sets, for the trajectories whose state is in `me` and whose targets
+    /// and timers before the frame are in `prev` (the vehicle's, or a subset of them: one
+    /// branch of its forms).
     fn decide(
         &self,
         k: usize,
         me: &SoundBox,
+        prev: (&Modes, &Timers),
         agents: &[Agent],
         net: &crate::network::RoadNetwork,
         memo: &std::cell::RefCell<decide::Memo>,
@@ -508,10 +727,11 @@ impl IntervalScene {
         let view = View { net, profile, agents, memo };
         // follow_road: trajectories past the switching point of their target take the next
         // lane (every branch the box and a draw allow), the others keep it.
-        let mut modes = ts.modes.empty_like();
+        let (prev_modes, prev_timer) = prev;
+        let mut modes = prev_modes.empty_like();
         // Whether some (every) trajectory draws from the random stream in `next_lane`.
-        let (mut may_draw, mut sure_draw) = (!ts.modes.complete, ts.modes.complete);
-        for &(c, offset) in ts.modes.iter() {
+        let (mut may_draw, mut sure_draw) = (!prev_modes.complete, prev_modes.complete);
+        for &(c, offset) in prev_modes.iter() {
             let s = view.local(&agents[i], c).0;
             let switch = net.lane(c).length() - VEHICLE_LENGTH / 2.0;
             let mut drew = false;
@@ -526,7 +746,7 @@ impl IntervalScene {
                 modes.insert(c, offset);
             }
         }
-        let mut timer = ts.timer;
+        let mut timer = *prev_timer;
         if v.enable_lane_change {
             if ts.lanes.is_complete() && modes.complete {
                 let after_road = modes;
@@ -581,8 +801,8 @@ impl IntervalScene {
         }
         if ts.maybe_crashed {
             // A crashed vehicle skips its decisions.
-            modes.union(&ts.modes);
-            timer.union(&ts.timer);
+            modes.union(prev_modes);
+            timer.union(prev_timer);
             sure_draw = false;
         }
         Decided { modes, timer, draw_spread: may_draw && !sure_draw }
@@ -695,5 +915,105 @@ impl IntervalScene {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn iv(lo: f64, hi: f64) -> Interval {
+        Interval::new(lo, hi).expect("valid")
+    }
+
+    fn lane(road: u16, id: u16) -> LaneIndex {
+        LaneIndex { road, id }
+    }
+
+    fn decided(modes: &[(LaneIndex, u8)], t: f64) -> Decided {
+        let mut m = Modes::one(modes[0].0, modes[0].1);
+        for &(l, o) in &modes[1..] {
+            m.insert(l, o);
+        }
+        Decided { modes: m, timer: Timers::one(t), draw_spread: false }
+    }
+
+    fn target(s: &Successor) -> (LaneIndex, u8) {
+        let mut it = s.modes.iter();
+        let first = *it.next().expect("a mode");
+        assert!(it.next().is_none(), "one target per successor");
+        first
+    }
+
+    /// Each branch gets one successor per target, each with its own parent; a parent with an
+    /// incomplete decision stops the forms.
+    #[test]
+    fn every_branch_splits_per_target() {
+        let (a, b, c) = (lane(0, 1), lane(0, 0), lane(14, 0));
+        let far = [iv(0.0, 1.0), iv(0.0, 1.0)];
+        let near = [iv(4.0, 5.0), iv(0.0, 1.0)];
+        let parents = [(decided(&[(a, 2), (b, 2)], 1.0), far), (decided(&[(b, 2)], 0.0), near)];
+        let (out, n) = successors(&mut parents.into_iter(), MAX_BRANCHES).expect("complete");
+        assert_eq!(n, 3);
+        let got: Vec<_> = out[..n].iter().map(|s| (target(s), s.parents)).collect();
+        assert_eq!(got, [((a, 2), 0b01), ((b, 2), 0b01), ((b, 2), 0b10)]);
+        let mut incomplete = decided(&[(c, 3)], 0.0);
+        incomplete.modes.complete = false;
+        assert!(successors(&mut [(incomplete, far)].into_iter(), MAX_BRANCHES).is_none());
+    }
+
+    /// Beyond the cap, the closest two successors with the same target are joined (their
+    /// parents and timers with them); with no shared target, everything is one successor.
+    #[test]
+    fn successors_beyond_the_cap_join_the_closest_with_the_same_target() {
+        let (a, b, c) = (lane(0, 1), lane(0, 0), lane(14, 0));
+        let at = |x: f64| [iv(x, x + 1.0), iv(0.0, 1.0)];
+        let parents = [
+            (decided(&[(a, 2), (c, 3)], 1.0), at(0.0)),
+            (decided(&[(b, 2), (c, 3)], 2.0), at(4.0)),
+            (decided(&[(c, 3)], 3.0), at(4.5)),
+        ];
+        let (out, n) = successors(&mut parents.into_iter(), 4).expect("complete");
+        assert_eq!(n, 4);
+        let joined: Vec<_> = out[..n].iter().filter(|s| target(s) == (c, 3)).collect();
+        assert_eq!(joined.len(), 2);
+        // Parents 1 and 2 (ranges 4–5 and 4.5–5.5) are the closest pair reaching c.
+        assert!(joined.iter().any(|s| s.parents == 0b110));
+        assert!(joined.iter().any(|s| s.parents == 0b001));
+        let j = joined.iter().find(|s| s.parents == 0b110).expect("joined");
+        assert!(j.timer.may_exceed(2.5) && !j.timer.may_exceed(3.0));
+        assert_eq!(j.reach[0].bounds(), (4.0, 5.5));
+        let distinct = [(decided(&[(a, 2), (b, 2), (c, 3)], 0.0), at(0.0))];
+        let (out, n) = successors(&mut distinct.into_iter(), 2).expect("complete");
+        assert_eq!(n, 1);
+        assert_eq!(out[0].modes.iter().count(), 3);
+    }
+
+    /// The join of two branches' cells encloses both: every cell's range holds the ranges of
+    /// the two cells it joins.
+    #[test]
+    fn joined_cells_enclose_both_branches() {
+        let theta = sound::ThetaBox {
+            a: [iv(0.15, 0.45), iv(0.07, 0.21), iv(0.4, 1.2)],
+            b: [iv(2.5, 7.5), iv(5.0, 15.0)],
+        };
+        let one = SoundBox {
+            x: iv(1.0, 1.2),
+            y: iv(2.0, 2.1),
+            heading: iv(0.3, 0.31),
+            speed: iv(8.0, 8.2),
+        };
+        let two = SoundBox { x: iv(4.0, 4.5), heading: iv(0.2, 0.25), ..one };
+        let a = AffineCells::from_box(&one, &theta).expect("bounded");
+        let b = AffineCells::from_box(&two, &theta).expect("bounded");
+        let mut j = a.clone();
+        assert!(j.join(&b));
+        let [jx, jy] = j.position_range();
+        for r in [a.position_range(), b.position_range()] {
+            assert!(jx.contains_interval(r[0]) && jy.contains_interval(r[1]), "{r:?} {jx:?}");
+        }
+        let other = sound::ThetaBox { b: [iv(2.5, 7.0), iv(5.0, 15.0)], ..theta };
+        let c = AffineCells::from_box(&one, &other).expect("bounded");
+        assert!(!j.join(&c), "cells of another parameter box");
     }
 }

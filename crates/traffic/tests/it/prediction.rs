@@ -742,12 +742,12 @@ const REFINE_DEPTH: usize = 3;
 
 /// The mean x widths of the sound boxes at 1, 2 and 3 s that `sampled_hull_against_the_boxes`
 /// accepts, m: [2018, 1.12.1].
-const WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.4, 8.3, 28.0], [0.1, 0.18, 2.9]];
+const WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.4, 7.8, 26.6], [0.1, 0.17, 0.43]];
 
 /// The same for the hull of the refined pieces (measured + 25 %). Not bounded by the box's
 /// widths: a piece's scene carries the θ-keeping forms only for the vehicle it watches, so the
 /// other vehicles it sees are wider there than in the unrefined scene.
-const REFINED_CEILINGS: [[f64; 3]; 2] = [[1.4, 11.4, 43.8], [0.1, 0.18, 10.1]];
+const REFINED_CEILINGS: [[f64; 3]; 2] = [[1.4, 11.2, 43.6], [0.1, 0.17, 8.3]];
 
 /// Per frame (3 decisions, idle ego), per tracked vehicle: the hull of the vehicle's boxes over
 /// the pieces of a uniform refinement in which every vehicle's box is cut into `2^depth` parts,
