@@ -146,7 +146,7 @@ use crate::vehicle::Vehicle;
 /// the first-order dependence on θ is kept; on cells, the bilinear `θ_b·state` terms the forms
 /// bound as errors stay below what the loop damps. Each frame whose discrete decisions the box
 /// predictor found regular (a complete set of targets, no possible crash) mirrors the point
-/// code's steering law towards every possible target (hulled), the acceleration law (its
+/// code's steering law, the acceleration law (its
 /// front terms taken from the box predictor's sets, as an interval), and the kinematics, on
 /// the forms, each operation widened by the point code's own rounding (a correctly rounded
 /// primitive, or libm within [`interval::LIBM_ULPS`] ulps); nonlinear functions use the
@@ -155,6 +155,14 @@ use crate::vehicle::Vehicle;
 /// cell's forms (a component restarts from the box where the box is much narrower). Other
 /// frames restart the forms from the box. Both are enclosures of the same states, so the cut
 /// is one: the forms can only tighten.
+///
+/// The cells come in *branches*, one per target lane (with its route offset): each branch
+/// encloses the trajectories that follow that target, with their lane-change timers, and
+/// steers towards it alone. Each frame every branch takes its own trajectories' discrete
+/// decisions (the box predictor's, from the branch's targets and timers) and splits into one
+/// branch per possible target; branches past the cap (8, and 32 cells per vehicle) are joined
+/// cell by cell, the closest two with the same target first, all into one (steering towards
+/// the hull of its targets) when none share one.
 ///
 /// The possible crashes between the other vehicles once their boxes can touch widen both
 /// boxes (1.12.1 pushes a crashed pair apart by an impact, bounded as in the list below), and
