@@ -6,8 +6,10 @@
 //! its box every frame (the wrapping effect), so the box grows where every trajectory
 //! converges. Affine forms keep both: linear operations act exactly on the symbols, and the
 //! loop's bilinear terms `θ·state` keep their first-order dependence on θ. Each frame the step
-//! below is evaluated on the forms, for the vehicles whose frame is *regular*: one target lane,
-//! no possible crash, a speed box above `not_zero`'s threshold (and below 1.12.1's saturation),
+//! below is evaluated on the forms, for the vehicles whose frame is *regular*: known target
+//! lanes, no possible crash in 2018 (1.12.1 carries crashed trajectories in branches of their
+//! own, with [`AffineState::crashed_commands`]), a speed box above `not_zero`'s threshold (and
+//! below 1.12.1's saturation),
 //! a heading difference to the lane inside one period of `wrap_to_pi`. The ranges of the
 //! resulting forms are intersected with the box of the box predictor, and the forms with the box
 //! (a component whose box is narrower restarts from it). Elsewhere the forms restart from the
@@ -256,6 +258,16 @@ impl AffineState {
         Some(AffineCommands { steering, acceleration })
     }
 
+    /// The commands of a crashed vehicle (`clip_actions`: steering 0, acceleration `−v`; the
+    /// point code's speed cap does not act below [`MAX_SPEED`], which is checked).
+    pub(crate) fn crashed_commands(&self, profile: Profile) -> Option<AffineCommands> {
+        let vr = self.speed.range();
+        if vr.hi() > MAX_SPEED || vr.lo() < -MAX_SPEED || (profile == Profile::V2018) {
+            return None;
+        }
+        Some(AffineCommands { steering: Form::constant(0.0).ok()?, acceleration: self.speed.neg() })
+    }
+
     /// One Euler step of the profile's kinematics with the commands (the point code's
     /// `integrate` for a vehicle that is not crashed and, in 1.12.1, below the speed
     /// saturation, which [`AffineState::commands`] checked). The result's components keep their
@@ -414,23 +426,57 @@ impl AffineCells {
         true
     }
 
-    /// Steps every cell with its commands and returns the hull of the cells' ranges. `None`
-    /// when some cell has no commands or its step fails: the cells must then restart from
-    /// the box.
-    pub(crate) fn advance(&mut self, dt: f64, profile: Profile) -> Option<SoundBox> {
-        let mut hull: Option<SoundBox> = None;
+    /// Sets each cell's commands to a crashed vehicle's ([`AffineState::crashed_commands`]);
+    /// `false` if some cell has none.
+    pub(crate) fn decide_crashed(&mut self, profile: Profile) -> bool {
+        let mut all = true;
         for c in self.cells.iter_mut() {
-            let next = c.state.step(&c.commands.take()?, dt, profile)?;
-            let r = next.bounds();
+            c.commands = c.state.crashed_commands(profile);
+            all &= c.commands.is_some();
+        }
+        all
+    }
+
+    /// Steps every cell with its commands. `None` when some cell has no commands or its step
+    /// fails: the cells must then restart from the box.
+    pub(crate) fn advance(&mut self, dt: f64, profile: Profile) -> Option<()> {
+        for c in self.cells.iter_mut() {
+            c.state = c.state.step(&c.commands.take()?, dt, profile)?;
+        }
+        Some(())
+    }
+
+    /// The hull of the cells' ranges.
+    pub(crate) fn bounds(&self) -> SoundBox {
+        let mut hull: Option<SoundBox> = None;
+        for c in self.cells.iter() {
+            let r = c.state.bounds();
             hull = Some(hull.map_or(r, |h| SoundBox {
                 x: h.x.hull(r.x),
                 y: h.y.hull(r.y),
                 heading: h.heading.hull(r.heading),
                 speed: h.speed.hull(r.speed),
             }));
-            c.state = next;
         }
-        hull
+        hull.unwrap_or(SoundBox {
+            x: Interval::ENTIRE,
+            y: Interval::ENTIRE,
+            heading: Interval::ENTIRE,
+            speed: Interval::ENTIRE,
+        })
+    }
+
+    /// Widens every cell's x and y by `m` (a displacement of at most `m` per component);
+    /// `None` if `m` is not a finite non-negative number.
+    pub(crate) fn widen_position(&mut self, m: f64) -> Option<()> {
+        if !(m.is_finite() && m >= 0.0) {
+            return None;
+        }
+        for c in self.cells.iter_mut() {
+            c.state.x = c.state.x.widen(m);
+            c.state.y = c.state.y.widen(m);
+        }
+        Some(())
     }
 
     /// The hull of the cells' x and y ranges.

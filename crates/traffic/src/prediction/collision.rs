@@ -116,8 +116,8 @@ pub fn possible_collision(ego: &Vehicle, bounds: &StateBounds, profile: Profile,
 /// projected half-extent `l/2·|u·n| + w/2·|w·n|` and `disp = (v_a − v_b)·dt` (evaluated over
 /// the heading and speed intervals; 1e-9 m of slack for the point code's rounding). The
 /// impact is half the smallest overlap on those axes (on each axis at most the longer of the
-/// two projections, `2·e_a(n) + |disp·n|` or `2·e_b(n)`), and at most half of
-/// `diagonal + |disp|`.
+/// two projections, `2·e_a(n) + |disp·n|` or `2·e_b(n)`, and at most `e_a(n) + e_b(n) +
+/// |disp·n| − |Δc·n|`), and at most half of `diagonal + |disp|`.
 pub(crate) fn rectangles_may_touch(a: &SoundBox, b: &SoundBox, scale: f64, dt: f64) -> Option<f64> {
     let (length, width) = (scale * LENGTH, scale * WIDTH);
     let diagonal = (length * length + width * width).sqrt() * (1.0 + ROUND_PAD);
@@ -144,10 +144,12 @@ pub(crate) fn rectangles_may_touch(a: &SoundBox, b: &SoundBox, scale: f64, dt: f
         if proj.mig() > room.hi() + SOUND_PAD {
             return None;
         }
-        // The overlap of two overlapping intervals is at most the longer one: the swept
-        // projection of a (2·e_a + |disp·n|) or that of b (2·e_b).
+        // The overlap of two overlapping intervals is at most the longer one (the swept
+        // projection of a, 2·e_a + |disp·n|, or that of b, 2·e_b), and at most the sum of
+        // their half-extents less the distance of their centres (`room − |Δc·n|`).
         let longer = (ea * 2.0 + disp.abs()).hi().max((eb * 2.0).hi());
-        overlap = overlap.min(longer);
+        let closer = (room - proj.abs()).hi();
+        overlap = overlap.min(longer).min(closer.max(0.0));
     }
     // The impact is half the smallest overlap over the axes, along a unit axis.
     Some(0.5 * overlap * (1.0 + SOUND_PAD) + SOUND_PAD)
@@ -207,6 +209,43 @@ mod tests {
             }
             // The reference test looks at the projection of the ego on the box only.
             let _ = worst_case_collision(&vehicle(ex, ey, eh, ev), &bounds, oh, Profile::V1_12);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 4000, ..ProptestConfig::default() })]
+
+        /// Whenever two states of two boxes make 1.12.1's `handle_collisions` give an impact,
+        /// the boxes may touch and each component of either impact is within the bound
+        /// `rectangles_may_touch` returns (near-parallel and crossing pairs, tight and wide
+        /// boxes).
+        #[test]
+        fn impacts_are_within_the_bound(
+            ax in -1.0..1.0f64, ay in -1.0..1.0f64, ah in -3.2..3.2f64, av in 0.0..20.0f64,
+            bx in -6.0..6.0f64, by in -3.0..3.0f64, parallel in proptest::bool::ANY,
+            turn in -3.2..3.2f64, bv in 0.0..20.0f64,
+            w in proptest::array::uniform4(0.0..2.0f64), hw in 0.0..0.3f64, vw in 0.0..3.0f64,
+            u in proptest::array::uniform8(0.0..1.0f64),
+        ) {
+            let dt = 1.0 / 15.0;
+            let bh = if parallel { ah + turn * 0.05 } else { ah + turn };
+            let iv = |lo: f64, width: f64| Interval::new(lo, lo + width).expect("valid");
+            let boxes = [
+                SoundBox { x: iv(ax, w[0]), y: iv(ay, w[1]), heading: iv(ah, hw), speed: iv(av, vw) },
+                SoundBox { x: iv(bx, w[2]), y: iv(by, w[3]), heading: iv(bh, hw), speed: iv(bv, vw) },
+            ];
+            let at = |b: &SoundBox, k: usize| {
+                let p = |x: Interval, t: f64| x.lo() + t * x.width();
+                vehicle(p(b.x, u[k]), p(b.y, u[k + 1]), p(b.heading, u[k + 2]), p(b.speed, u[k + 3]))
+            };
+            let (mut a, mut b) = (at(&boxes[0], 0), at(&boxes[1], 4));
+            crate::scene::handle_collision_sat(&mut a, &mut b, dt);
+            for d in [a.impact, b.impact].into_iter().flatten() {
+                let m = rectangles_may_touch(&boxes[0], &boxes[1], 1.0, dt);
+                prop_assert!(m.is_some(), "an impact {d:?} but no possible touch");
+                let m = m.unwrap_or(0.0);
+                prop_assert!(d.x.abs() <= m && d.y.abs() <= m, "impact {d:?} above {m}");
+            }
         }
     }
 

@@ -145,7 +145,7 @@ use crate::vehicle::Vehicle;
 /// Linear operations act on the symbols exactly, so the loop's rotation no longer wraps, and
 /// the first-order dependence on θ is kept; on cells, the bilinear `θ_b·state` terms the forms
 /// bound as errors stay below what the loop damps. Each frame whose discrete decisions the box
-/// predictor found regular (a complete set of targets, no possible crash) mirrors the point
+/// predictor found regular (a complete set of targets; in 2018, no possible crash) mirrors the point
 /// code's steering law, the acceleration law (its
 /// front terms taken from the box predictor's sets, as an interval), and the kinematics, on
 /// the forms, each operation widened by the point code's own rounding (a correctly rounded
@@ -165,8 +165,13 @@ use crate::vehicle::Vehicle;
 /// the hull of its targets) when none share one.
 ///
 /// The possible crashes between the other vehicles once their boxes can touch widen both
-/// boxes (1.12.1 pushes a crashed pair apart by an impact, bounded as in the list below), and
-/// from then on the forms restart from the box.
+/// boxes (1.12.1 pushes a crashed pair apart by an impact, bounded as in the list below). In
+/// 1.12.1 the forms go on: the crash test looks at the pairs of the two vehicles' branches,
+/// and the trajectories that may have crashed are carried by a crashed branch of their own (a
+/// copy of every branch when the test fires: no decisions, steering 0, braking by the speed;
+/// a pending impact widens it by the impact bound), beside the branches that did not crash.
+/// In 2018 (where a crash within the frame changes the speeds the step integrates with) the
+/// forms restart from the box.
 ///
 /// **Discrete decisions, as sets.** A vehicle's trajectory also depends on discrete choices
 /// that comparisons over its state make: its current (closest) lane, its target lane

@@ -10,7 +10,7 @@ use super::collision::rectangles_may_touch;
 use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
 use super::geometry;
 use super::interval_scene::{
-    FramePredictor, IntervalScene, bounds_of, point, sound_box, symmetric,
+    FramePredictor, IntervalScene, Tracked, bounds_of, point, sound_box, symmetric,
 };
 use super::local::{self, Local};
 use super::segment;
@@ -65,6 +65,8 @@ pub(super) struct SoundVehicle {
     affine_live: bool,
     /// Whether this frame's commands on the forms are set (the frame is regular).
     affine_ready: bool,
+    /// 1.12.1: whether the crash test flagged the vehicle at the end of this frame.
+    crash_hit: bool,
 }
 
 impl SoundVehicle {
@@ -90,6 +92,7 @@ impl SoundVehicle {
             branches: Vec::new(),
             affine_live: false,
             affine_ready: false,
+            crash_hit: false,
         }
     }
 }
@@ -110,6 +113,9 @@ struct Branch {
     modes: Modes,
     timer: Timers,
     cells: AffineCells,
+    /// 1.12.1: whether these are crashed trajectories (they skip their decisions, steer 0 and
+    /// brake by their speed); see [`IntervalScene::spawn_crashed`].
+    crashed: bool,
 }
 
 /// At most this many branches per vehicle, and at most [`MAX_BRANCH_CELLS`] cells in all (the
@@ -126,6 +132,7 @@ struct Successor {
     timer: Timers,
     parents: u8,
     reach: [Interval; 2],
+    crashed: bool,
 }
 
 impl Successor {
@@ -147,9 +154,10 @@ const SUCCESSORS: usize = MAX_BRANCHES * decide::SET_CAPACITY;
 /// with the same
 /// target whose ranges are closest are joined (the join of two distant groups, say the two
 /// lanes of a road reaching the same exit, would forget both), and when no two share a target,
-/// all are joined into one.
+/// all are joined into one. A crashed branch (the third item) is its own successor and is
+/// never joined with the others (their dynamics differ).
 fn successors(
-    parents: &mut dyn Iterator<Item = (Decided, [Interval; 2])>,
+    parents: &mut dyn Iterator<Item = (Decided, [Interval; 2], bool)>,
     cap: usize,
 ) -> Option<([Successor; MAX_BRANCHES], usize)> {
     let cap = cap.clamp(1, MAX_BRANCHES);
@@ -158,24 +166,33 @@ fn successors(
         timer: Timers::one(0.0),
         parents: 0,
         reach: [Interval::ZERO; 2],
+        crashed: false,
     };
     let mut all = [none; SUCCESSORS];
     let mut n = 0;
-    for (p, (d, reach)) in parents.enumerate() {
+    for (p, (d, reach, crashed)) in parents.enumerate() {
         if !d.modes.complete || p >= MAX_BRANCHES {
             return None;
         }
+        let parents = 1 << p;
+        if crashed {
+            all[n] = Successor { modes: d.modes, timer: d.timer, parents, reach, crashed };
+            n += 1;
+            continue;
+        }
         for &(c, offset) in d.modes.iter() {
             // (At most SET_CAPACITY modes per branch.)
-            let parents = 1 << p;
-            all[n] = Successor { modes: Modes::one(c, offset), timer: d.timer, parents, reach };
+            let modes = Modes::one(c, offset);
+            all[n] = Successor { modes, timer: d.timer, parents, reach, crashed };
             n += 1;
         }
     }
     if n == 0 {
         return None;
     }
-    let same = |a: &Successor, b: &Successor| a.modes.iter().eq(b.modes.iter());
+    let same = |a: &Successor, b: &Successor| {
+        !a.crashed && !b.crashed && a.modes.iter().eq(b.modes.iter())
+    };
     let spread = |a: &Successor, b: &Successor| {
         let w = |k: usize| a.reach[k].hull(b.reach[k]).width();
         w(0) + w(1)
@@ -198,11 +215,25 @@ fn successors(
                 n -= 1;
             }
             None => {
-                for k in 1..n {
-                    let o = all[k];
-                    all[0].absorb(&o);
+                // Every branch that is not crashed into one (the crashed one stays apart).
+                let first = all[..n].iter().position(|s| !s.crashed)?;
+                let mut joined = all[first];
+                let mut rest = [none; MAX_BRANCHES];
+                let mut m = 0;
+                for (k, s) in all[..n].iter().enumerate() {
+                    if s.crashed {
+                        rest[m] = *s;
+                        m += 1;
+                    } else if k != first {
+                        joined.absorb(s);
+                    }
                 }
-                n = 1;
+                if m + 1 > cap {
+                    return None;
+                }
+                all[0] = joined;
+                all[1..=m].copy_from_slice(&rest[..m]);
+                n = m + 1;
             }
         }
     }
@@ -221,13 +252,14 @@ fn successors(
 /// cell has no commands).
 fn split_branches(
     branches: &mut Vec<Branch>,
-    fresh: bool,
+    fresh: usize,
     succ: &[Successor],
     (me, theta): (&SoundBox, &sound::ThetaBox),
-    mut decide: impl FnMut(&Modes, &mut AffineCells) -> bool,
+    mut decide: impl FnMut(&Modes, bool, &mut AffineCells) -> bool,
 ) -> bool {
-    if fresh {
-        // One parent from the box, reusing the first branch's storage.
+    if fresh > 0 {
+        // `fresh` parents from the box (the second one crashed), reusing the first branch's
+        // storage.
         branches.truncate(1);
         match branches.first_mut() {
             Some(b) => {
@@ -235,11 +267,18 @@ fn split_branches(
                     branches.clear();
                     return false;
                 }
+                b.crashed = false;
             }
             None => {
                 let Some(cells) = AffineCells::from_box(me, theta) else { return false };
-                branches.push(Branch { modes: succ[0].modes, timer: succ[0].timer, cells });
+                let (modes, timer) = (succ[0].modes, succ[0].timer);
+                branches.push(Branch { modes, timer, cells, crashed: false });
             }
+        }
+        if fresh > 1 {
+            let mut c = branches[0].clone();
+            c.crashed = true;
+            branches.push(c);
         }
     }
     let mut old: Vec<Option<Branch>> = std::mem::take(branches).into_iter().map(Some).collect();
@@ -263,8 +302,8 @@ fn split_branches(
                 }
             }
         }
-        ok &= decide(&s.modes, &mut cells);
-        branches.push(Branch { modes: s.modes, timer: s.timer, cells });
+        ok &= decide(&s.modes, s.crashed, &mut cells);
+        branches.push(Branch { modes: s.modes, timer: s.timer, cells, crashed: s.crashed });
     }
     ok
 }
@@ -273,14 +312,44 @@ fn split_branches(
 /// ranges, each branch then meeting the cut box and its timers one frame on; `None` when some
 /// branch cannot be stepped (the forms then restart from the box).
 fn step_branches(
-    branches: &mut [Branch],
+    branches: &mut Vec<Branch>,
     b: &SoundBox,
     dt: f64,
     profile: Profile,
+    impact: f64,
 ) -> Option<SoundBox> {
+    for br in branches.iter_mut() {
+        br.cells.advance(dt, profile)?;
+    }
+    if impact > 0.0 {
+        // 1.12.1: trajectories with a pending impact are pushed by at most `impact` per
+        // position component after this step, and crashed from then on: the crashed branch
+        // takes every other branch, widened by it.
+        let mut crashed: Option<Branch> = None;
+        for br in branches.iter() {
+            // (A crashed vehicle still takes impacts.)
+            let mut c = br.clone();
+            c.cells.widen_position(impact)?;
+            match crashed.as_mut() {
+                None => {
+                    c.crashed = true;
+                    crashed = Some(c);
+                }
+                Some(x) => {
+                    if !x.cells.join(&c.cells) {
+                        return None;
+                    }
+                    x.modes.union(&c.modes);
+                    x.timer.union(&c.timer);
+                }
+            }
+        }
+        branches.retain(|br| !br.crashed);
+        branches.push(crashed?);
+    }
     let mut hull: Option<SoundBox> = None;
     for br in branches.iter_mut() {
-        let r = br.cells.advance(dt, profile)?;
+        let r = br.cells.bounds();
         hull = Some(hull.map_or(r, |h| SoundBox {
             x: h.x.hull(r.x),
             y: h.y.hull(r.y),
@@ -459,13 +528,16 @@ impl IntervalScene {
             let theta = t.theta_box;
             let lanes = ts.lanes;
             let d = self.decide(k, &me, (&ts.modes, &ts.timer), agents, &net, &memo);
-            // The θ-keeping forms apply to a regular frame: known targets, no possible crash.
-            let regular = d.modes.complete && !ts.maybe_crashed;
+            // The θ-keeping forms apply to a regular frame: known targets and, in 2018, no
+            // possible crash (1.12.1 carries the crashed trajectories in a branch of their own).
+            let crash_branches = profile == Profile::V1_12;
+            let regular = d.modes.complete && (crash_branches || !ts.maybe_crashed);
             // Only for the vehicles the scene reports (a refined piece's scene watches one):
             // the others' boxes stay sound without them, and a refined state holds many scenes.
             let affine_on = regular && self.watches(i);
             // The forms' branches' successors this frame; branches that do not hold restart
-            // from the box, as one branch with the vehicle's modes and timers (decisions `d`).
+            // from the box, as one branch with the vehicle's modes and timers (decisions `d`),
+            // and a crashed one beside it if some trajectory may be crashed.
             let live =
                 ts.affine_live && ts.branches.first().is_some_and(|b| b.cells.is_for(&theta));
             let cap = MAX_BRANCH_CELLS / AffineCells::count(&theta);
@@ -474,13 +546,26 @@ impl IntervalScene {
             } else if live {
                 successors(
                     &mut ts.branches.iter().map(|b| {
-                        let d = self.decide(k, &me, (&b.modes, &b.timer), agents, &net, &memo);
-                        (d, b.cells.position_range())
+                        // (Crashed trajectories skip their decisions.)
+                        let d = if b.crashed {
+                            Decided { modes: b.modes, timer: b.timer, draw_spread: false }
+                        } else {
+                            self.decide(k, &me, (&b.modes, &b.timer), agents, &net, &memo)
+                        };
+                        (d, b.cells.position_range(), b.crashed)
                     }),
                     cap,
                 )
             } else {
-                successors(&mut std::iter::once((d, [me.x, me.y])), cap)
+                let kept = Decided { modes: ts.modes, timer: ts.timer, draw_spread: false };
+                let crashed = (kept, [me.x, me.y], true);
+                let n = if ts.maybe_crashed { 2 } else { 1 };
+                successors(&mut [(d, [me.x, me.y], false), crashed].into_iter().take(n), cap)
+            };
+            let fresh = match (live, ts.maybe_crashed) {
+                (true, _) => 0,
+                (false, false) => 1,
+                (false, true) => 2,
             };
             self.draws_spread |= d.draw_spread;
             let targets = d.modes.lanes();
@@ -609,10 +694,13 @@ impl IntervalScene {
                     let (speed, acc_max) = (v.target_speed, v.params.acc_max);
                     ts.affine_ready = split_branches(
                         &mut ts.branches,
-                        !live,
+                        fresh,
                         &succ[..n],
                         (&me, &theta),
-                        |modes, cells| {
+                        |modes, crashed, cells| {
+                            if crashed {
+                                return cells.decide_crashed(profile);
+                            }
                             let mut lanes = [net.lane(v.target_lane); decide::SET_CAPACITY];
                             let mut n = 0;
                             for (slot, &(c, _)) in lanes.iter_mut().zip(modes.iter()) {
@@ -649,10 +737,12 @@ impl IntervalScene {
             {
                 b.heading = h;
             }
+            let mut impact = 0.0;
             if ts.pending_impact > 0.0 {
                 // 1.12.1 applies a pending impact in this step, and the vehicle is crashed from
                 // then on.
                 let m = std::mem::take(&mut ts.pending_impact);
+                impact = m;
                 b.x = b.x.inflate(m).unwrap_or(Interval::ENTIRE);
                 b.y = b.y.inflate(m).unwrap_or(Interval::ENTIRE);
                 ts.local = None;
@@ -682,11 +772,12 @@ impl IntervalScene {
                 ts.affine_ready = false;
             }
             // The θ-keeping forms, one step on, cut the box (both enclose the next states);
-            // a frame they do not cover (a possible crash within it, a pending impact, an
-            // unknown target) restarts them from the box at the next one.
-            let ready = std::mem::take(&mut ts.affine_ready) && !ts.maybe_crashed;
+            // a frame they do not cover (2018: a possible crash within it; an unknown target)
+            // restarts them from the box at the next one.
+            let ready = std::mem::take(&mut ts.affine_ready)
+                && (profile == Profile::V1_12 || !ts.maybe_crashed);
             let stepped =
-                if ready { step_branches(&mut ts.branches, &b, dt, profile) } else { None };
+                if ready { step_branches(&mut ts.branches, &b, dt, profile, impact) } else { None };
             match stepped {
                 Some(cut) => b = cut,
                 // (The storage is kept for the restart.)
@@ -699,6 +790,45 @@ impl IntervalScene {
         }
         if profile == Profile::V1_12 {
             self.crashes_1_12(dt);
+            self.spawn_crashed();
+        }
+    }
+
+    /// 1.12.1: the trajectories of every vehicle that the crash test just flagged may be
+    /// crashed from now on (intersecting now; those about to intersect take their impact at the
+    /// next step, see [`step_branches`]): a copy of each of its branches joins its crashed
+    /// branch. Without room for one more branch the forms restart (with a crashed branch) at
+    /// the next frame.
+    fn spawn_crashed(&mut self) {
+        for t in &mut self.tracked {
+            let Some(ts) = t.model.sound_mut() else { continue };
+            if !std::mem::take(&mut ts.crash_hit) || !ts.affine_live {
+                continue;
+            }
+            let cap = MAX_BRANCH_CELLS / AffineCells::count(&t.theta_box);
+            let mut crashed: Option<Branch> = None;
+            let mut ok = true;
+            for br in &ts.branches {
+                match crashed.as_mut() {
+                    None => {
+                        let mut c = br.clone();
+                        c.crashed = true;
+                        crashed = Some(c);
+                    }
+                    Some(c) => {
+                        ok &= c.cells.join(&br.cells);
+                        c.modes.union(&br.modes);
+                        c.timer.union(&br.timer);
+                    }
+                }
+            }
+            ts.branches.retain(|b| !b.crashed);
+            match crashed {
+                Some(c) if ok && ts.branches.len() < cap.clamp(1, MAX_BRANCHES) => {
+                    ts.branches.push(c);
+                }
+                _ => ts.affine_live = false,
+            }
         }
     }
 
@@ -900,21 +1030,57 @@ impl IntervalScene {
         // Every non-ego vehicle is an interval vehicle (the sound predictor refuses others), and
         // a crash with the ego ends the guarantee (the state is terminal then): the pairs are
         // the interval vehicles'.
+        // Each trajectory is in one of its vehicle's branches, when they hold: a pair may touch
+        // only if two of their branches' ranges may (else the two boxes).
+        let pieces = |tracked: &[Tracked], k: usize| {
+            let t = &tracked[k];
+            let bx = sound_box(&t.bounds);
+            let mut out = [bx; MAX_BRANCHES];
+            let mut n = 1;
+            if let Some(ts) = t.model.sound()
+                && ts.affine_live
+                && (1..=MAX_BRANCHES).contains(&ts.branches.len())
+            {
+                // (A branch's range cut by the box; one disjoint from it holds no trajectory.)
+                n = 0;
+                for br in &ts.branches {
+                    if let Some(c) = affine::cut_box(&bx, &br.cells.bounds()) {
+                        out[n] = c;
+                        n += 1;
+                    }
+                }
+                if n == 0 {
+                    // (Two enclosures of a non-empty set are never disjoint: the box, to be safe.)
+                    n = 1;
+                }
+            }
+            (out, n)
+        };
         let n = self.tracked.len();
-        for a in 0..n {
-            for b in a + 1..n {
-                let (pa, pb) =
-                    (sound_box(&self.tracked[a].bounds), sound_box(&self.tracked[b].bounds));
-                if let Some(m) = rectangles_may_touch(&pa, &pb, 1.0, dt) {
-                    for k in [a, b] {
-                        if let Some(ts) = self.tracked[k].model.sound_mut() {
-                            ts.maybe_crashed = true;
-                            ts.pending_impact = ts.pending_impact.max(m);
+        with_buf(n, None::<f64>, |hits| {
+            for a in 0..n {
+                let (qa, na) = pieces(&self.tracked, a);
+                for b in a + 1..n {
+                    let (qb, nb) = pieces(&self.tracked, b);
+                    for pa in &qa[..na] {
+                        for pb in &qb[..nb] {
+                            if let Some(m) = rectangles_may_touch(pa, pb, 1.0, dt) {
+                                for k in [a, b] {
+                                    hits[k] = Some(hits[k].map_or(m, |h: f64| h.max(m)));
+                                }
+                            }
                         }
                     }
                 }
             }
-        }
+            for (t, hit) in self.tracked.iter_mut().zip(hits.iter()) {
+                if let (Some(m), Some(ts)) = (*hit, t.model.sound_mut()) {
+                    ts.maybe_crashed = true;
+                    ts.pending_impact = ts.pending_impact.max(m);
+                    ts.crash_hit = true;
+                }
+            }
+        });
     }
 }
 
@@ -952,14 +1118,15 @@ mod tests {
         let (a, b, c) = (lane(0, 1), lane(0, 0), lane(14, 0));
         let far = [iv(0.0, 1.0), iv(0.0, 1.0)];
         let near = [iv(4.0, 5.0), iv(0.0, 1.0)];
-        let parents = [(decided(&[(a, 2), (b, 2)], 1.0), far), (decided(&[(b, 2)], 0.0), near)];
+        let parents =
+            [(decided(&[(a, 2), (b, 2)], 1.0), far, false), (decided(&[(b, 2)], 0.0), near, false)];
         let (out, n) = successors(&mut parents.into_iter(), MAX_BRANCHES).expect("complete");
         assert_eq!(n, 3);
         let got: Vec<_> = out[..n].iter().map(|s| (target(s), s.parents)).collect();
         assert_eq!(got, [((a, 2), 0b01), ((b, 2), 0b01), ((b, 2), 0b10)]);
         let mut incomplete = decided(&[(c, 3)], 0.0);
         incomplete.modes.complete = false;
-        assert!(successors(&mut [(incomplete, far)].into_iter(), MAX_BRANCHES).is_none());
+        assert!(successors(&mut [(incomplete, far, false)].into_iter(), MAX_BRANCHES).is_none());
     }
 
     /// Beyond the cap, the closest two successors with the same target are joined (their
@@ -969,9 +1136,9 @@ mod tests {
         let (a, b, c) = (lane(0, 1), lane(0, 0), lane(14, 0));
         let at = |x: f64| [iv(x, x + 1.0), iv(0.0, 1.0)];
         let parents = [
-            (decided(&[(a, 2), (c, 3)], 1.0), at(0.0)),
-            (decided(&[(b, 2), (c, 3)], 2.0), at(4.0)),
-            (decided(&[(c, 3)], 3.0), at(4.5)),
+            (decided(&[(a, 2), (c, 3)], 1.0), at(0.0), false),
+            (decided(&[(b, 2), (c, 3)], 2.0), at(4.0), false),
+            (decided(&[(c, 3)], 3.0), at(4.5), false),
         ];
         let (out, n) = successors(&mut parents.into_iter(), 4).expect("complete");
         assert_eq!(n, 4);
@@ -983,10 +1150,33 @@ mod tests {
         let j = joined.iter().find(|s| s.parents == 0b110).expect("joined");
         assert!(j.timer.may_exceed(2.5) && !j.timer.may_exceed(3.0));
         assert_eq!(j.reach[0].bounds(), (4.0, 5.5));
-        let distinct = [(decided(&[(a, 2), (b, 2), (c, 3)], 0.0), at(0.0))];
+        let distinct = [(decided(&[(a, 2), (b, 2), (c, 3)], 0.0), at(0.0), false)];
         let (out, n) = successors(&mut distinct.into_iter(), 2).expect("complete");
         assert_eq!(n, 1);
         assert_eq!(out[0].modes.iter().count(), 3);
+    }
+
+    /// A crashed branch keeps its modes (no decisions), and is never joined with the others:
+    /// past the cap the others are joined around it, and without room for both it fails.
+    #[test]
+    fn a_crashed_branch_stays_apart() {
+        let (a, b, c) = (lane(0, 1), lane(0, 0), lane(14, 0));
+        let r = [iv(0.0, 1.0), iv(0.0, 1.0)];
+        let parents = [
+            (decided(&[(a, 2), (b, 2)], 1.0), r, false),
+            (decided(&[(c, 3), (a, 2)], 2.0), r, true),
+        ];
+        let (out, n) = successors(&mut parents.into_iter(), 4).expect("complete");
+        assert_eq!(n, 3);
+        let crashed: Vec<_> = out[..n].iter().filter(|s| s.crashed).collect();
+        assert_eq!(crashed.len(), 1);
+        assert_eq!(crashed[0].modes.iter().count(), 2, "the crashed branch keeps both modes");
+        assert_eq!(crashed[0].parents, 0b10);
+        let (out, n) = successors(&mut parents.into_iter(), 2).expect("room for two");
+        assert_eq!(n, 2);
+        assert!(out[..n].iter().any(|s| s.crashed && s.parents == 0b10));
+        assert!(out[..n].iter().any(|s| !s.crashed && s.parents == 0b01));
+        assert!(successors(&mut parents.into_iter(), 1).is_none());
     }
 
     /// The join of two branches' cells encloses both: every cell's range holds the ranges of
