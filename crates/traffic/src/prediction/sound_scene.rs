@@ -948,7 +948,18 @@ impl IntervalScene {
         // Where each vehicle may be during the frame, the lowest speed it may have, and
         // whether it may crash.
         let ego = self.nominal.vehicles().iter().position(Vehicle::is_ego);
-        with_buf(n, (Interval::ZERO, Interval::ZERO, 0.0f64, false), |reach| {
+        // The steering bound of each vehicle this frame (tracked: its interval steering; the
+        // others are points, their headings before and after the step known).
+        let mut steering = [None::<f64>; 64];
+        for t in &self.tracked {
+            if let (Some(slot), Some(ts)) = (steering.get_mut(t.index), t.model.sound()) {
+                *slot = Some(ts.steering.mag());
+            }
+        }
+        // (Past 64 vehicles, every heading is possible.)
+        let steer = |j: usize| steering.get(j).copied().unwrap_or(Some(f64::INFINITY));
+        let start = (Interval::ZERO, Interval::ZERO, 0.0f64, false, Interval::ZERO);
+        with_buf(n, start, |reach| {
             for ((j, a), r) in agents.iter().enumerate().zip(reach.iter_mut()) {
                 let post = self.nominal.vehicles()[j];
                 let lo = a.bx.speed.lo();
@@ -957,12 +968,25 @@ impl IntervalScene {
                 let floor = low - if low > 0.0 { low.max(a_max) } else { a_max } * dt - SOUND_PAD;
                 r.2 = floor;
             }
-            let close = |p: &(Interval, Interval, f64, bool),
-                         q: &(Interval, Interval, f64, bool)| {
+            type Reach = (Interval, Interval, f64, bool, Interval);
+            // The coarse test (centres within L), then the fine one: a test point of one
+            // 0.9-scaled rectangle inside the other mirrored about its axis (see
+            // `possible_collision`), over the positions and headings of the frame.
+            let close = |p: &Reach, q: &Reach| {
                 let gap =
                     |p: Interval, q: Interval| (p.lo() - q.hi()).max(q.lo() - p.hi()).max(0.0);
                 let (dx, dy) = (gap(p.0, q.0), gap(p.1, q.1));
-                dx * dx + dy * dy <= LENGTH * LENGTH * (1.0 + SOUND_PAD) + SOUND_PAD
+                if dx * dx + dy * dy > LENGTH * LENGTH * (1.0 + SOUND_PAD) + SOUND_PAD {
+                    return false;
+                }
+                let at = |r: &Reach, mirror: bool| SoundBox {
+                    x: r.0,
+                    y: r.1,
+                    heading: if mirror { -r.4 } else { r.4 },
+                    speed: Interval::ZERO,
+                };
+                rectangles_may_touch(&at(p, false), &at(q, true), 0.9, 0.0).is_some()
+                    || rectangles_may_touch(&at(p, true), &at(q, false), 0.9, 0.0).is_some()
             };
             // A crash before a vehicle's own step can make it integrate with a speed down to
             // its group's floor, which moves it farther: the reach is recomputed until the
@@ -979,6 +1003,17 @@ impl IntervalScene {
                     };
                     r.0 = grow(a.bx.x, post.position.x);
                     r.1 = grow(a.bx.y, post.position.y);
+                    // Headings before and after the step: 2018's yaw is v·tan δ / L · dt.
+                    let post_heading = point(post.heading);
+                    r.4 = match steer(j) {
+                        Some(m) if m < std::f64::consts::FRAC_PI_2 => {
+                            let yaw = v * m.tan() / LENGTH * dt * (1.0 + 1e-9) + SOUND_PAD;
+                            a.bx.heading.inflate(yaw).unwrap_or(Interval::ENTIRE)
+                        }
+                        Some(_) => Interval::ENTIRE,
+                        None => a.bx.heading,
+                    }
+                    .hull(post_heading);
                 }
                 // Speeds propagate along chains of crashes: the floor of a connected group is
                 // its minimum.
@@ -1009,7 +1044,7 @@ impl IntervalScene {
                 }
             }
             for t in &mut self.tracked {
-                let (_, _, floor, hit) = reach[t.index];
+                let (_, _, floor, hit, _) = reach[t.index];
                 let heading = sound_box(&t.bounds).heading;
                 if let (true, Some(ts)) = (hit, t.model.sound_mut()) {
                     ts.maybe_crashed = true;
