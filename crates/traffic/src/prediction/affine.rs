@@ -451,12 +451,7 @@ impl AffineCells {
         let mut hull: Option<SoundBox> = None;
         for c in self.cells.iter() {
             let r = c.state.bounds();
-            hull = Some(hull.map_or(r, |h| SoundBox {
-                x: h.x.hull(r.x),
-                y: h.y.hull(r.y),
-                heading: h.heading.hull(r.heading),
-                speed: h.speed.hull(r.speed),
-            }));
+            hull = Some(hull.map_or(r, |h| h.hull(&r)));
         }
         hull.unwrap_or(SoundBox {
             x: Interval::ENTIRE,

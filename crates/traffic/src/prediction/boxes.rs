@@ -17,6 +17,16 @@ impl SoundBox {
     pub(crate) fn position(&self) -> PosBox {
         PosBox { x: self.x, y: self.y }
     }
+
+    /// The componentwise hull of two boxes.
+    pub(crate) fn hull(&self, o: &Self) -> Self {
+        Self {
+            x: self.x.hull(o.x),
+            y: self.y.hull(o.y),
+            heading: self.heading.hull(o.heading),
+            speed: self.speed.hull(o.speed),
+        }
+    }
 }
 
 /// A position box.

@@ -350,12 +350,7 @@ fn step_branches(
     let mut hull: Option<SoundBox> = None;
     for br in branches.iter_mut() {
         let r = br.cells.bounds();
-        hull = Some(hull.map_or(r, |h| SoundBox {
-            x: h.x.hull(r.x),
-            y: h.y.hull(r.y),
-            heading: h.heading.hull(r.heading),
-            speed: h.speed.hull(r.speed),
-        }));
+        hull = Some(hull.map_or(r, |h| h.hull(&r)));
     }
     let cut = affine::cut_box(b, &hull?)?;
     for br in branches.iter_mut() {
