@@ -104,8 +104,9 @@ impl SoundVehicle {
 ///
 /// Each frame every branch takes the discrete decisions of its own trajectories
 /// ([`IntervalScene::decide`] on its modes and timers: sound for any subset of the vehicle's
-/// trajectories), and splits into one branch per possible target; branches reaching the same
-/// target are joined cell by cell. A branch then steers towards one lane, so the forms keep
+/// trajectories), and splits into one branch per possible target; past the cap (see
+/// [`successors`]) branches are joined cell by cell. A branch then steers towards one lane
+/// (a crashed one does not steer), so the forms keep
 /// the dependence on θ where a hull of the steering towards two lanes (a possible lane change,
 /// a possible switch to the next lane) would forget it.
 #[derive(Clone, Debug)]
