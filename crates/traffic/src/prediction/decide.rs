@@ -14,6 +14,7 @@ use crate::lane::PRUNE_PAD;
 use interval::Interval;
 
 use super::geometry::{self, PosBox};
+use super::local::{self, Local};
 use super::sound::{self, SoundBox, ThetaBox};
 use crate::lane::{Lane, VEHICLE_LENGTH};
 use crate::network::{LaneIndex, RoadNetwork, Route};
@@ -113,6 +114,10 @@ pub(crate) struct Modes {
 }
 
 impl Modes {
+    /// The empty (complete) set.
+    pub(crate) const EMPTY: Self =
+        Self { items: [(LaneIndex { road: 0, id: 0 }, 0); SET_CAPACITY], len: 0, complete: true };
+
     pub(crate) fn one(lane: LaneIndex, offset: u8) -> Self {
         let mut m =
             Self { items: [(LaneIndex::default(), 0); SET_CAPACITY], len: 0, complete: true };
@@ -134,6 +139,20 @@ impl Modes {
         }
         self.items[usize::from(self.len)] = (lane, offset);
         self.len += 1;
+    }
+
+    /// Removes an entry (a complete set stays complete: the entry is no one's mode).
+    pub(crate) fn remove(&mut self, lane: LaneIndex, offset: u8) {
+        let n = usize::from(self.len);
+        if let Some(k) = self.items[..n].iter().position(|&e| e == (lane, offset)) {
+            self.items.copy_within(k + 1..n, k);
+            self.len -= 1;
+        }
+    }
+
+    /// Whether `(lane, offset)` is listed.
+    pub(crate) fn contains(&self, lane: LaneIndex, offset: u8) -> bool {
+        self.iter().any(|&e| e == (lane, offset))
     }
 
     pub(crate) fn union(&mut self, other: &Self) {
@@ -183,6 +202,11 @@ impl Timers {
     /// Whether some trajectory's timer may exceed `delay`.
     pub(crate) fn may_exceed(&self, delay: f64) -> bool {
         self.items().iter().any(|t| t[1] > delay)
+    }
+
+    /// Whether every trajectory's timer exceeds `delay` (`do_every` fires for all).
+    pub(crate) fn must_exceed(&self, delay: f64) -> bool {
+        self.items().iter().all(|t| t[0] > delay)
     }
 
     /// Adds an interval of timers (merging the two closest intervals when full).
@@ -260,6 +284,9 @@ pub(crate) struct Agent {
     pub(crate) lanes: LaneSet,
     pub(crate) targets: LaneSet,
     pub(crate) target_speed: f64,
+    /// Its carried local coordinates on its own lane, when it has them (tighter than the box
+    /// on other lanes too, see [`local::coordinates_on`]).
+    pub(crate) local: Option<Local>,
 }
 
 /// Vehicles that may be the front (or rear) neighbour on a lane: indices into the scene, and
@@ -285,6 +312,7 @@ impl Agent {
         lanes: LaneSet::EMPTY,
         targets: LaneSet::EMPTY,
         target_speed: 0.0,
+        local: None,
     };
 }
 
@@ -618,15 +646,26 @@ fn position(lane: &Lane, s: Interval) -> Option<PosBox> {
 }
 
 impl<'a> View<'a> {
-    /// Encloses `lane.local_coordinates` over agent `a`'s box (memoised).
+    /// Encloses `lane.local_coordinates` over agent `a`'s box, cut by its carried coordinates
+    /// (memoised).
     pub(crate) fn local(&self, a: &Agent, lane: LaneIndex) -> (Interval, Interval) {
         let key = Memo::key(a.id, lane);
         if let Some(v) = self.memo.borrow().get(key) {
             return v;
         }
-        let v = geometry::local_coordinates(self.net.lane(lane), a.bx.position());
-        self.memo.borrow_mut().seed(a.id, lane, v);
-        v
+        let to = self.net.lane(lane);
+        let (mut s, mut r) = geometry::local_coordinates(to, a.bx.position());
+        let carried = a
+            .local
+            .filter(|c| c.lane != lane)
+            .and_then(|c| local::coordinates_on(self.net.lane(c.lane), &c, to, a.bx.position()));
+        if let Some((cs, cr)) = carried {
+            // Both enclose the same coordinates.
+            s = s.intersect(cs).unwrap_or(s);
+            r = r.intersect(cr).unwrap_or(r);
+        }
+        self.memo.borrow_mut().seed(a.id, lane, (s, r));
+        (s, r)
     }
 
     /// `neighbour_vehicles(me, lane)` over the boxes: the vehicles that may be the front (the
@@ -835,7 +874,6 @@ impl<'a> View<'a> {
     /// given) to `side`. `preferred` is the route's lane preference (as the point code filters
     /// it) and the ids the target may have when the test runs (the lane itself, and for the
     /// second side the first side if that may have been taken).
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn mobil_may(
         &self,
         me: usize,
@@ -845,35 +883,72 @@ impl<'a> View<'a> {
         params: &DriverParams,
         preferred: Option<(u16, &[u16])>,
     ) -> bool {
+        self.mobil(me, (lane, side), theta, params, preferred, false)
+    }
+
+    /// Whether MOBIL sends vehicle `me` to `side` for **every** point of the boxes and every
+    /// θ of the box (the arguments as for [`mobil_may`](Self::mobil_may), `preferred` listing
+    /// every id the target may have when the test runs). False when unknown.
+    pub(crate) fn mobil_must(
+        &self,
+        me: usize,
+        lane: LaneIndex,
+        side: LaneIndex,
+        theta: &ThetaBox,
+        params: &DriverParams,
+        preferred: Option<(u16, &[u16])>,
+    ) -> bool {
+        self.mobil(me, (lane, side), theta, params, preferred, true)
+    }
+
+    /// MOBIL's test over the boxes: with `sure`, whether it passes for every trajectory (each
+    /// comparison must hold at the far end of its interval, padded for rounding); without,
+    /// whether it may pass for some.
+    fn mobil(
+        &self,
+        me: usize,
+        (lane, side): (LaneIndex, LaneIndex),
+        theta: &ThetaBox,
+        params: &DriverParams,
+        preferred: Option<(u16, &[u16])>,
+        sure: bool,
+    ) -> bool {
+        // Whether `x ≥ min` holds for every (some) value of `x`. 1e-9 m/s² covers the float
+        // rounding of the laws and of the sums, which the differences of real values (the
+        // MOBIL gain below) do not see.
+        let passes = |x: Interval, min: f64| {
+            if sure { x.lo() - PRUNE_PAD >= min } else { x.hi() + PRUNE_PAD >= min }
+        };
         let b = params.lane_change_max_braking_imposed;
         let mut mine = self.agents[me];
         mine.lanes = LaneSet::one(lane);
         let s_side = self.local(&mine, side).0;
         let (nf, nr) = self.neighbours(me, s_side, side);
         if !(nf.complete && nr.complete) {
-            return true;
+            return !sure;
         }
         let me_only = [Some(&mine)];
         let (nf_buf, nr_buf) = (self.options(&nf), self.options(&nr));
         let (nfs, nrs) = (&nf_buf.0[..nf_buf.1], &nr_buf.0[..nr_buf.1]);
         let new_rear_pred = self.law_over(theta, params, nrs, &me_only);
-        if new_rear_pred.hi() < -b {
+        if !passes(new_rear_pred, -b) {
             return false;
         }
         if let Some((route_id, targets)) = preferred {
             // Towards the route's lane only: sign(side − target) = sign(route − target).
             let sign = |x: i64| x.signum();
-            let toward = targets.iter().any(|&t| {
+            let toward = |&t: &u16| {
                 let t = i64::from(t);
                 sign(i64::from(side.id) - t) == sign(i64::from(route_id) - t)
-            });
+            };
+            let toward = if sure { targets.iter().all(toward) } else { targets.iter().any(toward) };
             let self_pred = self.law_over(theta, params, &me_only, nfs);
-            return toward && self_pred.hi() >= -b;
+            return toward && passes(self_pred, -b);
         }
         let s_lane = self.local(&mine, lane).0;
         let (of, or) = self.neighbours(me, s_lane, lane);
         if !(of.complete && or.complete) {
-            return true;
+            return !sure;
         }
         let (of_buf, or_buf) = (self.options(&of), self.options(&or));
         let (ofs, ors) = (&of_buf.0[..of_buf.1], &or_buf.0[..or_buf.1]);
@@ -889,10 +964,8 @@ impl<'a> View<'a> {
         let d_self = delta(&me_only, nfs, ofs);
         let d_new = delta(nrs, &me_only, nfs);
         let d_old = delta(ors, ofs, &me_only);
-        // 1e-9 m/s² covers the float rounding of the laws and of the sums, which the
-        // differences of real values do not see.
         let jerk = d_self + (d_new + d_old) * params.politeness;
-        jerk.hi() + PRUNE_PAD >= params.lane_change_min_acc_gain
+        passes(jerk, params.lane_change_min_acc_gain)
     }
 
     /// `law(ego, f1) − law(ego, f2)` of one ego behind two fronts (`None`: no front), over the
@@ -906,7 +979,9 @@ impl<'a> View<'a> {
         f2: Option<&Agent>,
     ) -> Interval {
         let Some(ego) = ego else { return Interval::ZERO };
-        if f1.is_none() && f2.is_none() {
+        // The same front twice (or none twice): the point code makes the same call twice, so
+        // the difference of its floats is exactly 0 (two interval evaluations would not cancel).
+        if f1.map(|f| f.id) == f2.map(|f| f.id) {
             return Interval::ZERO;
         }
         if !ego.lanes.is_complete() {
@@ -961,6 +1036,16 @@ pub(crate) fn may_reach(lane: &Lane, b: &SoundBox) -> bool {
     }
     let (s, r) = geometry::local_coordinates(lane, b.position());
     r.mig() <= 2.0 * lane.width() && s.hi() >= 0.0 && s.lo() < lane.length() + VEHICLE_LENGTH
+}
+
+/// Whether a side lane is reachable from every point of the box (the test of
+/// [`may_reach`] holding over the whole enclosure of the local coordinates).
+pub(crate) fn must_reach(lane: &Lane, b: &SoundBox) -> bool {
+    if lane.forbidden() {
+        return false;
+    }
+    let (s, r) = geometry::local_coordinates(lane, b.position());
+    r.mag() <= 2.0 * lane.width() && s.lo() >= 0.0 && s.hi() < lane.length() + VEHICLE_LENGTH
 }
 
 #[cfg(test)]

@@ -303,6 +303,47 @@ pub(crate) fn step_carried(
     Some((Local { lane: l.lane, s, r, q: r }, cut))
 }
 
+/// How many pieces [`coordinates_on`] cuts the carried `s` into.
+const STRIP_PIECES: usize = 4;
+
+/// Encloses the point code's `to.local_coordinates(position)` for every position whose
+/// carried coordinates on their own lane `from` lie in `c` and which lies in the box `p`.
+///
+/// The carried coordinates describe a strip along `from` (narrow across, long along), which
+/// an axis-aligned box wraps loosely where the lane is slanted or curved; so the strip is cut
+/// into [`STRIP_PIECES`] along `s`, each piece's position box (cut by `p`) goes through the
+/// box evaluation of `local_coordinates`, and the pieces' results are joined. On a lane of
+/// the same circle, the exact [`transfer`] is used instead. `None` when no piece applies
+/// (the caller keeps the box's evaluation).
+pub(crate) fn coordinates_on(
+    from: &Lane,
+    c: &Local,
+    to: &Lane,
+    p: PosBox,
+) -> Option<(Interval, Interval)> {
+    if let Some(l) = transfer(from, to, c.s, c.r) {
+        return Some((l.s, l.r));
+    }
+    let frame = segment::segment(from);
+    if frame.is_none() && !is_circular(from) {
+        return None;
+    }
+    let mut out: Option<(Interval, Interval)> = None;
+    for k in 0..STRIP_PIECES {
+        let (lo, hi) = super::boxes::cut(c.s.lo(), c.s.hi(), k, STRIP_PIECES);
+        let piece = Interval::new(lo, hi).ok()?;
+        let b = match &frame {
+            Some(f) => f.position_box(piece, c.q)?,
+            None => position_box(from, piece, c.r)?,
+        };
+        // (A piece outside the box holds no position.)
+        let (Some(x), Some(y)) = (b.x.intersect(p.x), b.y.intersect(p.y)) else { continue };
+        let (s, r) = geometry::local_coordinates(to, PosBox { x, y });
+        out = Some(out.map_or((s, r), |(s0, r0)| (s0.hull(s), r0.hull(r))));
+    }
+    out
+}
+
 /// Re-expresses local coordinates on circular lane `from` on circular lane `to` of the same
 /// circle (same centre, radius and direction): `r` is unchanged and
 /// `s′ = k·R·wrap(start_from + s/(k·R) − start_to)`, enclosed by [`geometry::wrap_shift`];
@@ -447,6 +488,39 @@ mod tests {
     }
 
     proptest! {
+        /// Every position of a carried strip on one roundabout lane (a straight, sine or
+        /// circular lane: its segment-frame `(s, q)` or its `(s, r)` in the carried intervals)
+        /// has its point local coordinates on any other lane in `coordinates_on`'s result.
+        #[test]
+        fn coordinates_on_another_lane_enclose_the_strip(
+            from_k in 0usize..64, to_k in 0usize..64, s0 in -5.0..40.0f64, q0 in -3.0..3.0f64,
+            hs in 0.0..3.0f64, hq in 0.0..0.5f64, u in 0.0..1.0f64, w in 0.0..1.0f64,
+        ) {
+            let scene = crate::Roundabout::new(crate::RoundaboutConfig::paper(Profile::V1_12))
+                .expect("config")
+                .reset(0);
+            let net = scene.network();
+            let lanes = net.lanes_in_order();
+            let (from_ix, to_ix) = (lanes[from_k % lanes.len()], lanes[to_k % lanes.len()]);
+            let (from, to) = (net.lane(from_ix), net.lane(to_ix));
+            let (s, q) = (iv(s0, hs), iv(q0, hq));
+            let c = Local { lane: from_ix, s, r: q, q };
+            let (ps, pq) = (s.lo() + u * s.width(), q.lo() + w * q.width());
+            let (p, bx) = match segment::segment(from) {
+                Some(f) => {
+                    let (dir, lat, _) = from.segment();
+                    (f.start + dir * ps + lat * pq, f.position_box(s, q))
+                }
+                None => (from.position(ps, pq), position_box(from, s, q)),
+            };
+            let Some(bx) = bx else { return Ok(()) };
+            let (ts, tr) = to.local_coordinates(p);
+            if let Some((es, er)) = coordinates_on(from, &c, to, bx) {
+                prop_assert!(es.contains(ts), "s {ts} outside {es:?} ({from_ix:?} → {to_ix:?})");
+                prop_assert!(er.contains(tr), "r {tr} outside {er:?} ({from_ix:?} → {to_ix:?})");
+            }
+        }
+
         /// Every point of the boxes (position from local coordinates in (s, r), heading,
         /// speed, steering) stepped by the point code's Euler formula has its point local
         /// coordinates in `step`'s enclosure, and its position in `position_box`.

@@ -430,6 +430,7 @@ impl IntervalScene {
                         lanes,
                         targets,
                         target_speed: v.target_speed,
+                        local: None,
                     }
                 }
                 None => Agent {
@@ -438,6 +439,7 @@ impl IntervalScene {
                     lanes: LaneSet::one(v.lane),
                     targets: LaneSet::one(v.target_lane),
                     target_speed: v.target_speed,
+                    local: None,
                 },
             };
         }
@@ -511,6 +513,7 @@ impl IntervalScene {
             if let Some(l) = local {
                 memo.borrow_mut().seed(self.tracked[k].index as u16, l.lane, (l.s, l.r));
             }
+            agents[self.tracked[k].index].local = local;
             if let Some(ts) = self.tracked[k].model.sound_mut() {
                 ts.local = local;
             }
@@ -878,12 +881,16 @@ impl IntervalScene {
                 let after_road = modes;
                 let delay = v.params.lane_change_delay;
                 let (mut may_reset, mut sure_reset) = (false, !ts.maybe_crashed);
+                // Modes that every trajectory holding them leaves this frame (MOBIL surely sends
+                // it to a side), and modes the abort rule may restore (kept whatever MOBIL does).
+                let (mut leaving, mut restored) = (Modes::EMPTY, Modes::EMPTY);
                 for l in ts.lanes.iter() {
                     for &(c, offset) in after_road.iter() {
                         if l != c {
                             sure_reset = false;
                             if l.road == c.road && view.may_abort(i, l, c, &v.params) {
                                 modes.insert(l, offset);
+                                restored.insert(l, offset);
                             }
                             continue;
                         }
@@ -891,15 +898,17 @@ impl IntervalScene {
                             continue;
                         }
                         may_reset = true;
+                        // Every trajectory with this mode is on `l` and runs MOBIL.
+                        let all_run = ts.lanes.is_only(l) && timer.must_exceed(delay);
                         let route = ts.route.at_offset(offset);
                         let preferred = route
                             .first()
                             .and_then(|s| s.lane)
                             .filter(|&id| profile == Profile::V1_12 || id != 0);
                         // The target the sign test sees: this lane, or (for the second side) the
-                        // first side if MOBIL may have taken it.
+                        // first side if MOBIL may have taken it (`sure_first`: surely has).
                         let mut seen = [l.id, l.id];
-                        let mut n_seen = 1;
+                        let (mut n_seen, mut sure_first) = (1, false);
                         let (sides, n) = net.side_lanes(l);
                         for &side in &sides[..n] {
                             if !decide::may_reach(net.lane(side), me) {
@@ -911,10 +920,42 @@ impl IntervalScene {
                             let pref = preferred.map(|id| (id, &seen[..n_seen]));
                             if view.mobil_may(i, l, side, &t.theta_box, &v.params, pref) {
                                 modes.insert(side, offset);
+                                // Whether every trajectory with this mode changes to `side`
+                                // (or to a later side that overrides it).
+                                let sure = all_run
+                                    && decide::must_reach(net.lane(side), me)
+                                    && (profile == Profile::V2018 || me.speed.mig() >= 1.0)
+                                    && view.mobil_must(
+                                        i,
+                                        l,
+                                        side,
+                                        &t.theta_box,
+                                        &v.params,
+                                        // If the first side is surely taken, the target is it.
+                                        preferred.map(|id| {
+                                            (
+                                                id,
+                                                if sure_first {
+                                                    &seen[1..2]
+                                                } else {
+                                                    &seen[..n_seen]
+                                                },
+                                            )
+                                        }),
+                                    );
+                                if sure {
+                                    leaving.insert(l, offset);
+                                }
+                                sure_first = n_seen == 1 && sure;
                                 seen[1] = side.id;
                                 n_seen = 2;
                             }
                         }
+                    }
+                }
+                for &(l, offset) in leaving.iter() {
+                    if !restored.contains(l, offset) {
+                        modes.remove(l, offset);
                     }
                 }
                 if may_reset {

@@ -742,7 +742,10 @@ const REFINE_DEPTH: usize = 3;
 
 /// The mean x widths of the sound boxes at 1, 2 and 3 s that `sampled_hull_against_the_boxes`
 /// accepts, m: [2018, 1.12.1].
-const WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.4, 7.8, 26.6], [0.1, 0.17, 0.43]];
+const WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.4, 7.6, 26.2], [0.1, 0.17, 0.3]];
+
+/// The same for the mean y widths of the sound box.
+const Y_WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.2, 7.3, 26.1], [0.1, 0.15, 0.37]];
 
 /// The same for the hull of the refined pieces (measured + 25 %). Not bounded by the box's
 /// widths: a piece's scene carries the θ-keeping forms only for the vehicle it watches, so the
@@ -798,8 +801,8 @@ fn sampled_hull_against_the_boxes() {
     for profile in Profile::ALL {
         let theta = ParamBox::nominal(profile);
         // Per mark: sums of the x and heading widths of the hull, the sound and compat boxes,
-        // and the refined pieces' hull.
-        let mut sums = [[0.0f64; 8]; 3];
+        // and the refined pieces' hull; then the y widths of the hull and the sound box.
+        let mut sums = [[0.0f64; 10]; 3];
         let mut counts = [0usize; 3];
         for seed in 0..20u64 {
             let scene = roundabout(profile, seed);
@@ -828,9 +831,16 @@ fn sampled_hull_against_the_boxes() {
             let (tracked, sound) = boxes(Predictor::Sound);
             let (_, compat) = boxes(Predictor::Compat);
             let refined = refined_boxes(&scene, theta, &tracked, REFINE_DEPTH);
-            // Per mark and vehicle: [x lo, x hi, psi lo, psi hi] of the samples.
+            // Per mark and vehicle: [x lo, x hi, psi lo, psi hi, y lo, y hi] of the samples.
             let mut hull = vec![
-                [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+                [
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY
+                ];
                 3 * tracked.len()
             ];
             let mut alive = [true; 3];
@@ -858,6 +868,8 @@ fn sampled_hull_against_the_boxes() {
                         h[1] = h[1].max(v.position.x);
                         h[2] = h[2].min(v.heading);
                         h[3] = h[3].max(v.heading);
+                        h[4] = h[4].min(v.position.y);
+                        h[5] = h[5].max(v.position.y);
                     }
                 }
             }
@@ -881,7 +893,9 @@ fn sampled_hull_against_the_boxes() {
                         b.x[0] <= h[0]
                             && h[1] <= b.x[1]
                             && b.heading[0] <= h[2]
-                            && h[3] <= b.heading[1],
+                            && h[3] <= b.heading[1]
+                            && b.y[0] <= h[4]
+                            && h[5] <= b.y[1],
                         "{profile:?} seed {seed}: sampled hull {h:?} outside {b:?}"
                     );
                     let widths = [
@@ -893,6 +907,8 @@ fn sampled_hull_against_the_boxes() {
                         c.heading[1] - c.heading[0],
                         r.x[1] - r.x[0],
                         r.heading[1] - r.heading[0],
+                        h[5] - h[4],
+                        b.y[1] - b.y[0],
                     ];
                     for (acc, w) in sums[m].iter_mut().zip(widths) {
                         *acc += w;
@@ -905,13 +921,15 @@ fn sampled_hull_against_the_boxes() {
             let n = counts[m].max(1) as f64;
             let w: Vec<f64> = sums[m].iter().map(|x| x / n).collect();
             eprintln!(
-                "hull {:4} at {:.0} s: x sampled {:.2} / sound {:.2} / refined {:.2} / compat {:.2} m, heading sampled {:.3} / sound {:.3} / refined {:.3} / compat {:.3} rad ({} boxes)",
+                "hull {:4} at {:.0} s: x sampled {:.2} / sound {:.2} / refined {:.2} / compat {:.2} m, y sampled {:.2} / sound {:.2} m, heading sampled {:.3} / sound {:.3} / refined {:.3} / compat {:.3} rad ({} boxes)",
                 profile.name(),
                 f as f64 / 15.0,
                 w[0],
                 w[1],
                 w[6],
                 w[2],
+                w[8],
+                w[9],
                 w[3],
                 w[4],
                 w[7],
@@ -923,6 +941,8 @@ fn sampled_hull_against_the_boxes() {
             // for the refined pieces' hull (see REFINED_CEILINGS).
             let ceiling = WIDTH_CEILINGS[usize::from(profile == Profile::V1_12)][m];
             assert!(w[1] <= ceiling, "{profile:?} at {f} frames: sound x {} > {ceiling}", w[1]);
+            let ceiling = Y_WIDTH_CEILINGS[usize::from(profile == Profile::V1_12)][m];
+            assert!(w[9] <= ceiling, "{profile:?} at {f} frames: sound y {} > {ceiling}", w[9]);
             let refined_ceiling = REFINED_CEILINGS[usize::from(profile == Profile::V1_12)][m];
             assert!(
                 w[6] <= refined_ceiling,
