@@ -817,9 +817,11 @@ impl ExperimentConfig {
     }
 
     /// The run fingerprint: 16 hex digits of a 64-bit FNV-1a hash of the run-relevant, normalised
-    /// config.
+    /// config and of the build's [`SOURCE_ID`].
     ///
-    /// Hashed: episodes, master seed, decisions, and per agent (in order) its name, planner,
+    /// Hashed: the identity of the sources the build was made from ([`SOURCE_ID`], so that a
+    /// run after a code change never resumes or merges the records of another build), episodes,
+    /// master seed, decisions, and per agent (in order) its name, planner,
     /// models, budget in **expansions** (so `75` authors' = `15` expansions), γ (its bits) and its
     /// effective profile (override or experiment default), and its split and refinement if it
     /// has them. Not
@@ -827,9 +829,14 @@ impl ExperimentConfig {
     /// the paper's reference numbers, which do not change any episode.
     #[must_use]
     pub fn fingerprint(&self) -> String {
+        self.fingerprint_for(SOURCE_ID)
+    }
+
+    /// [`fingerprint`](Self::fingerprint) for the sources identified by `source`.
+    fn fingerprint_for(&self, source: &str) -> String {
         let e = &self.experiment;
         let mut text = format!(
-            "harness-fingerprint-v1;episodes={};seed={};decisions={}",
+            "harness-fingerprint-v2;source={source};episodes={};seed={};decisions={}",
             e.episodes, e.seed, e.decisions
         );
         for a in &self.agents {
@@ -854,6 +861,13 @@ impl ExperimentConfig {
     }
 }
 
+/// The identity of the sources this build was made from: 16 hex digits of a hash of every
+/// file under the `src/` of the workspace crates that can change an episode (`interval`, `mdp`,
+/// `drop`, `traffic`, `irc`, `harness`, `xtask`), their manifests and `Cargo.lock`, computed
+/// by the build script. The same sources give the same identity on every machine (paths are
+/// relative to the workspace and sorted); any change to them gives another.
+pub const SOURCE_ID: &str = env!("HARNESS_SOURCE_ID");
+
 /// 64-bit FNV-1a: tiny, stable across platforms and Rust versions (unlike `DefaultHasher`).
 pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -868,6 +882,14 @@ pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
 mod tests {
     #![allow(clippy::float_cmp)]
     use super::*;
+
+    #[test]
+    fn the_fingerprint_covers_the_sources() {
+        let c = ExperimentConfig::from_toml_str(TABLE1_TOML, "table1").expect("built-in config");
+        assert_eq!(c.fingerprint(), c.fingerprint_for(SOURCE_ID));
+        assert_ne!(c.fingerprint_for("0000000000000000"), c.fingerprint_for("0000000000000001"));
+        assert_eq!(c.fingerprint_for("abc"), c.fingerprint_for("abc"));
+    }
 
     #[test]
     fn budgets_convert_to_expansions() {

@@ -295,10 +295,11 @@ pub enum HarnessError {
         /// rayon's message.
         message: String,
     },
-    /// The output folder holds a run of a different config.
+    /// The output folder holds a run of a different config, or of a build from other sources.
     #[error(
-        "{}: holds a run with config fingerprint {found}, but this config's fingerprint is \
-         {expected}: use another output folder, or the config of that run",
+        "{}: holds a run with fingerprint {found}, but this config and build give fingerprint \
+         {expected} (the fingerprint covers the config and the build's sources): use another \
+         output folder, or the config and the code of that run",
         dir.display()
     )]
     FingerprintMismatch {
@@ -311,7 +312,7 @@ pub enum HarnessError {
     },
     /// Shards to merge come from different configs.
     #[error(
-        "cannot merge {} (fingerprint {found}) with {} (fingerprint {expected}): shards must come from the same config",
+        "cannot merge {} (fingerprint {found}) with {} (fingerprint {expected}): shards must come from the same config and the same sources",
         path.display(), first.display()
     )]
     MergeFingerprintMismatch {
@@ -365,8 +366,8 @@ pub enum HarnessError {
     },
     /// A record of a records file was written under another config than the run's.
     #[error(
-        "{}:{line}: record written under config fingerprint {found}, but this run's config has \
-         fingerprint {expected}: it belongs to another run",
+        "{}:{line}: record written under fingerprint {found}, but this run's config and build \
+         have fingerprint {expected}: it belongs to another run",
         path.display()
     )]
     RecordFingerprintMismatch {
@@ -374,7 +375,7 @@ pub enum HarnessError {
         path: PathBuf,
         /// 1-based line number.
         line: usize,
-        /// The run's config fingerprint.
+        /// The run fingerprint (config and sources).
         expected: String,
         /// The fingerprint in the record.
         found: String,

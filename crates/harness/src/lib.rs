@@ -62,7 +62,7 @@
 //!
 //! # Output folder
 //!
-//! * `run.json`: the [`Manifest`] (format version, config fingerprint, normalised config TOML).
+//! * `run.json`: the [`Manifest`] (format version, run fingerprint of the config and the sources, normalised config TOML).
 //! * `records.jsonl`: one [`EpisodeRecord`] per line, in completion order.
 //! * `run.lock`: only while a run is active (locked by it, and holding its process id).
 //! * `summary.md`, `summary.csv`, `summary.json`, `returns.svg`: only for a complete run.
@@ -80,6 +80,8 @@ mod records;
 pub mod render;
 mod robust;
 mod run;
+#[cfg(test)]
+mod source_id;
 mod stats;
 mod summary;
 
@@ -92,8 +94,8 @@ pub use config::{
     AUTHORS_ACTIONS, AgentBudget, AgentSpec, BUILTIN_CONFIGS, BudgetUnit, ExperimentConfig,
     ExperimentSettings, IRC_REFINE_TOML, IRC_SPLIT_TOML, MAX_DECISIONS, MAX_EPISODES,
     MAX_EXPANSIONS, MAX_REFINE_PIECES, MAX_REFINE_ROUNDS, MAX_SPLIT_PARTS, ModelSet, Overrides,
-    PaperReference, ParamRefine, ParamSplit, PlannerKind, TABLE1_COMBINED_TOML, TABLE1_FAIR_TOML,
-    TABLE1_TOML, parse_profile, profile_name,
+    PaperReference, ParamRefine, ParamSplit, PlannerKind, SOURCE_ID, TABLE1_COMBINED_TOML,
+    TABLE1_FAIR_TOML, TABLE1_TOML, parse_profile, profile_name,
 };
 pub use episode::{Episode, EpisodeOutcome, EpisodeRunner, episode_seed, splitmix64};
 pub use error::{ConfigError, HarnessError};

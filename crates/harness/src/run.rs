@@ -143,7 +143,7 @@ impl Default for RunOptions {
 pub struct RunReport {
     /// The output folder.
     pub out_dir: PathBuf,
-    /// The config fingerprint.
+    /// The run fingerprint ([`ExperimentConfig::fingerprint`]: the config and the sources).
     pub fingerprint: String,
     /// (agent, episode) pairs of the whole experiment.
     pub expected: usize,

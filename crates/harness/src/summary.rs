@@ -69,7 +69,7 @@ pub struct AgentSummary {
 pub struct Summary {
     /// The experiment's name.
     pub experiment: String,
-    /// The run's config fingerprint.
+    /// The run fingerprint (config and sources).
     pub fingerprint: String,
     /// Episodes per agent.
     pub episodes: u64,
