@@ -67,9 +67,70 @@ pub(super) struct SoundVehicle {
     affine_ready: bool,
     /// 1.12.1: whether the crash test flagged the vehicle at the end of this frame.
     crash_hit: bool,
+    /// 2018: a box of the trajectories that have not crashed (`None`: none), which the forms
+    /// follow; with `crashed_box`, the vehicle's box is their hull.
+    free_box: Option<SoundBox>,
+    /// 2018: a box of the trajectories that may have crashed (`None`: none), stepped with the
+    /// crashed dynamics (no steering, braking by the speed), so that a possible crash does not
+    /// end the forms of the others.
+    crashed_box: Option<SoundBox>,
 }
 
 impl SoundVehicle {
+    /// 2018: the vehicle's box after a frame from its parts. `all` encloses every trajectory
+    /// (the plain step of the whole box, with the crashed dynamics and the floors of a
+    /// possible crash hulled in), `free` the trajectories that have not crashed when the forms
+    /// followed them, and `floors` are the speed floors (before, after the step) of a crash
+    /// the test flagged this frame. The crashed part steps with the crashed dynamics, and
+    /// gains, on a flagged frame, the trajectories that may crash in it: from the free part,
+    /// with either dynamics and the floors. The result is the hull of both parts, cut by `all`.
+    fn split_2018(
+        &mut self,
+        all: &SoundBox,
+        free: Option<SoundBox>,
+        floors: (Option<Interval>, Option<Interval>),
+        dt: f64,
+    ) -> SoundBox {
+        let (before, after) = floors;
+        let lower = |b: SoundBox, floor: Option<Interval>| {
+            let mut b = b;
+            if let Some(f) = floor {
+                b.speed = b.speed.hull(f);
+            }
+            b
+        };
+        // The crashed dynamics: steering 0 (the heading stays), acceleration −v.
+        let crashed_step = |b: SoundBox| {
+            let (mut s, _) =
+                sound::kinematics(&b, Interval::ZERO, -b.speed, dt, Profile::V2018, None);
+            s.speed = crashed_speed(b.speed, dt);
+            s
+        };
+        let free_new = self.free_box.map(|_| free.unwrap_or(*all));
+        let mut crashed = self.crashed_box.map(|c| lower(crashed_step(lower(c, before)), after));
+        if after.is_some() {
+            // Trajectories that may crash in this frame: free before it, stepped with either
+            // dynamics (the crash may come before their own step), then at most the floor.
+            let newly = match (free_new, self.free_box) {
+                (Some(n), Some(f)) => Some(lower(n.hull(&crashed_step(lower(f, before))), after)),
+                _ => None,
+            };
+            crashed = match (crashed, newly) {
+                (Some(c), Some(n)) => Some(c.hull(&n)),
+                (c, n) => c.or(n),
+            };
+        }
+        // (Both parts are enclosures of trajectories that `all` encloses too.)
+        let cut = |b: SoundBox| affine::cut_box(all, &b).unwrap_or(*all);
+        self.free_box = free_new.map(cut);
+        self.crashed_box = crashed.map(cut);
+        match (self.free_box, self.crashed_box) {
+            (Some(f), Some(c)) => f.hull(&c),
+            (Some(x), None) | (None, Some(x)) => x,
+            (None, None) => *all,
+        }
+    }
+
     pub(super) fn new(v: &Vehicle) -> Self {
         Self {
             lanes: LaneSet::one(v.lane),
@@ -93,6 +154,8 @@ impl SoundVehicle {
             affine_live: false,
             affine_ready: false,
             crash_hit: false,
+            free_box: (!v.crashed).then(|| sound_box(&StateBounds::point(v))),
+            crashed_box: v.crashed.then(|| sound_box(&StateBounds::point(v))),
         }
     }
 }
@@ -530,7 +593,8 @@ impl IntervalScene {
             // The θ-keeping forms apply to a regular frame: known targets and, in 2018, no
             // possible crash (1.12.1 carries the crashed trajectories in a branch of their own).
             let crash_branches = profile == Profile::V1_12;
-            let regular = d.modes.complete && (crash_branches || !ts.maybe_crashed);
+            // (2018 follows the trajectories that have not crashed, while some remain.)
+            let regular = d.modes.complete && (crash_branches || ts.free_box.is_some());
             // Only for the vehicles the scene reports (a refined piece's scene watches one):
             // the others' boxes stay sound without them, and a refined state holds many scenes.
             let affine_on = regular && self.watches(i);
@@ -558,14 +622,16 @@ impl IntervalScene {
             } else {
                 let kept = Decided { modes: ts.modes, timer: ts.timer, draw_spread: false };
                 let crashed = (kept, [me.x, me.y], true);
-                let n = if ts.maybe_crashed { 2 } else { 1 };
+                let n = if ts.maybe_crashed && crash_branches { 2 } else { 1 };
                 successors(&mut [(d, [me.x, me.y], false), crashed].into_iter().take(n), cap)
             };
-            let fresh = match (live, ts.maybe_crashed) {
+            let fresh = match (live, ts.maybe_crashed && crash_branches) {
                 (true, _) => 0,
                 (false, false) => 1,
                 (false, true) => 2,
             };
+            // Where the forms restart: 2018's not-crashed trajectories, else the box.
+            let restart = if crash_branches { me } else { ts.free_box.unwrap_or(me) };
             self.draws_spread |= d.draw_spread;
             let targets = d.modes.lanes();
             agents[i].targets = targets;
@@ -695,7 +761,7 @@ impl IntervalScene {
                         &mut ts.branches,
                         fresh,
                         &succ[..n],
-                        (&me, &theta),
+                        (&restart, &theta),
                         |modes, crashed, cells| {
                             if crashed {
                                 return cells.decide_crashed(profile);
@@ -722,6 +788,8 @@ impl IntervalScene {
         for t in &mut self.tracked {
             let Some(ts) = t.model.sound_mut() else { continue };
             let mut old = sound_box(&t.bounds);
+            // 2018: the floors of a crash the test flagged this frame (the crashed part's).
+            let floors = (ts.speed_floor, ts.crash_floor);
             if let Some(floor) = ts.speed_floor.take() {
                 // A 2018 crash within the frame may lower the speed the step integrates with.
                 old.speed = old.speed.hull(floor);
@@ -768,20 +836,21 @@ impl IntervalScene {
             if let Some(floor) = ts.crash_floor.take() {
                 // A 2018 crash after the step sets the speed to the minimum of the two.
                 b.speed = b.speed.hull(floor);
-                ts.affine_ready = false;
             }
-            // The θ-keeping forms, one step on, cut the box (both enclose the next states);
-            // a frame they do not cover (2018: a possible crash within it; an unknown target)
-            // restarts them from the box at the next one.
-            let ready = std::mem::take(&mut ts.affine_ready)
-                && (profile == Profile::V1_12 || !ts.maybe_crashed);
+            // The θ-keeping forms, one step on, cut the box (both enclose the next states of
+            // the trajectories they follow: in 2018 those that have not crashed); a frame they
+            // do not cover (an unknown target) restarts them from the box at the next one.
+            let ready = std::mem::take(&mut ts.affine_ready);
             let stepped =
                 if ready { step_branches(&mut ts.branches, &b, dt, profile, impact) } else { None };
-            match stepped {
-                Some(cut) => b = cut,
+            if stepped.is_none() {
                 // (The storage is kept for the restart.)
-                None => ts.affine_live = false,
+                ts.affine_live = false;
             }
+            b = match profile {
+                Profile::V1_12 => stepped.unwrap_or(b),
+                Profile::V2018 => ts.split_2018(&b, stepped, floors, dt),
+            };
             t.bounds = bounds_of(&b);
             ts.timer.advance(dt);
             let carried = ts.local.map(|l| (l.lane, (l.s, l.r)));

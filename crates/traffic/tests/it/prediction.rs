@@ -742,10 +742,10 @@ const REFINE_DEPTH: usize = 3;
 
 /// The mean x widths of the sound boxes at 1, 2 and 3 s that `sampled_hull_against_the_boxes`
 /// accepts, m: [2018, 1.12.1].
-const WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.4, 7.6, 26.2], [0.1, 0.17, 0.3]];
+const WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.4, 7.0, 25.0], [0.1, 0.17, 0.3]];
 
 /// The same for the mean y widths of the sound box.
-const Y_WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.2, 7.3, 26.1], [0.1, 0.15, 0.37]];
+const Y_WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.2, 6.7, 24.8], [0.1, 0.15, 0.37]];
 
 /// The same for the hull of the refined pieces (measured + 25 %). Not bounded by the box's
 /// widths: a piece's scene carries the θ-keeping forms only for the vehicle it watches, so the
