@@ -104,6 +104,15 @@ impl LaneSet {
     }
 }
 
+/// Which trajectories a decision test over the boxes speaks of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Quantifier {
+    /// Some trajectory: whether the decision may be taken.
+    Some,
+    /// Every trajectory: whether the decision is surely taken.
+    Every,
+}
+
 /// The target lanes an interval vehicle may follow, each with the offset of its route (routes
 /// only ever lose their first step, so one base route and an offset give each branch's route).
 #[derive(Clone, Copy, Debug)]
@@ -870,49 +879,23 @@ impl<'a> View<'a> {
         false
     }
 
-    /// Whether MOBIL may send vehicle `me` (on `lane`, which is its target, θ and constants
-    /// given) to `side`. `preferred` is the route's lane preference (as the point code filters
-    /// it) and the ids the target may have when the test runs (the lane itself, and for the
-    /// second side the first side if that may have been taken).
-    pub(crate) fn mobil_may(
-        &self,
-        me: usize,
-        lane: LaneIndex,
-        side: LaneIndex,
-        theta: &ThetaBox,
-        params: &DriverParams,
-        preferred: Option<(u16, &[u16])>,
-    ) -> bool {
-        self.mobil(me, (lane, side), theta, params, preferred, false)
-    }
-
-    /// Whether MOBIL sends vehicle `me` to `side` for **every** point of the boxes and every
-    /// θ of the box (the arguments as for [`mobil_may`](Self::mobil_may), `preferred` listing
-    /// every id the target may have when the test runs). False when unknown.
-    pub(crate) fn mobil_must(
-        &self,
-        me: usize,
-        lane: LaneIndex,
-        side: LaneIndex,
-        theta: &ThetaBox,
-        params: &DriverParams,
-        preferred: Option<(u16, &[u16])>,
-    ) -> bool {
-        self.mobil(me, (lane, side), theta, params, preferred, true)
-    }
-
-    /// MOBIL's test over the boxes: with `sure`, whether it passes for every trajectory (each
-    /// comparison must hold at the far end of its interval, padded for rounding); without,
-    /// whether it may pass for some.
-    fn mobil(
+    /// MOBIL's test of vehicle `me` (on `lane`, which is its target, θ and constants given)
+    /// towards `side`, over the boxes: with [`Quantifier::Some`], whether it may pass for some
+    /// point of the boxes and some θ; with [`Quantifier::Every`], whether it passes for every
+    /// one (each comparison must then hold at the far end of its interval, padded for
+    /// rounding; false when unknown). `preferred` is the route's lane preference (as the point
+    /// code filters it) and the ids the target may have when the test runs (the lane itself,
+    /// and for the second side the first side if that may have been taken).
+    pub(crate) fn mobil(
         &self,
         me: usize,
         (lane, side): (LaneIndex, LaneIndex),
         theta: &ThetaBox,
         params: &DriverParams,
         preferred: Option<(u16, &[u16])>,
-        sure: bool,
+        quantifier: Quantifier,
     ) -> bool {
+        let sure = quantifier == Quantifier::Every;
         // Whether `x ≥ min` holds for every (some) value of `x`. 1e-9 m/s² covers the float
         // rounding of the laws and of the sums, which the differences of real values (the
         // MOBIL gain below) do not see.

@@ -7,7 +7,7 @@ use interval::Interval;
 
 use super::affine::{self, AffineCells};
 use super::collision::rectangles_may_touch;
-use super::decide::{self, Agent, LaneSet, Modes, Timers, View};
+use super::decide::{self, Agent, LaneSet, Modes, Quantifier, Timers, View};
 use super::geometry;
 use super::interval_scene::{
     FramePredictor, IntervalScene, Tracked, bounds_of, point, sound_box, symmetric,
@@ -987,30 +987,25 @@ impl IntervalScene {
                                 continue;
                             }
                             let pref = preferred.map(|id| (id, &seen[..n_seen]));
-                            if view.mobil_may(i, l, side, &t.theta_box, &v.params, pref) {
+                            let (theta, params) = (&t.theta_box, &v.params);
+                            if view.mobil(i, (l, side), theta, params, pref, Quantifier::Some) {
                                 modes.insert(side, offset);
                                 // Whether every trajectory with this mode changes to `side`
-                                // (or to a later side that overrides it).
+                                // (or to a later side that overrides it). If the first side
+                                // is surely taken, the target the test sees is it.
+                                let seen_now =
+                                    if sure_first { &seen[1..2] } else { &seen[..n_seen] };
+                                let pref_now = preferred.map(|id| (id, seen_now));
                                 let sure = all_run
                                     && decide::must_reach(net.lane(side), me)
                                     && (profile == Profile::V2018 || me.speed.mig() >= 1.0)
-                                    && view.mobil_must(
+                                    && view.mobil(
                                         i,
-                                        l,
-                                        side,
-                                        &t.theta_box,
-                                        &v.params,
-                                        // If the first side is surely taken, the target is it.
-                                        preferred.map(|id| {
-                                            (
-                                                id,
-                                                if sure_first {
-                                                    &seen[1..2]
-                                                } else {
-                                                    &seen[..n_seen]
-                                                },
-                                            )
-                                        }),
+                                        (l, side),
+                                        theta,
+                                        params,
+                                        pref_now,
+                                        Quantifier::Every,
                                     );
                                 if sure {
                                     leaving.insert(l, offset);
