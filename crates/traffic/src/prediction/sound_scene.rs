@@ -1222,10 +1222,102 @@ impl IntervalScene {
 
 #[cfg(test)]
 mod tests {
+    use proptest::prelude::*;
+
     use super::*;
 
     fn iv(lo: f64, hi: f64) -> Interval {
         Interval::new(lo, hi).expect("valid")
+    }
+
+    /// A box `[c − h, c + h]` per component (x, y, heading, speed).
+    fn sbox(c: [f64; 4], h: [f64; 4]) -> SoundBox {
+        let i = |k: usize| iv(c[k] - h[k], c[k] + h[k]);
+        SoundBox { x: i(0), y: i(1), heading: i(2), speed: i(3) }
+    }
+
+    /// The point at fractions `u` of box `b`.
+    fn at(b: &SoundBox, u: [f64; 4]) -> [f64; 4] {
+        let p = |x: Interval, t: f64| (x.lo() + t * (x.hi() - x.lo())).clamp(x.lo(), x.hi());
+        [p(b.x, u[0]), p(b.y, u[1]), p(b.heading, u[2]), p(b.speed, u[3])]
+    }
+
+    fn inside(b: &SoundBox, p: [f64; 4]) -> bool {
+        b.x.contains(p[0])
+            && b.y.contains(p[1])
+            && b.heading.contains(p[2])
+            && b.speed.contains(p[3])
+    }
+
+    /// 2018's crashed step of a point (steering 0, acceleration −v), integrating with speed
+    /// `v`, as the point code computes it.
+    fn crashed_point_step(p: [f64; 4], v: f64, dt: f64) -> [f64; 4] {
+        [p[0] + v * p[2].cos() * dt, p[1] + v * p[2].sin() * dt, p[2], v + (-v) * dt]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 4000, ..ProptestConfig::default() })]
+        /// 2018's split into a free and a crashed part (`split_2018`): the result holds every
+        /// state the frame can give. A crashed state steps with the crashed dynamics. A state
+        /// of the free part after the frame stays. On a flagged frame, a state of the free
+        /// part before the frame may crash: it steps with the crashed dynamics, or it is one
+        /// of the free states after the frame. Its speed may be lowered, down to the floor,
+        /// before the step and after it; so may a crashed state's.
+        #[test]
+        fn the_2018_parts_enclose_every_state_of_the_frame(
+            cf in proptest::array::uniform4(-20.0..20.0f64),
+            hf in proptest::array::uniform4(0.0..2.0f64),
+            cc in proptest::array::uniform4(-20.0..20.0f64),
+            hc in proptest::array::uniform4(0.0..2.0f64),
+            cn in proptest::array::uniform4(-20.0..20.0f64),
+            hn in proptest::array::uniform4(0.0..2.0f64),
+            u in proptest::array::uniform4(0.0..1.0f64),
+            w in 0.0..1.0f64, z in 0.0..1.0f64,
+            flagged in any::<bool>(), floor in -5.0..25.0f64, part in 0usize..3,
+        ) {
+            let dt = 1.0 / 15.0;
+            let scene = crate::Roundabout::new(crate::RoundaboutConfig::paper(Profile::V2018))
+                .expect("config")
+                .reset(0);
+            let mut sv = SoundVehicle::new(&scene.vehicles()[1]);
+            // Positive speeds for the three parts (the crashed dynamics brake towards 0).
+            let pos = |mut c: [f64; 4], h: [f64; 4]| { c[3] = c[3].abs() + h[3]; sbox(c, h) };
+            let (free_old, crashed_old, free_new) = (pos(cf, hf), pos(cc, hc), pos(cn, hn));
+            sv.free_box = Some(free_old);
+            sv.crashed_box = Some(crashed_old);
+            let all = sbox([0.0; 4], [1e3, 1e3, 1e2, 1e3]);
+            let f = point(floor);
+            let floors = if flagged { (Some(f), Some(f)) } else { (None, None) };
+            let out = sv.split_2018(&all, Some(free_new), floors, dt);
+            // A speed lowered to anything down to the floor (only on a flagged frame).
+            let lowered = |v: f64, t: f64| if flagged && floor < v { v - t * (v - floor) } else { v };
+            let state = match part {
+                // A crashed state.
+                0 => {
+                    let p = at(&crashed_old, u);
+                    let mut q = crashed_point_step(p, lowered(p[3], w), dt);
+                    q[3] = lowered(q[3], z);
+                    q
+                }
+                // A free state after the frame (lowered if it crashed at its end).
+                1 => {
+                    let mut q = at(&free_new, u);
+                    if flagged {
+                        q[3] = lowered(q[3], z);
+                    }
+                    q
+                }
+                // A free state that crashed before its own step (flagged frames only).
+                _ if flagged => {
+                    let p = at(&free_old, u);
+                    let mut q = crashed_point_step(p, lowered(p[3], w), dt);
+                    q[3] = lowered(q[3], z);
+                    q
+                }
+                _ => at(&free_new, u),
+            };
+            prop_assert!(inside(&out, state), "{state:?} outside {out:?}");
+        }
     }
 
     fn lane(road: u16, id: u16) -> LaneIndex {
