@@ -7,8 +7,9 @@
 //! converges. Affine forms keep both: linear operations act exactly on the symbols, and the
 //! loop's bilinear terms `θ·state` keep their first-order dependence on θ. Each frame the step
 //! below is evaluated on the forms, for the vehicles whose frame is *regular*: known target
-//! lanes, no possible crash in 2018 (1.12.1 carries crashed trajectories in branches of their
-//! own, with [`AffineState::crashed_commands`]), a speed box above `not_zero`'s threshold (and
+//! lanes (1.12.1 carries crashed trajectories in branches of their own, with
+//! [`AffineState::crashed_commands`]; 2018 follows only those that have not crashed, the others
+//! going on in a box of their own), a speed box above `not_zero`'s threshold (and
 //! below 1.12.1's saturation),
 //! a heading difference to the lane inside one period of `wrap_to_pi`. The ranges of the
 //! resulting forms are intersected with the box of the box predictor, and the forms with the box

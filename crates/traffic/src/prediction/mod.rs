@@ -145,7 +145,7 @@ use crate::vehicle::Vehicle;
 /// Linear operations act on the symbols exactly, so the loop's rotation no longer wraps, and
 /// the first-order dependence on θ is kept; on cells, the bilinear `θ_b·state` terms the forms
 /// bound as errors stay below what the loop damps. Each frame whose discrete decisions the box
-/// predictor found regular (a complete set of targets; in 2018, no possible crash) mirrors the point
+/// predictor found regular (a complete set of targets) mirrors the point
 /// code's steering law, the acceleration law (its
 /// front terms taken from the box predictor's sets, as an interval), and the kinematics, on
 /// the forms, each operation widened by the point code's own rounding (a correctly rounded
@@ -171,7 +171,15 @@ use crate::vehicle::Vehicle;
 /// copy of every branch when the test fires: no decisions, steering 0, braking by the speed;
 /// a pending impact widens it by the impact bound), beside the branches that did not crash.
 /// In 2018 (where a crash within the frame changes the speeds the step integrates with) the
-/// forms restart from the box.
+/// forms follow the trajectories that have not crashed, and those that may have are carried by
+/// a crashed part of their own: a box stepped with the crashed dynamics, which a frame the test
+/// flags enlarges by the free part's possible states (either dynamics, the speed floors); the
+/// vehicle's box is the hull of both parts.
+///
+/// A decision every trajectory makes is taken as made: a MOBIL lane change that the test
+/// passes for every point of the box and every θ drops the staying target. A vehicle's
+/// coordinates on lanes other than its own come from its carried strip of local coordinates,
+/// cut into pieces along the lane, as well as from its box.
 ///
 /// **Discrete decisions, as sets.** A vehicle's trajectory also depends on discrete choices
 /// that comparisons over its state make: its current (closest) lane, its target lane
