@@ -590,10 +590,10 @@ impl IntervalScene {
             let theta = t.theta_box;
             let lanes = ts.lanes;
             let d = self.decide(k, &me, (&ts.modes, &ts.timer), agents, &net, &memo);
-            // The θ-keeping forms apply to a regular frame: known targets and, in 2018, no
-            // possible crash (1.12.1 carries the crashed trajectories in a branch of their own).
+            // The θ-keeping forms apply to a regular frame: known targets. 1.12.1 carries the
+            // crashed trajectories in a branch of their own; 2018's forms follow those that
+            // have not crashed, while some may remain (`split_2018`).
             let crash_branches = profile == Profile::V1_12;
-            // (2018 follows the trajectories that have not crashed, while some remain.)
             let regular = d.modes.complete && (crash_branches || ts.free_box.is_some());
             // Only for the vehicles the scene reports (a refined piece's scene watches one):
             // the others' boxes stay sound without them, and a refined state holds many scenes.
