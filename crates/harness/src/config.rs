@@ -868,14 +868,10 @@ impl ExperimentConfig {
 /// relative to the workspace and sorted); any change to them gives another.
 pub const SOURCE_ID: &str = env!("HARNESS_SOURCE_ID");
 
-/// 64-bit FNV-1a: tiny, stable across platforms and Rust versions (unlike `DefaultHasher`).
+/// 64-bit FNV-1a: tiny, stable across platforms and Rust versions (unlike `DefaultHasher`);
+/// the same hash as the sources' identity ([`crate::source_id`]).
 pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
+    crate::source_id::fnv1a64_from(crate::source_id::FNV_BASIS, bytes)
 }
 
 #[cfg(test)]

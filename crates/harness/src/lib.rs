@@ -80,7 +80,8 @@ mod records;
 pub mod render;
 mod robust;
 mod run;
-#[cfg(test)]
+// (Its file walk serves the build script and the tests; the crate uses its hash.)
+#[cfg_attr(not(test), allow(dead_code))]
 mod source_id;
 mod stats;
 mod summary;

@@ -23,8 +23,11 @@ pub(crate) const SOURCE_CRATES: [&str; 7] = [
     "xtask",
 ];
 
-/// 64-bit FNV-1a over `bytes`, continuing from `h`.
-fn fnv1a64_from(mut h: u64, bytes: &[u8]) -> u64 {
+/// The offset basis of 64-bit FNV-1a (the hash of no bytes).
+pub(crate) const FNV_BASIS: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// 64-bit FNV-1a over `bytes`, continuing from `h` ([`FNV_BASIS`] to start).
+pub(crate) fn fnv1a64_from(mut h: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {
         h ^= u64::from(b);
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
@@ -72,7 +75,7 @@ pub(crate) fn source_files(root: &Path, crates: &[&str]) -> Vec<(String, PathBuf
 /// The identity of the sources at `root`: 16 hex digits of FNV-1a over every covered file's
 /// relative path, length and bytes (unreadable files count as empty).
 pub(crate) fn source_id(root: &Path, crates: &[&str]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut h = FNV_BASIS;
     for (name, path) in source_files(root, crates) {
         let bytes = std::fs::read(&path).unwrap_or_default();
         h = fnv1a64_from(h, name.as_bytes());

@@ -92,8 +92,7 @@ impl SoundVehicle {
         dt: f64,
     ) -> SoundBox {
         let (before, after) = floors;
-        let lower = |b: SoundBox, floor: Option<Interval>| {
-            let mut b = b;
+        let lower = |mut b: SoundBox, floor: Option<Interval>| {
             if let Some(f) = floor {
                 b.speed = b.speed.hull(f);
             }

@@ -804,8 +804,7 @@ fn sampled_hull_against_the_boxes() {
         // and the refined pieces' hull; then the y widths of the hull and the sound box.
         let mut sums = [[0.0f64; 10]; 3];
         let mut counts = [0usize; 3];
-        let off: u64 = std::env::var("SEEDOFF").map(|x| x.parse().unwrap()).unwrap_or(0);
-        for seed in off..off + 20u64 {
+        for seed in 0..20u64 {
             let scene = roundabout(profile, seed);
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let boxes = |predictor| {
