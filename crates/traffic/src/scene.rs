@@ -280,7 +280,13 @@ impl Scene {
     /// The ego's high-level action (`MDPVehicle.act(name)`), applied to the first ego vehicle.
     pub fn ego_act(&mut self, action: MetaAction) {
         if let Some(i) = self.vehicles.iter().position(Vehicle::is_ego) {
-            let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
+            let world = World::new(
+                &self.network,
+                self.profile,
+                &self.grid,
+                &self.local_cache,
+                &self.vehicles,
+            );
             world.mdp_act(i, &mut self.vehicles[i], Some(action), &mut self.rng);
             world.steer(i, &mut self.vehicles[i]);
         }
@@ -289,7 +295,8 @@ impl Scene {
     /// `Road.act()`: every vehicle decides in list order; later vehicles see the set-points of
     /// earlier ones.
     pub fn act(&mut self) {
-        let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
+        let world =
+            World::new(&self.network, self.profile, &self.grid, &self.local_cache, &self.vehicles);
         for i in 0..self.vehicles.len() {
             // A decision never reads its own entry of the list, so the vehicle is decided in
             // place while the others are seen through the two slices around it.
@@ -418,7 +425,8 @@ impl Scene {
         me: usize,
         lane: LaneIndex,
     ) -> (Option<usize>, Option<usize>) {
-        let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
+        let world =
+            World::new(&self.network, self.profile, &self.grid, &self.local_cache, &self.vehicles);
         let others = Others { before: &self.vehicles[..me], after: &self.vehicles[me + 1..] };
         world.neighbours(&self.vehicles[me], lane, others)
     }
@@ -438,6 +446,9 @@ fn remember(
     }
 }
 
+/// A vehicle with its index in the scene's list.
+type Seen<'a> = (usize, &'a Vehicle);
+
 /// The other vehicles of a decision: the list without the deciding vehicle `me`, as the slices
 /// before and after it (indices are those of the full list).
 #[derive(Clone, Copy)]
@@ -447,10 +458,10 @@ struct Others<'a> {
 }
 
 impl<'a> Others<'a> {
-    /// Vehicle `j` of the full list (`j` ≠ `me`).
-    fn get(self, j: usize) -> &'a Vehicle {
+    /// Vehicle `j` of the full list (`j` ≠ `me`), with its index.
+    fn get(self, j: usize) -> Seen<'a> {
         let me = self.before.len();
-        if j < me { &self.before[j] } else { &self.after[j - me - 1] }
+        (j, if j < me { &self.before[j] } else { &self.after[j - me - 1] })
     }
 
     /// The others in list order, with their indices in the full list.
@@ -473,18 +484,30 @@ fn pair_mut(v: &mut [Vehicle], i: usize, j: usize) -> (&mut Vehicle, &mut Vehicl
     }
 }
 
-/// Borrowed context of a decision, with a small memo of local coordinates: positions do not
-/// change while vehicles decide, so `(lane, position) → (s, r)` can be reused across a whole
+/// Borrowed context of a decision, with the vehicles' lane coordinates: positions do not change
+/// while vehicles decide, so vehicle `j`'s coordinates on a lane, once known, serve the whole
 /// `act()` phase (the values are the ones `Lane::local_coordinates` returns).
 struct World<'a> {
     net: &'a RoadNetwork,
     profile: Profile,
     grid: &'a SpeedGrid,
+    /// Slot `j`: vehicle `j`'s coordinates on the lane named there, which the last step computed
+    /// at its current position (`None` for a vehicle a hook moved since, or beyond the first
+    /// [`CACHED_VEHICLES`]).
+    own: [Option<Known>; CACHED_VEHICLES],
     memo: std::cell::RefCell<Memo>,
-    /// What the last step left, slot `j` for vehicle `j`.
-    carried: &'a [MemoEntry; CACHED_VEHICLES],
 }
 
+/// Vehicle coordinates on one lane.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Known {
+    lane: LaneIndex,
+    s: f64,
+    r: f64,
+}
+
+/// What a step leaves for the next decision: a vehicle's coordinates on its lane, keyed by the
+/// exact position they were computed at.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct MemoEntry {
     lane: LaneIndex,
@@ -507,60 +530,67 @@ impl MemoEntry {
 
 const MEMO_LEN: usize = 8;
 
+/// Coordinates computed during a decision phase, keyed by lane and vehicle index (the first
+/// `len` entries are valid; once full, the oldest is replaced).
 struct Memo {
-    entries: [MemoEntry; MEMO_LEN],
+    entries: [(u32, Known); MEMO_LEN],
     len: usize,
     next: usize,
 }
 
 impl<'a> World<'a> {
-    /// A decision context with an empty memo over the coordinates the last step left.
+    /// A decision context over the coordinates the last step left (`carried`, slot `j` for
+    /// vehicle `j`) for the vehicles still where that step left them.
     fn new(
         net: &'a RoadNetwork,
         profile: Profile,
         grid: &'a SpeedGrid,
-        carried: &'a [MemoEntry; CACHED_VEHICLES],
+        carried: &[MemoEntry; CACHED_VEHICLES],
+        vehicles: &[Vehicle],
     ) -> Self {
-        let memo = Memo { entries: [MemoEntry::EMPTY; MEMO_LEN], len: 0, next: 0 };
-        Self { net, profile, grid, memo: std::cell::RefCell::new(memo), carried }
+        let mut own = [None; CACHED_VEHICLES];
+        for ((slot, e), u) in own.iter_mut().zip(carried).zip(vehicles) {
+            if e.x == u.position.x.to_bits() && e.y == u.position.y.to_bits() {
+                *slot = Some(Known { lane: e.lane, s: e.s, r: e.r });
+            }
+        }
+        let memo = Memo { entries: [(0, Known::default()); MEMO_LEN], len: 0, next: 0 };
+        Self { net, profile, grid, own, memo: std::cell::RefCell::new(memo) }
     }
 
-    /// The coordinates of vehicle `j` (at `u`'s position) on `lane` if the last step left them.
+    /// The coordinates of vehicle `j` on `lane` if the last step left them.
     #[inline]
-    fn carried(&self, j: usize, u: &Vehicle, lane: LaneIndex) -> Option<(f64, f64)> {
-        let e = self.carried.get(j)?;
-        (e.lane == lane && e.x == u.position.x.to_bits() && e.y == u.position.y.to_bits())
-            .then_some((e.s, e.r))
+    fn carried(&self, j: usize, lane: LaneIndex) -> Option<(f64, f64)> {
+        let k = (*self.own.get(j)?)?;
+        (k.lane == lane).then_some((k.s, k.r))
     }
 
-    /// [`World::local`] of vehicle `j`'s position, trying its carried slot first.
+    /// Local coordinates of vehicle `j` (`u`) on `lane`: the last step's, or memoised.
     #[inline]
     fn local_of(&self, j: usize, u: &Vehicle, lane: LaneIndex) -> (f64, f64) {
-        self.carried(j, u, lane).unwrap_or_else(|| self.local(lane, u.position))
+        self.carried(j, lane).unwrap_or_else(|| self.local(j, u, lane))
     }
 
-    /// Local coordinates of `p` on `lane`: the last step's, or memoised.
-    fn local(&self, lane: LaneIndex, p: DVec2) -> (f64, f64) {
-        let (x, y) = (p.x.to_bits(), p.y.to_bits());
-        let hit = |e: &&MemoEntry| e.lane == lane && e.x == x && e.y == y;
-        if let Some(e) = self.carried.iter().find(hit) {
-            return (e.s, e.r);
-        }
+    /// [`World::local_of`] past the carried slot.
+    fn local(&self, j: usize, u: &Vehicle, lane: LaneIndex) -> (f64, f64) {
+        let key = j as u32;
         let mut memo = self.memo.borrow_mut();
-        if let Some(e) = memo.entries[..memo.len].iter().find(hit) {
+        if let Some((_, e)) =
+            memo.entries[..memo.len].iter().find(|e| e.0 == key && e.1.lane == lane)
+        {
             return (e.s, e.r);
         }
-        let (s, r) = self.net.lane(lane).local_coordinates(p);
+        let (s, r) = self.net.lane(lane).local_coordinates(u.position);
         let at = memo.next;
-        memo.entries[at] = MemoEntry { lane, x, y, s, r };
+        memo.entries[at] = (key, Known { lane, s, r });
         memo.next = (at + 1) % MEMO_LEN;
         memo.len = (memo.len + 1).min(MEMO_LEN);
         (s, r)
     }
 
     /// `a.lane_distance_to(b)`: on `a`'s current lane.
-    fn lane_distance(&self, a: &Vehicle, b: &Vehicle) -> f64 {
-        self.local(a.lane, b.position).0 - self.local(a.lane, a.position).0
+    fn lane_distance(&self, (i, a): Seen<'_>, (j, b): Seen<'_>) -> f64 {
+        self.local_of(j, b, a.lane).0 - self.local_of(i, a, a.lane).0
     }
 
     fn follow_road(&self, me: usize, v: &mut Vehicle, rng: &mut SceneRng) {
@@ -642,16 +672,15 @@ impl<'a> World<'a> {
             self.change_lane_policy(v, all);
         }
         let caller: &Vehicle = v;
+        let me = Some((me, caller));
         let acc = match self.profile {
-            Profile::V2018 => {
-                self.acceleration(caller, Some(caller), front_2018.map(|j| all.get(j)))
-            }
+            Profile::V2018 => self.acceleration(caller, me, front_2018.map(|j| all.get(j))),
             Profile::V1_12 => {
                 let (front, _) = self.neighbours(caller, caller.lane, all);
-                let mut a = self.acceleration(caller, Some(caller), front.map(|j| all.get(j)));
+                let mut a = self.acceleration(caller, me, front.map(|j| all.get(j)));
                 if caller.lane != caller.target_lane {
                     let (front, _) = self.neighbours(caller, caller.target_lane, all);
-                    a = a.min(self.acceleration(caller, Some(caller), front.map(|j| all.get(j))));
+                    a = a.min(self.acceleration(caller, me, front.map(|j| all.get(j))));
                 }
                 a
             }
@@ -665,21 +694,23 @@ impl<'a> World<'a> {
     fn acceleration(
         &self,
         caller: &Vehicle,
-        ego: Option<&Vehicle>,
-        front: Option<&Vehicle>,
+        ego: Option<Seen<'_>>,
+        front: Option<Seen<'_>>,
     ) -> f64 {
-        let Some(ego) = ego else { return 0.0 };
+        let Some(ego_seen) = ego else { return 0.0 };
+        let ego = ego_seen.1;
         let p = &caller.params;
         match caller.behavior {
             Behavior::Linear(theta) => {
                 let vt = ego.target_speed - ego.speed;
                 let (mut dv, mut dp) = (0.0, 0.0);
-                if let Some(front) = front {
+                if let Some(front_seen) = front {
+                    let front = front_seen.1;
                     let d_safe = match self.profile {
                         Profile::V1_12 => p.distance_wanted + ego.speed.max(0.0) * p.time_wanted,
                         Profile::V2018 => p.distance_wanted + ego.speed * p.time_wanted + LENGTH,
                     };
-                    let d = self.lane_distance(ego, front);
+                    let d = self.lane_distance(ego_seen, front_seen);
                     dv = (front.speed - ego.speed).min(0.0);
                     dp = (d - d_safe).min(0.0);
                 }
@@ -693,8 +724,8 @@ impl<'a> World<'a> {
                     }
                     let ratio = ego.speed.max(0.0) / crate::lane::not_zero(target, true).abs();
                     let mut a = p.comfort_acc_max * (1.0 - ratio.powf(p.delta));
-                    if let Some(front) = front {
-                        let d = self.lane_distance(ego, front);
+                    if let Some(front_seen @ (_, front)) = front {
+                        let d = self.lane_distance(ego_seen, front_seen);
                         let gap = self.desired_gap(p, ego, front) / crate::lane::not_zero(d, true);
                         a -= p.comfort_acc_max * gap.powf(2.0);
                     }
@@ -703,8 +734,8 @@ impl<'a> World<'a> {
                 Profile::V2018 => {
                     let ratio = ego.speed / crate::lane::not_zero(ego.target_speed, false);
                     let mut a = p.comfort_acc_max * (1.0 - ratio.powf(p.delta));
-                    if let Some(front) = front {
-                        let d = self.lane_distance(ego, front);
+                    if let Some(front_seen @ (_, front)) = front {
+                        let d = self.lane_distance(ego_seen, front_seen);
                         let gap = self.desired_gap(p, ego, front) / crate::lane::not_zero(d, false);
                         a -= p.comfort_acc_max * gap.powf(2.0);
                     }
@@ -733,9 +764,10 @@ impl<'a> World<'a> {
     fn change_lane_policy(&self, v: &mut Vehicle, all: Others<'_>) {
         if v.lane != v.target_lane {
             if v.lane.road == v.target_lane.road {
-                for (_, u) in all.iter() {
+                let me = all.before.len();
+                for (j, u) in all.iter() {
                     if u.lane != v.target_lane && u.target_lane == v.target_lane {
-                        let d = self.lane_distance(v, u);
+                        let d = self.lane_distance((me, v), (j, u));
                         let d_star = self.desired_gap(&v.params, v, u);
                         if 0.0 < d && d < d_star {
                             v.target_lane = v.lane;
@@ -768,16 +800,17 @@ impl<'a> World<'a> {
     fn mobil(&self, v: &Vehicle, lane: LaneIndex, all: Others<'_>) -> bool {
         let p = &v.params;
         let get = |j: Option<usize>| j.map(|j| all.get(j));
+        let me = Some((all.before.len(), v));
         let (new_front, new_rear) = self.neighbours(v, lane, all);
         let (new_front, new_rear) = (get(new_front), get(new_rear));
         let new_rear_a = self.acceleration(v, new_rear, new_front);
-        let new_rear_pred_a = self.acceleration(v, new_rear, Some(v));
+        let new_rear_pred_a = self.acceleration(v, new_rear, me);
         if new_rear_pred_a < -p.lane_change_max_braking_imposed {
             return false;
         }
         let (old_front, old_rear) = self.neighbours(v, v.lane, all);
         let (old_front, old_rear) = (get(old_front), get(old_rear));
-        let self_pred_a = self.acceleration(v, Some(v), new_front);
+        let self_pred_a = self.acceleration(v, me, new_front);
         // 2018 quirk: a route lane id of 0 is falsy, so it counts as "no lane preference".
         let preferred = v
             .route
@@ -794,8 +827,8 @@ impl<'a> World<'a> {
                 return false;
             }
         } else {
-            let self_a = self.acceleration(v, Some(v), old_front);
-            let old_rear_a = self.acceleration(v, old_rear, Some(v));
+            let self_a = self.acceleration(v, me, old_front);
+            let old_rear_a = self.acceleration(v, old_rear, me);
             let old_rear_pred_a = self.acceleration(v, old_rear, old_front);
             let jerk = self_pred_a - self_a
                 + p.politeness * (new_rear_pred_a - new_rear_a + old_rear_pred_a - old_rear_a);
@@ -843,7 +876,7 @@ impl<'a> World<'a> {
             // Exactly `local_coordinates_near`'s values: the carried ones when `u` is on the lane
             // (`on_lane_local` below applies the same |r| bound).
             let Some((su, ru)) = self
-                .carried(j, u, lane_index)
+                .carried(j, lane_index)
                 .or_else(|| lane.local_coordinates_near(p, lane.width() / 2.0 + margin))
             else {
                 continue;
