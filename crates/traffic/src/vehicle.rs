@@ -343,6 +343,7 @@ impl Vehicle {
     }
 
     /// The rest of [`Vehicle::relocate`], from [`Vehicle::relocate_begin`]'s result.
+    #[inline(always)]
     pub(crate) fn relocate_end(
         &mut self,
         network: &RoadNetwork,
