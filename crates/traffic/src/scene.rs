@@ -350,11 +350,11 @@ impl Scene {
                     }
                 }
                 self.relocate_all(Profile::V1_12);
-                let n = self.vehicles.len();
-                for i in 0..n {
-                    for j in i + 1..n {
-                        let (a, b) = self.vehicles.split_at_mut(j);
-                        handle_collision_sat(&mut a[i], &mut b[0], dt);
+                for i in 0..self.vehicles.len() {
+                    let (head, tail) = self.vehicles.split_at_mut(i + 1);
+                    let a = &mut head[i];
+                    for b in tail {
+                        handle_collision_sat(a, b, dt);
                     }
                 }
             }
