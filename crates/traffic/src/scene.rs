@@ -593,18 +593,23 @@ impl<'a> World<'a> {
         self.local_of(j, b, a.lane).0 - self.local_of(i, a, a.lane).0
     }
 
+    /// `follow_road`: once the vehicle is near the end of its target lane, the next lane of its
+    /// route becomes the target.
+    #[inline]
     fn follow_road(&self, me: usize, v: &mut Vehicle, rng: &mut SceneRng) {
-        let lane = self.net.lane(v.target_lane);
-        if self.local_of(me, v, v.target_lane).0 > lane.length() - crate::VEHICLE_LENGTH / 2.0 {
-            let mut draw = |n: usize| rng.with(|r| below(r, n));
-            v.target_lane = self.net.next_lane(
-                v.target_lane,
-                &mut v.route,
-                v.position,
-                self.profile,
-                &mut draw,
-            );
+        let length = self.net.lane(v.target_lane).length();
+        if self.local_of(me, v, v.target_lane).0 > length - crate::VEHICLE_LENGTH / 2.0 {
+            self.next_target(v, rng);
         }
+    }
+
+    /// The target change of [`World::follow_road`], out of line (it runs only near lane ends).
+    #[cold]
+    #[inline(never)]
+    fn next_target(&self, v: &mut Vehicle, rng: &mut SceneRng) {
+        let mut draw = |n: usize| rng.with(|r| below(r, n));
+        v.target_lane =
+            self.net.next_lane(v.target_lane, &mut v.route, v.position, self.profile, &mut draw);
     }
 
     /// ControlledVehicle.act(meta) with MDPVehicle's FASTER/SLOWER on the speed grid.
