@@ -648,6 +648,7 @@ impl<'a> World<'a> {
     /// The steering command of a decided vehicle towards its target lane (the controlled
     /// vehicle's law, or the linear vehicle's); a crashed IDM or linear vehicle keeps its
     /// command, as its decision returns early.
+    #[inline(always)]
     fn steer(&self, me: usize, v: &mut Vehicle) {
         if v.crashed && !v.is_ego() {
             return;
