@@ -419,6 +419,7 @@ impl Vehicle {
     }
 
     /// [`Vehicle::linear_steering`] from the local coordinates `(s, r)` on `lane`.
+    #[inline(always)]
     pub(crate) fn linear_steering_at(
         &self,
         theta_b: [f64; 2],
