@@ -697,6 +697,7 @@ impl<'a> World<'a> {
 
     /// The caller's longitudinal law applied to `ego` behind `front` (IDM or linear), with the
     /// caller's constants.
+    #[inline(always)]
     fn acceleration(
         &self,
         caller: &Vehicle,
