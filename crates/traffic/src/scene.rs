@@ -428,7 +428,7 @@ impl Scene {
         let world =
             World::new(&self.network, self.profile, &self.grid, &self.local_cache, &self.vehicles);
         let others = Others { before: &self.vehicles[..me], after: &self.vehicles[me + 1..] };
-        world.neighbours(&self.vehicles[me], lane, others)
+        world.neighbours_outlined(&self.vehicles[me], lane, others)
     }
 }
 
@@ -685,7 +685,7 @@ impl<'a> World<'a> {
                 let (front, _) = self.neighbours(caller, caller.lane, all);
                 let mut a = self.acceleration(caller, me, front.map(|j| all.get(j)));
                 if caller.lane != caller.target_lane {
-                    let (front, _) = self.neighbours(caller, caller.target_lane, all);
+                    let (front, _) = self.neighbours_outlined(caller, caller.target_lane, all);
                     a = a.min(self.acceleration(caller, me, front.map(|j| all.get(j))));
                 }
                 a
@@ -808,14 +808,14 @@ impl<'a> World<'a> {
         let p = &v.params;
         let get = |j: Option<usize>| j.map(|j| all.get(j));
         let me = Some((all.before.len(), v));
-        let (new_front, new_rear) = self.neighbours(v, lane, all);
+        let (new_front, new_rear) = self.neighbours_outlined(v, lane, all);
         let (new_front, new_rear) = (get(new_front), get(new_rear));
         let new_rear_a = self.acceleration(v, new_rear, new_front);
         let new_rear_pred_a = self.acceleration(v, new_rear, me);
         if new_rear_pred_a < -p.lane_change_max_braking_imposed {
             return false;
         }
-        let (old_front, old_rear) = self.neighbours(v, v.lane, all);
+        let (old_front, old_rear) = self.neighbours_outlined(v, v.lane, all);
         let (old_front, old_rear) = (get(old_front), get(old_rear));
         let self_pred_a = self.acceleration(v, me, new_front);
         // 2018 quirk: a route lane id of 0 is falsy, so it counts as "no lane preference".
@@ -846,10 +846,25 @@ impl<'a> World<'a> {
         true
     }
 
+    /// [`World::neighbours`] as a call, for the rarer searches (lane changes, other lanes).
+    #[inline(never)]
+    fn neighbours_outlined(
+        &self,
+        v: &Vehicle,
+        lane_index: LaneIndex,
+        all: Others<'_>,
+    ) -> (Option<usize>, Option<usize>) {
+        self.neighbours(v, lane_index, all)
+    }
+
     /// `neighbour_vehicles` (highway-env `road/road.py`, `Road.neighbour_vehicles`): front = smallest s ≥ s_me (ties: later wins), rear =
     /// largest s < s_me (ties: earlier wins), among vehicles on the lane (1.12.1: margin 1;
     /// 2018: margin 0 and the candidate's current lane must be that lane or the same id on a
     /// downstream road).
+    ///
+    /// Inlined into the per-frame front searches (the current lane's);
+    /// [`World::neighbours_outlined`] serves the others.
+    #[inline(always)]
     fn neighbours(
         &self,
         v: &Vehicle,
