@@ -273,6 +273,7 @@ impl Vehicle {
     }
 
     /// The kinematic half of [`Vehicle::step`] (everything but the closest-lane update).
+    #[inline(always)]
     pub(crate) fn integrate(&mut self, dt: f64, profile: Profile) {
         self.integrate_begin(dt, profile);
         match profile {
