@@ -5,6 +5,7 @@
 //! `vehicle/behavior.py`, `IDMVehicle.act` / `change_lane_policy` / `mobil`; and the 2018
 //! tree's `Vehicle.check_collision`).
 
+use std::cell::Cell;
 use std::sync::Arc;
 
 use glam::DVec2;
@@ -485,8 +486,9 @@ fn pair_mut(v: &mut [Vehicle], i: usize, j: usize) -> (&mut Vehicle, &mut Vehicl
 }
 
 /// Borrowed context of a decision, with the vehicles' lane coordinates: positions do not change
-/// while vehicles decide, so vehicle `j`'s coordinates on a lane, once known, serve the whole
-/// `act()` phase (the values are the ones `Lane::local_coordinates` returns).
+/// while vehicles decide, so vehicle `j`'s coordinates on a lane, once known, serve the rest of
+/// the `act()` phase (the values are the ones `Lane::local_coordinates` returns; per vehicle,
+/// those on its lane the last step left and those on the last other lane asked for).
 struct World<'a> {
     net: &'a RoadNetwork,
     profile: Profile,
@@ -495,7 +497,9 @@ struct World<'a> {
     /// at its current position (`None` for a vehicle a hook moved since, or beyond the first
     /// [`CACHED_VEHICLES`]).
     own: [Option<Known>; CACHED_VEHICLES],
-    memo: std::cell::RefCell<Memo>,
+    /// Slot `j`: vehicle `j`'s coordinates on one more lane, the last [`World::local`] computed
+    /// for it in this phase.
+    other: [Cell<Option<Known>>; CACHED_VEHICLES],
 }
 
 /// Vehicle coordinates on one lane.
@@ -528,16 +532,6 @@ impl MemoEntry {
     };
 }
 
-const MEMO_LEN: usize = 8;
-
-/// Coordinates computed during a decision phase, keyed by lane and vehicle index (the first
-/// `len` entries are valid; once full, the oldest is replaced).
-struct Memo {
-    entries: [(u32, Known); MEMO_LEN],
-    len: usize,
-    next: usize,
-}
-
 impl<'a> World<'a> {
     /// A decision context over the coordinates the last step left (`carried`, slot `j` for
     /// vehicle `j`) for the vehicles still where that step left them.
@@ -554,8 +548,7 @@ impl<'a> World<'a> {
                 *slot = Some(Known { lane: e.lane, s: e.s, r: e.r });
             }
         }
-        let memo = Memo { entries: [(0, Known::default()); MEMO_LEN], len: 0, next: 0 };
-        Self { net, profile, grid, own, memo: std::cell::RefCell::new(memo) }
+        Self { net, profile, grid, own, other: Default::default() }
     }
 
     /// The coordinates of vehicle `j` on `lane` if the last step left them.
@@ -565,7 +558,7 @@ impl<'a> World<'a> {
         (k.lane == lane).then_some((k.s, k.r))
     }
 
-    /// Local coordinates of vehicle `j` (`u`) on `lane`: the last step's, or memoised.
+    /// Local coordinates of vehicle `j` (`u`) on `lane`: the last step's, or this phase's.
     #[inline]
     fn local_of(&self, j: usize, u: &Vehicle, lane: LaneIndex) -> (f64, f64) {
         self.carried(j, lane).unwrap_or_else(|| self.local(j, u, lane))
@@ -573,18 +566,16 @@ impl<'a> World<'a> {
 
     /// [`World::local_of`] past the carried slot.
     fn local(&self, j: usize, u: &Vehicle, lane: LaneIndex) -> (f64, f64) {
-        let key = j as u32;
-        let mut memo = self.memo.borrow_mut();
-        if let Some((_, e)) =
-            memo.entries[..memo.len].iter().find(|e| e.0 == key && e.1.lane == lane)
+        let slot = self.other.get(j);
+        if let Some(k) = slot.and_then(Cell::get)
+            && k.lane == lane
         {
-            return (e.s, e.r);
+            return (k.s, k.r);
         }
         let (s, r) = self.net.lane(lane).local_coordinates(u.position);
-        let at = memo.next;
-        memo.entries[at] = (key, Known { lane, s, r });
-        memo.next = (at + 1) % MEMO_LEN;
-        memo.len = (memo.len + 1).min(MEMO_LEN);
+        if let Some(slot) = slot {
+            slot.set(Some(Known { lane, s, r }));
+        }
         (s, r)
     }
 
