@@ -586,7 +586,7 @@ impl<'a> World<'a> {
 
     /// `follow_road`: once the vehicle is near the end of its target lane, the next lane of its
     /// route becomes the target.
-    #[inline]
+    #[inline(always)]
     fn follow_road(&self, me: usize, v: &mut Vehicle, rng: &mut SceneRng) {
         let length = self.net.lane(v.target_lane).length();
         if self.local_of(me, v, v.target_lane).0 > length - crate::VEHICLE_LENGTH / 2.0 {
