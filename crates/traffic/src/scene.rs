@@ -32,10 +32,12 @@ pub struct Scene {
     rng: SceneRng,
     /// Decisions taken so far (the env's step counter).
     pub(crate) decisions: u32,
-    /// Local coordinates the last step computed, one slot per vehicle (the first
-    /// [`CACHED_VEHICLES`]): a pure memo of `Lane::local_coordinates` keyed by lane and exact
-    /// position, so a stale slot (a hook moved the vehicle) simply never matches.
-    local_cache: [MemoEntry; CACHED_VEHICLES],
+    /// Slot `j`: vehicle `j`'s local coordinates on its lane at its position, as the last step
+    /// computed them (`Lane::local_coordinates`'s values), for the first [`CACHED_VEHICLES`]
+    /// vehicles; `None` when that step changed its lane. Every slot is cleared when the
+    /// vehicles are handed out for changes ([`Scene::vehicles_mut`]), and slots past the list
+    /// stay empty (the list only grows), so a slot never outlives the position it was computed at.
+    local_cache: [Option<Known>; CACHED_VEHICLES],
 }
 
 /// Vehicles whose lane coordinates a scene carries from one step to the next decision.
@@ -95,7 +97,7 @@ impl Scene {
             grid,
             rng: SceneRng::seed_from_u64(seed),
             decisions: 0,
-            local_cache: [MemoEntry::EMPTY; CACHED_VEHICLES],
+            local_cache: [None; CACHED_VEHICLES],
         }
     }
 
@@ -127,6 +129,8 @@ impl Scene {
     /// parameter that [`Scene::validate`] would reject may make a later step panic, so call it
     /// after changes that come from outside.
     pub fn vehicles_mut(&mut self) -> &mut [Vehicle] {
+        // The caller may move vehicles or change their lanes: forget what the last step left.
+        self.local_cache = [None; CACHED_VEHICLES];
         &mut self.vehicles
     }
 
@@ -281,13 +285,7 @@ impl Scene {
     /// The ego's high-level action (`MDPVehicle.act(name)`), applied to the first ego vehicle.
     pub fn ego_act(&mut self, action: MetaAction) {
         if let Some(i) = self.vehicles.iter().position(Vehicle::is_ego) {
-            let world = World::new(
-                &self.network,
-                self.profile,
-                &self.grid,
-                &self.local_cache,
-                &self.vehicles,
-            );
+            let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
             world.mdp_act(i, &mut self.vehicles[i], Some(action), &mut self.rng);
             world.steer(i, &mut self.vehicles[i]);
         }
@@ -296,8 +294,7 @@ impl Scene {
     /// `Road.act()`: every vehicle decides in list order; later vehicles see the set-points of
     /// earlier ones.
     pub fn act(&mut self) {
-        let world =
-            World::new(&self.network, self.profile, &self.grid, &self.local_cache, &self.vehicles);
+        let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
         for i in 0..self.vehicles.len() {
             // A decision never reads its own entry of the list, so the vehicle is decided in
             // place while the others are seen through the two slices around it.
@@ -426,24 +423,23 @@ impl Scene {
         me: usize,
         lane: LaneIndex,
     ) -> (Option<usize>, Option<usize>) {
-        let world =
-            World::new(&self.network, self.profile, &self.grid, &self.local_cache, &self.vehicles);
+        let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
         let others = Others { before: &self.vehicles[..me], after: &self.vehicles[me + 1..] };
         world.neighbours_outlined(&self.vehicles[me], lane, others)
     }
 }
 
-/// Records the coordinates a step computed for vehicle `i` (positions change only in steps and
-/// hooks, so they stay valid for the next decision's memo).
+/// Records the coordinates a step computed for vehicle `i` on its lane, or none (positions
+/// change only in steps and through [`Scene::vehicles_mut`], so they stay valid for the next
+/// decisions).
 fn remember(
-    cache: &mut [MemoEntry; CACHED_VEHICLES],
+    cache: &mut [Option<Known>; CACHED_VEHICLES],
     i: usize,
     v: &Vehicle,
     local: Option<(f64, f64)>,
 ) {
-    if let (Some(slot), Some((s, r))) = (cache.get_mut(i), local) {
-        *slot =
-            MemoEntry { lane: v.lane, x: v.position.x.to_bits(), y: v.position.y.to_bits(), s, r };
+    if let Some(slot) = cache.get_mut(i) {
+        *slot = local.map(|(s, r)| Known { lane: v.lane, s, r });
     }
 }
 
@@ -493,10 +489,8 @@ struct World<'a> {
     net: &'a RoadNetwork,
     profile: Profile,
     grid: &'a SpeedGrid,
-    /// Slot `j`: vehicle `j`'s coordinates on the lane named there, which the last step computed
-    /// at its current position (`None` for a vehicle a hook moved since, or beyond the first
-    /// [`CACHED_VEHICLES`]).
-    own: [Option<Known>; CACHED_VEHICLES],
+    /// What the last step left ([`Scene`]'s `local_cache`), slot `j` for vehicle `j`.
+    own: &'a [Option<Known>; CACHED_VEHICLES],
     /// Slot `j`: vehicle `j`'s coordinates on one more lane, the last [`World::local`] computed
     /// for it in this phase.
     other: [Cell<Option<Known>>; CACHED_VEHICLES],
@@ -510,44 +504,14 @@ struct Known {
     r: f64,
 }
 
-/// What a step leaves for the next decision: a vehicle's coordinates on its lane, keyed by the
-/// exact position they were computed at.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct MemoEntry {
-    lane: LaneIndex,
-    x: u64,
-    y: u64,
-    s: f64,
-    r: f64,
-}
-
-impl MemoEntry {
-    /// A slot no lookup matches: its position is NaN with a payload no arithmetic produces.
-    const EMPTY: Self = Self {
-        lane: LaneIndex { road: u16::MAX, id: u16::MAX },
-        x: u64::MAX,
-        y: u64::MAX,
-        s: 0.0,
-        r: 0.0,
-    };
-}
-
 impl<'a> World<'a> {
-    /// A decision context over the coordinates the last step left (`carried`, slot `j` for
-    /// vehicle `j`) for the vehicles still where that step left them.
+    /// A decision context over the coordinates the last step left (slot `j` for vehicle `j`).
     fn new(
         net: &'a RoadNetwork,
         profile: Profile,
         grid: &'a SpeedGrid,
-        carried: &[MemoEntry; CACHED_VEHICLES],
-        vehicles: &[Vehicle],
+        own: &'a [Option<Known>; CACHED_VEHICLES],
     ) -> Self {
-        let mut own = [None; CACHED_VEHICLES];
-        for ((slot, e), u) in own.iter_mut().zip(carried).zip(vehicles) {
-            if e.x == u.position.x.to_bits() && e.y == u.position.y.to_bits() {
-                *slot = Some(Known { lane: e.lane, s: e.s, r: e.r });
-            }
-        }
         Self { net, profile, grid, own, other: Default::default() }
     }
 
@@ -1093,7 +1057,7 @@ mod tests {
                 v.position += DVec2::new(0.3, -0.2);
             }
             if forget {
-                scene.local_cache = [MemoEntry::EMPTY; CACHED_VEHICLES];
+                scene.local_cache = [None; CACHED_VEHICLES];
             }
             scene.act();
             scene.step_unchecked(crate::DT);
