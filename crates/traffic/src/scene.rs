@@ -443,6 +443,17 @@ fn remember(
     }
 }
 
+/// The state of one neighbour search ([`World::neighbours`]): the decider, the lane and
+/// margin, the decider's `s` once needed, and the front and rear so far (index, `s`).
+struct Search<'a> {
+    v: &'a Vehicle,
+    lane_index: LaneIndex,
+    margin: f64,
+    s: Option<f64>,
+    front: Option<(usize, f64)>,
+    rear: Option<(usize, f64)>,
+}
+
 /// A vehicle with its index in the scene's list.
 type Seen<'a> = (usize, &'a Vehicle);
 
@@ -827,7 +838,6 @@ impl<'a> World<'a> {
         all: Others<'_>,
     ) -> (Option<usize>, Option<usize>) {
         let lane = self.net.lane(lane_index);
-        let me = all.before.len();
         let margin = match self.profile {
             Profile::V1_12 => 1.0,
             Profile::V2018 => 0.0,
@@ -835,41 +845,58 @@ impl<'a> World<'a> {
         let filter_2018 = self.profile == Profile::V2018;
         let lane_end = self.net.road_nodes(lane_index.road).1;
         let b = lane.on_lane_box(margin);
-        // The decider's own s, computed once when a candidate first needs it (same value).
-        let mut s: Option<f64> = None;
-        let mut front: Option<(usize, f64)> = None;
-        let mut rear: Option<(usize, f64)> = None;
-        for (j, u) in all.iter() {
-            if filter_2018
-                && u.lane != lane_index
-                && !(u.lane.id == lane_index.id && self.net.road_nodes(u.lane.road).0 == lane_end)
-            {
-                continue;
-            }
+        // The cheap tests: the 2018 road filter, and the box outside which `on_lane` is false.
+        let passes = |u: &Vehicle| {
             let p = u.position;
-            if !(b[0] <= p.x && p.x <= b[2] && b[1] <= p.y && p.y <= b[3]) {
-                continue;
-            }
-            // Exactly `local_coordinates_near`'s values: the carried ones when `u` is on the lane
-            // (`on_lane_local` below applies the same |r| bound).
-            let Some((su, ru)) = self
-                .carried(j, lane_index)
-                .or_else(|| lane.local_coordinates_near(p, lane.width() / 2.0 + margin))
-            else {
-                continue;
-            };
-            if !lane.on_lane_local(su, ru, margin) {
-                continue;
-            }
-            let s = *s.get_or_insert_with(|| self.local_of(me, v, lane_index).0);
-            if s <= su && front.is_none_or(|(_, sf)| su <= sf) {
-                front = Some((j, su));
-            }
-            if su < s && rear.is_none_or(|(_, sr)| su > sr) {
-                rear = Some((j, su));
+            !(filter_2018
+                && u.lane != lane_index
+                && !(u.lane.id == lane_index.id && self.net.road_nodes(u.lane.road).0 == lane_end))
+                && b[0] <= p.x
+                && p.x <= b[2]
+                && b[1] <= p.y
+                && p.y <= b[3]
+        };
+        let mut search = Search { v, lane_index, margin, s: None, front: None, rear: None };
+        // Two plain loops (the list before and after the decider), the rest out of line.
+        let me = all.before.len();
+        for (j, u) in all.before.iter().enumerate() {
+            if passes(u) {
+                self.consider(&mut search, me, j, u);
             }
         }
-        (front.map(|f| f.0), rear.map(|r| r.0))
+        for (k, u) in all.after.iter().enumerate() {
+            if passes(u) {
+                self.consider(&mut search, me, me + 1 + k, u);
+            }
+        }
+        (search.front.map(|f| f.0), search.rear.map(|r| r.0))
+    }
+
+    /// [`World::neighbours`] past the cheap tests: whether vehicle `j` (`u`) is on the lane,
+    /// and if so where it falls against the front and rear found so far.
+    #[inline(never)]
+    fn consider(&self, search: &mut Search<'_>, me: usize, j: usize, u: &Vehicle) {
+        let (lane_index, margin) = (search.lane_index, search.margin);
+        let lane = self.net.lane(lane_index);
+        // Exactly `local_coordinates_near`'s values: the carried ones when `u` is on the lane
+        // (`on_lane_local` below applies the same |r| bound).
+        let Some((su, ru)) = self
+            .carried(j, lane_index)
+            .or_else(|| lane.local_coordinates_near(u.position, lane.width() / 2.0 + margin))
+        else {
+            return;
+        };
+        if !lane.on_lane_local(su, ru, margin) {
+            return;
+        }
+        // The decider's own s, computed once when a candidate first needs it (same value).
+        let s = *search.s.get_or_insert_with(|| self.local_of(me, search.v, lane_index).0);
+        if s <= su && search.front.is_none_or(|(_, sf)| su <= sf) {
+            search.front = Some((j, su));
+        }
+        if su < s && search.rear.is_none_or(|(_, sr)| su > sr) {
+            search.rear = Some((j, su));
+        }
     }
 }
 
