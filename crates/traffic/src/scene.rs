@@ -5,6 +5,7 @@
 //! `vehicle/behavior.py`, `IDMVehicle.act` / `change_lane_policy` / `mobil`; and the 2018
 //! tree's `Vehicle.check_collision`).
 
+use std::cell::Cell;
 use std::sync::Arc;
 
 use glam::DVec2;
@@ -31,10 +32,12 @@ pub struct Scene {
     rng: SceneRng,
     /// Decisions taken so far (the env's step counter).
     pub(crate) decisions: u32,
-    /// Local coordinates the last step computed, one slot per vehicle (the first
-    /// [`CACHED_VEHICLES`]): a pure memo of `Lane::local_coordinates` keyed by lane and exact
-    /// position, so a stale slot (a hook moved the vehicle) simply never matches.
-    local_cache: [MemoEntry; CACHED_VEHICLES],
+    /// Slot `j`: vehicle `j`'s local coordinates on its lane at its position, as the last step
+    /// computed them (`Lane::local_coordinates`'s values), for the first [`CACHED_VEHICLES`]
+    /// vehicles; `None` when that step changed its lane. Every slot is cleared when the
+    /// vehicles are handed out for changes ([`Scene::vehicles_mut`]), and slots past the list
+    /// stay empty (the list only grows), so a slot never outlives the position it was computed at.
+    local_cache: [Option<Known>; CACHED_VEHICLES],
 }
 
 /// Vehicles whose lane coordinates a scene carries from one step to the next decision.
@@ -94,7 +97,7 @@ impl Scene {
             grid,
             rng: SceneRng::seed_from_u64(seed),
             decisions: 0,
-            local_cache: [MemoEntry::EMPTY; CACHED_VEHICLES],
+            local_cache: [None; CACHED_VEHICLES],
         }
     }
 
@@ -126,6 +129,8 @@ impl Scene {
     /// parameter that [`Scene::validate`] would reject may make a later step panic, so call it
     /// after changes that come from outside.
     pub fn vehicles_mut(&mut self) -> &mut [Vehicle] {
+        // The caller may move vehicles or change their lanes: forget what the last step left.
+        self.local_cache = [None; CACHED_VEHICLES];
         &mut self.vehicles
     }
 
@@ -343,11 +348,11 @@ impl Scene {
                     }
                 }
                 self.relocate_all(Profile::V1_12);
-                let n = self.vehicles.len();
-                for i in 0..n {
-                    for j in i + 1..n {
-                        let (a, b) = self.vehicles.split_at_mut(j);
-                        handle_collision_sat(&mut a[i], &mut b[0], dt);
+                for i in 0..self.vehicles.len() {
+                    let (head, tail) = self.vehicles.split_at_mut(i + 1);
+                    let a = &mut head[i];
+                    for b in tail {
+                        handle_collision_sat(a, b, dt);
                     }
                 }
             }
@@ -420,23 +425,37 @@ impl Scene {
     ) -> (Option<usize>, Option<usize>) {
         let world = World::new(&self.network, self.profile, &self.grid, &self.local_cache);
         let others = Others { before: &self.vehicles[..me], after: &self.vehicles[me + 1..] };
-        world.neighbours(&self.vehicles[me], lane, others)
+        world.neighbours_outlined(&self.vehicles[me], lane, others)
     }
 }
 
-/// Records the coordinates a step computed for vehicle `i` (positions change only in steps and
-/// hooks, so they stay valid for the next decision's memo).
+/// Records the coordinates a step computed for vehicle `i` on its lane, or none (positions
+/// change only in steps and through [`Scene::vehicles_mut`], so they stay valid for the next
+/// decisions).
 fn remember(
-    cache: &mut [MemoEntry; CACHED_VEHICLES],
+    cache: &mut [Option<Known>; CACHED_VEHICLES],
     i: usize,
     v: &Vehicle,
     local: Option<(f64, f64)>,
 ) {
-    if let (Some(slot), Some((s, r))) = (cache.get_mut(i), local) {
-        *slot =
-            MemoEntry { lane: v.lane, x: v.position.x.to_bits(), y: v.position.y.to_bits(), s, r };
+    if let Some(slot) = cache.get_mut(i) {
+        *slot = local.map(|(s, r)| Known { lane: v.lane, s, r });
     }
 }
+
+/// The state of one neighbour search ([`World::neighbours`]): the decider, the lane and
+/// margin, the decider's `s` once needed, and the front and rear so far (index, `s`).
+struct Search<'a> {
+    v: &'a Vehicle,
+    lane_index: LaneIndex,
+    margin: f64,
+    s: Option<f64>,
+    front: Option<(usize, f64)>,
+    rear: Option<(usize, f64)>,
+}
+
+/// A vehicle with its index in the scene's list.
+type Seen<'a> = (usize, &'a Vehicle);
 
 /// The other vehicles of a decision: the list without the deciding vehicle `me`, as the slices
 /// before and after it (indices are those of the full list).
@@ -447,10 +466,10 @@ struct Others<'a> {
 }
 
 impl<'a> Others<'a> {
-    /// Vehicle `j` of the full list (`j` ≠ `me`).
-    fn get(self, j: usize) -> &'a Vehicle {
+    /// Vehicle `j` of the full list (`j` ≠ `me`), with its index.
+    fn get(self, j: usize) -> Seen<'a> {
         let me = self.before.len();
-        if j < me { &self.before[j] } else { &self.after[j - me - 1] }
+        (j, if j < me { &self.before[j] } else { &self.after[j - me - 1] })
     }
 
     /// The others in list order, with their indices in the full list.
@@ -473,108 +492,90 @@ fn pair_mut(v: &mut [Vehicle], i: usize, j: usize) -> (&mut Vehicle, &mut Vehicl
     }
 }
 
-/// Borrowed context of a decision, with a small memo of local coordinates: positions do not
-/// change while vehicles decide, so `(lane, position) → (s, r)` can be reused across a whole
-/// `act()` phase (the values are the ones `Lane::local_coordinates` returns).
+/// Borrowed context of a decision, with the vehicles' lane coordinates: positions do not change
+/// while vehicles decide, so vehicle `j`'s coordinates on a lane, once known, serve the rest of
+/// the `act()` phase (the values are the ones `Lane::local_coordinates` returns; per vehicle,
+/// those on its lane the last step left and those on the last other lane asked for).
 struct World<'a> {
     net: &'a RoadNetwork,
     profile: Profile,
     grid: &'a SpeedGrid,
-    memo: std::cell::RefCell<Memo>,
-    /// What the last step left, slot `j` for vehicle `j`.
-    carried: &'a [MemoEntry; CACHED_VEHICLES],
+    /// What the last step left ([`Scene`]'s `local_cache`), slot `j` for vehicle `j`.
+    own: &'a [Option<Known>; CACHED_VEHICLES],
+    /// Slot `j`: vehicle `j`'s coordinates on one more lane, the last [`World::local`] computed
+    /// for it in this phase.
+    other: [Cell<Option<Known>>; CACHED_VEHICLES],
 }
 
+/// Vehicle coordinates on one lane.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct MemoEntry {
+struct Known {
     lane: LaneIndex,
-    x: u64,
-    y: u64,
     s: f64,
     r: f64,
 }
 
-impl MemoEntry {
-    /// A slot no lookup matches: its position is NaN with a payload no arithmetic produces.
-    const EMPTY: Self = Self {
-        lane: LaneIndex { road: u16::MAX, id: u16::MAX },
-        x: u64::MAX,
-        y: u64::MAX,
-        s: 0.0,
-        r: 0.0,
-    };
-}
-
-const MEMO_LEN: usize = 8;
-
-struct Memo {
-    entries: [MemoEntry; MEMO_LEN],
-    len: usize,
-    next: usize,
-}
-
 impl<'a> World<'a> {
-    /// A decision context with an empty memo over the coordinates the last step left.
+    /// A decision context over the coordinates the last step left (slot `j` for vehicle `j`).
     fn new(
         net: &'a RoadNetwork,
         profile: Profile,
         grid: &'a SpeedGrid,
-        carried: &'a [MemoEntry; CACHED_VEHICLES],
+        own: &'a [Option<Known>; CACHED_VEHICLES],
     ) -> Self {
-        let memo = Memo { entries: [MemoEntry::EMPTY; MEMO_LEN], len: 0, next: 0 };
-        Self { net, profile, grid, memo: std::cell::RefCell::new(memo), carried }
+        Self { net, profile, grid, own, other: Default::default() }
     }
 
-    /// The coordinates of vehicle `j` (at `u`'s position) on `lane` if the last step left them.
+    /// The coordinates of vehicle `j` on `lane` if the last step left them.
     #[inline]
-    fn carried(&self, j: usize, u: &Vehicle, lane: LaneIndex) -> Option<(f64, f64)> {
-        let e = self.carried.get(j)?;
-        (e.lane == lane && e.x == u.position.x.to_bits() && e.y == u.position.y.to_bits())
-            .then_some((e.s, e.r))
+    fn carried(&self, j: usize, lane: LaneIndex) -> Option<(f64, f64)> {
+        let k = (*self.own.get(j)?)?;
+        (k.lane == lane).then_some((k.s, k.r))
     }
 
-    /// [`World::local`] of vehicle `j`'s position, trying its carried slot first.
+    /// Local coordinates of vehicle `j` (`u`) on `lane`: the last step's, or this phase's.
     #[inline]
     fn local_of(&self, j: usize, u: &Vehicle, lane: LaneIndex) -> (f64, f64) {
-        self.carried(j, u, lane).unwrap_or_else(|| self.local(lane, u.position))
+        self.carried(j, lane).unwrap_or_else(|| self.local(j, u, lane))
     }
 
-    /// Local coordinates of `p` on `lane`: the last step's, or memoised.
-    fn local(&self, lane: LaneIndex, p: DVec2) -> (f64, f64) {
-        let (x, y) = (p.x.to_bits(), p.y.to_bits());
-        let hit = |e: &&MemoEntry| e.lane == lane && e.x == x && e.y == y;
-        if let Some(e) = self.carried.iter().find(hit) {
-            return (e.s, e.r);
+    /// [`World::local_of`] past the carried slot.
+    fn local(&self, j: usize, u: &Vehicle, lane: LaneIndex) -> (f64, f64) {
+        let slot = self.other.get(j);
+        if let Some(k) = slot.and_then(Cell::get)
+            && k.lane == lane
+        {
+            return (k.s, k.r);
         }
-        let mut memo = self.memo.borrow_mut();
-        if let Some(e) = memo.entries[..memo.len].iter().find(hit) {
-            return (e.s, e.r);
+        let (s, r) = self.net.lane(lane).local_coordinates(u.position);
+        if let Some(slot) = slot {
+            slot.set(Some(Known { lane, s, r }));
         }
-        let (s, r) = self.net.lane(lane).local_coordinates(p);
-        let at = memo.next;
-        memo.entries[at] = MemoEntry { lane, x, y, s, r };
-        memo.next = (at + 1) % MEMO_LEN;
-        memo.len = (memo.len + 1).min(MEMO_LEN);
         (s, r)
     }
 
     /// `a.lane_distance_to(b)`: on `a`'s current lane.
-    fn lane_distance(&self, a: &Vehicle, b: &Vehicle) -> f64 {
-        self.local(a.lane, b.position).0 - self.local(a.lane, a.position).0
+    fn lane_distance(&self, (i, a): Seen<'_>, (j, b): Seen<'_>) -> f64 {
+        self.local_of(j, b, a.lane).0 - self.local_of(i, a, a.lane).0
     }
 
+    /// `follow_road`: once the vehicle is near the end of its target lane, the next lane of its
+    /// route becomes the target.
+    #[inline(always)]
     fn follow_road(&self, me: usize, v: &mut Vehicle, rng: &mut SceneRng) {
-        let lane = self.net.lane(v.target_lane);
-        if self.local_of(me, v, v.target_lane).0 > lane.length() - crate::VEHICLE_LENGTH / 2.0 {
-            let mut draw = |n: usize| rng.with(|r| below(r, n));
-            v.target_lane = self.net.next_lane(
-                v.target_lane,
-                &mut v.route,
-                v.position,
-                self.profile,
-                &mut draw,
-            );
+        let length = self.net.lane(v.target_lane).length();
+        if self.local_of(me, v, v.target_lane).0 > length - crate::VEHICLE_LENGTH / 2.0 {
+            self.next_target(v, rng);
         }
+    }
+
+    /// The target change of [`World::follow_road`], out of line (it runs only near lane ends).
+    #[cold]
+    #[inline(never)]
+    fn next_target(&self, v: &mut Vehicle, rng: &mut SceneRng) {
+        let mut draw = |n: usize| rng.with(|r| below(r, n));
+        v.target_lane =
+            self.net.next_lane(v.target_lane, &mut v.route, v.position, self.profile, &mut draw);
     }
 
     /// ControlledVehicle.act(meta) with MDPVehicle's FASTER/SLOWER on the speed grid.
@@ -613,6 +614,7 @@ impl<'a> World<'a> {
     /// The steering command of a decided vehicle towards its target lane (the controlled
     /// vehicle's law, or the linear vehicle's); a crashed IDM or linear vehicle keeps its
     /// command, as its decision returns early.
+    #[inline(always)]
     fn steer(&self, me: usize, v: &mut Vehicle) {
         if v.crashed && !v.is_ego() {
             return;
@@ -642,16 +644,15 @@ impl<'a> World<'a> {
             self.change_lane_policy(v, all);
         }
         let caller: &Vehicle = v;
+        let me = Some((me, caller));
         let acc = match self.profile {
-            Profile::V2018 => {
-                self.acceleration(caller, Some(caller), front_2018.map(|j| all.get(j)))
-            }
+            Profile::V2018 => self.acceleration(caller, me, front_2018.map(|j| all.get(j))),
             Profile::V1_12 => {
                 let (front, _) = self.neighbours(caller, caller.lane, all);
-                let mut a = self.acceleration(caller, Some(caller), front.map(|j| all.get(j)));
+                let mut a = self.acceleration(caller, me, front.map(|j| all.get(j)));
                 if caller.lane != caller.target_lane {
-                    let (front, _) = self.neighbours(caller, caller.target_lane, all);
-                    a = a.min(self.acceleration(caller, Some(caller), front.map(|j| all.get(j))));
+                    let (front, _) = self.neighbours_outlined(caller, caller.target_lane, all);
+                    a = a.min(self.acceleration(caller, me, front.map(|j| all.get(j))));
                 }
                 a
             }
@@ -662,24 +663,27 @@ impl<'a> World<'a> {
 
     /// The caller's longitudinal law applied to `ego` behind `front` (IDM or linear), with the
     /// caller's constants.
+    #[inline(always)]
     fn acceleration(
         &self,
         caller: &Vehicle,
-        ego: Option<&Vehicle>,
-        front: Option<&Vehicle>,
+        ego: Option<Seen<'_>>,
+        front: Option<Seen<'_>>,
     ) -> f64 {
-        let Some(ego) = ego else { return 0.0 };
+        let Some(ego_seen) = ego else { return 0.0 };
+        let ego = ego_seen.1;
         let p = &caller.params;
         match caller.behavior {
             Behavior::Linear(theta) => {
                 let vt = ego.target_speed - ego.speed;
                 let (mut dv, mut dp) = (0.0, 0.0);
-                if let Some(front) = front {
+                if let Some(front_seen) = front {
+                    let front = front_seen.1;
                     let d_safe = match self.profile {
                         Profile::V1_12 => p.distance_wanted + ego.speed.max(0.0) * p.time_wanted,
                         Profile::V2018 => p.distance_wanted + ego.speed * p.time_wanted + LENGTH,
                     };
-                    let d = self.lane_distance(ego, front);
+                    let d = self.lane_distance(ego_seen, front_seen);
                     dv = (front.speed - ego.speed).min(0.0);
                     dp = (d - d_safe).min(0.0);
                 }
@@ -693,8 +697,8 @@ impl<'a> World<'a> {
                     }
                     let ratio = ego.speed.max(0.0) / crate::lane::not_zero(target, true).abs();
                     let mut a = p.comfort_acc_max * (1.0 - ratio.powf(p.delta));
-                    if let Some(front) = front {
-                        let d = self.lane_distance(ego, front);
+                    if let Some(front_seen @ (_, front)) = front {
+                        let d = self.lane_distance(ego_seen, front_seen);
                         let gap = self.desired_gap(p, ego, front) / crate::lane::not_zero(d, true);
                         a -= p.comfort_acc_max * gap.powf(2.0);
                     }
@@ -703,8 +707,8 @@ impl<'a> World<'a> {
                 Profile::V2018 => {
                     let ratio = ego.speed / crate::lane::not_zero(ego.target_speed, false);
                     let mut a = p.comfort_acc_max * (1.0 - ratio.powf(p.delta));
-                    if let Some(front) = front {
-                        let d = self.lane_distance(ego, front);
+                    if let Some(front_seen @ (_, front)) = front {
+                        let d = self.lane_distance(ego_seen, front_seen);
                         let gap = self.desired_gap(p, ego, front) / crate::lane::not_zero(d, false);
                         a -= p.comfort_acc_max * gap.powf(2.0);
                     }
@@ -733,9 +737,10 @@ impl<'a> World<'a> {
     fn change_lane_policy(&self, v: &mut Vehicle, all: Others<'_>) {
         if v.lane != v.target_lane {
             if v.lane.road == v.target_lane.road {
-                for (_, u) in all.iter() {
+                let me = all.before.len();
+                for (j, u) in all.iter() {
                     if u.lane != v.target_lane && u.target_lane == v.target_lane {
-                        let d = self.lane_distance(v, u);
+                        let d = self.lane_distance((me, v), (j, u));
                         let d_star = self.desired_gap(&v.params, v, u);
                         if 0.0 < d && d < d_star {
                             v.target_lane = v.lane;
@@ -768,16 +773,17 @@ impl<'a> World<'a> {
     fn mobil(&self, v: &Vehicle, lane: LaneIndex, all: Others<'_>) -> bool {
         let p = &v.params;
         let get = |j: Option<usize>| j.map(|j| all.get(j));
-        let (new_front, new_rear) = self.neighbours(v, lane, all);
+        let me = Some((all.before.len(), v));
+        let (new_front, new_rear) = self.neighbours_outlined(v, lane, all);
         let (new_front, new_rear) = (get(new_front), get(new_rear));
         let new_rear_a = self.acceleration(v, new_rear, new_front);
-        let new_rear_pred_a = self.acceleration(v, new_rear, Some(v));
+        let new_rear_pred_a = self.acceleration(v, new_rear, me);
         if new_rear_pred_a < -p.lane_change_max_braking_imposed {
             return false;
         }
-        let (old_front, old_rear) = self.neighbours(v, v.lane, all);
+        let (old_front, old_rear) = self.neighbours_outlined(v, v.lane, all);
         let (old_front, old_rear) = (get(old_front), get(old_rear));
-        let self_pred_a = self.acceleration(v, Some(v), new_front);
+        let self_pred_a = self.acceleration(v, me, new_front);
         // 2018 quirk: a route lane id of 0 is falsy, so it counts as "no lane preference".
         let preferred = v
             .route
@@ -794,8 +800,8 @@ impl<'a> World<'a> {
                 return false;
             }
         } else {
-            let self_a = self.acceleration(v, Some(v), old_front);
-            let old_rear_a = self.acceleration(v, old_rear, Some(v));
+            let self_a = self.acceleration(v, me, old_front);
+            let old_rear_a = self.acceleration(v, old_rear, me);
             let old_rear_pred_a = self.acceleration(v, old_rear, old_front);
             let jerk = self_pred_a - self_a
                 + p.politeness * (new_rear_pred_a - new_rear_a + old_rear_pred_a - old_rear_a);
@@ -806,10 +812,25 @@ impl<'a> World<'a> {
         true
     }
 
+    /// [`World::neighbours`] as a call, for the rarer searches (lane changes, other lanes).
+    #[inline(never)]
+    fn neighbours_outlined(
+        &self,
+        v: &Vehicle,
+        lane_index: LaneIndex,
+        all: Others<'_>,
+    ) -> (Option<usize>, Option<usize>) {
+        self.neighbours(v, lane_index, all)
+    }
+
     /// `neighbour_vehicles` (highway-env `road/road.py`, `Road.neighbour_vehicles`): front = smallest s ≥ s_me (ties: later wins), rear =
     /// largest s < s_me (ties: earlier wins), among vehicles on the lane (1.12.1: margin 1;
     /// 2018: margin 0 and the candidate's current lane must be that lane or the same id on a
     /// downstream road).
+    ///
+    /// Inlined into the per-frame front searches (the current lane's);
+    /// [`World::neighbours_outlined`] serves the others.
+    #[inline(always)]
     fn neighbours(
         &self,
         v: &Vehicle,
@@ -817,7 +838,6 @@ impl<'a> World<'a> {
         all: Others<'_>,
     ) -> (Option<usize>, Option<usize>) {
         let lane = self.net.lane(lane_index);
-        let me = all.before.len();
         let margin = match self.profile {
             Profile::V1_12 => 1.0,
             Profile::V2018 => 0.0,
@@ -825,41 +845,58 @@ impl<'a> World<'a> {
         let filter_2018 = self.profile == Profile::V2018;
         let lane_end = self.net.road_nodes(lane_index.road).1;
         let b = lane.on_lane_box(margin);
-        // The decider's own s, computed once when a candidate first needs it (same value).
-        let mut s: Option<f64> = None;
-        let mut front: Option<(usize, f64)> = None;
-        let mut rear: Option<(usize, f64)> = None;
-        for (j, u) in all.iter() {
-            if filter_2018
-                && u.lane != lane_index
-                && !(u.lane.id == lane_index.id && self.net.road_nodes(u.lane.road).0 == lane_end)
-            {
-                continue;
-            }
+        // The cheap tests: the 2018 road filter, and the box outside which `on_lane` is false.
+        let passes = |u: &Vehicle| {
             let p = u.position;
-            if !(b[0] <= p.x && p.x <= b[2] && b[1] <= p.y && p.y <= b[3]) {
-                continue;
-            }
-            // Exactly `local_coordinates_near`'s values: the carried ones when `u` is on the lane
-            // (`on_lane_local` below applies the same |r| bound).
-            let Some((su, ru)) = self
-                .carried(j, u, lane_index)
-                .or_else(|| lane.local_coordinates_near(p, lane.width() / 2.0 + margin))
-            else {
-                continue;
-            };
-            if !lane.on_lane_local(su, ru, margin) {
-                continue;
-            }
-            let s = *s.get_or_insert_with(|| self.local_of(me, v, lane_index).0);
-            if s <= su && front.is_none_or(|(_, sf)| su <= sf) {
-                front = Some((j, su));
-            }
-            if su < s && rear.is_none_or(|(_, sr)| su > sr) {
-                rear = Some((j, su));
+            !(filter_2018
+                && u.lane != lane_index
+                && !(u.lane.id == lane_index.id && self.net.road_nodes(u.lane.road).0 == lane_end))
+                && b[0] <= p.x
+                && p.x <= b[2]
+                && b[1] <= p.y
+                && p.y <= b[3]
+        };
+        let mut search = Search { v, lane_index, margin, s: None, front: None, rear: None };
+        // Two plain loops (the list before and after the decider), the rest out of line.
+        let me = all.before.len();
+        for (j, u) in all.before.iter().enumerate() {
+            if passes(u) {
+                self.consider(&mut search, me, j, u);
             }
         }
-        (front.map(|f| f.0), rear.map(|r| r.0))
+        for (k, u) in all.after.iter().enumerate() {
+            if passes(u) {
+                self.consider(&mut search, me, me + 1 + k, u);
+            }
+        }
+        (search.front.map(|f| f.0), search.rear.map(|r| r.0))
+    }
+
+    /// [`World::neighbours`] past the cheap tests: whether vehicle `j` (`u`) is on the lane,
+    /// and if so where it falls against the front and rear found so far.
+    #[inline(never)]
+    fn consider(&self, search: &mut Search<'_>, me: usize, j: usize, u: &Vehicle) {
+        let (lane_index, margin) = (search.lane_index, search.margin);
+        let lane = self.net.lane(lane_index);
+        // Exactly `local_coordinates_near`'s values: the carried ones when `u` is on the lane
+        // (`on_lane_local` below applies the same |r| bound).
+        let Some((su, ru)) = self
+            .carried(j, lane_index)
+            .or_else(|| lane.local_coordinates_near(u.position, lane.width() / 2.0 + margin))
+        else {
+            return;
+        };
+        if !lane.on_lane_local(su, ru, margin) {
+            return;
+        }
+        // The decider's own s, computed once when a candidate first needs it (same value).
+        let s = *search.s.get_or_insert_with(|| self.local_of(me, search.v, lane_index).0);
+        if s <= su && search.front.is_none_or(|(_, sf)| su <= sf) {
+            search.front = Some((j, su));
+        }
+        if su < s && search.rear.is_none_or(|(_, sr)| su > sr) {
+            search.rear = Some((j, su));
+        }
     }
 }
 
@@ -1047,7 +1084,7 @@ mod tests {
                 v.position += DVec2::new(0.3, -0.2);
             }
             if forget {
-                scene.local_cache = [MemoEntry::EMPTY; CACHED_VEHICLES];
+                scene.local_cache = [None; CACHED_VEHICLES];
             }
             scene.act();
             scene.step_unchecked(crate::DT);

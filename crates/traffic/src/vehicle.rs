@@ -273,6 +273,7 @@ impl Vehicle {
     }
 
     /// The kinematic half of [`Vehicle::step`] (everything but the closest-lane update).
+    #[inline(always)]
     pub(crate) fn integrate(&mut self, dt: f64, profile: Profile) {
         self.integrate_begin(dt, profile);
         match profile {
@@ -343,6 +344,7 @@ impl Vehicle {
     }
 
     /// The rest of [`Vehicle::relocate`], from [`Vehicle::relocate_begin`]'s result.
+    #[inline(always)]
     pub(crate) fn relocate_end(
         &mut self,
         network: &RoadNetwork,
@@ -418,6 +420,7 @@ impl Vehicle {
     }
 
     /// [`Vehicle::linear_steering`] from the local coordinates `(s, r)` on `lane`.
+    #[inline(always)]
     pub(crate) fn linear_steering_at(
         &self,
         theta_b: [f64; 2],
