@@ -529,6 +529,10 @@ impl IntervalScene {
                     possible_collision(&ego, &b, profile, dt)
                 }
             };
+            if hit {
+                // The ego may give the vehicle an impact: its impact pair's sums stop holding.
+                super::sound_scene::end_pair(&mut self.tracked, k);
+            }
             if hit && (index >= 64 || self.watch & (1 << index) != 0) {
                 if index < 64 {
                     self.threats |= 1 << index;

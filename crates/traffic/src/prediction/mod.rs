@@ -13,6 +13,7 @@ mod collision;
 mod compat;
 mod decide;
 mod geometry;
+mod impact_pair;
 mod interval_scene;
 mod local;
 mod lpv;

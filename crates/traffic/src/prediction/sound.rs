@@ -166,10 +166,10 @@ pub(crate) fn kinematics(
             }
             let beta = slip(steering);
             let alpha = b.heading + beta;
-            let (sin, cos) = alpha.sin_cos();
+            let [dx, dy] = travel(v, alpha, dt);
             let next = SoundBox {
-                x: b.x + v * ftz(cos) * dt,
-                y: b.y + v * ftz(sin) * dt,
+                x: b.x + dx,
+                y: b.y + dy,
                 heading: next_heading.unwrap_or_else(|| b.heading + ftz(yaw_1_12(v, beta)) * dt),
                 speed: v + a * dt,
             };
@@ -187,6 +187,51 @@ pub(crate) fn kinematics(
             (next, b.heading)
         }
     }
+}
+
+/// 1.12.1's position increment `v·(cos α, sin α)·dt` of one Euler step, over the speeds `v`
+/// and the directions of motion `α`, in the point code's order of operations (so each
+/// component encloses the rounded product the point code adds to the position).
+fn travel(v: Interval, alpha: Interval, dt: f64) -> [Interval; 2] {
+    let (sin, cos) = alpha.sin_cos();
+    [v * ftz(cos) * dt, v * ftz(sin) * dt]
+}
+
+/// 1.12.1: the position increment [`kinematics`] adds to the box `b` under the steering
+/// commands `steering` (the same enclosure, alone).
+pub(crate) fn displacement_1_12(b: &SoundBox, steering: Interval, dt: f64) -> [Interval; 2] {
+    travel(b.speed, b.heading + slip(ftz(steering)), dt)
+}
+
+/// 1.12.1: the position increment of crashed trajectories (steering 0: the slip angle is
+/// exactly 0, so the direction of motion is the heading) with headings `heading` and speeds
+/// `speed`.
+pub(crate) fn crashed_displacement_1_12(
+    heading: Interval,
+    speed: Interval,
+    dt: f64,
+) -> [Interval; 2] {
+    travel(speed, heading + slip(Interval::ZERO), dt)
+}
+
+/// 1.12.1's slip angle over the steering commands (as [`kinematics`] computes it).
+pub(crate) fn slip_1_12(steering: Interval) -> Interval {
+    slip(ftz(steering))
+}
+
+/// 1.12.1's yaw rate over speeds and slip angles (as [`kinematics`] computes it).
+pub(crate) fn yaw_1_12_over(v: Interval, beta: Interval) -> Interval {
+    ftz(yaw_1_12(v, beta))
+}
+
+/// The speeds after a crashed step (`v + (−v)·dt`, increasing in `v` for `dt < 1`) over a
+/// speed box: the endpoint values, widened by 8 ulps relative (the float rounding of the two
+/// operations) and 1e-300 absolute.
+pub(crate) fn crashed_speed(v: Interval, dt: f64) -> Interval {
+    let g = |x: f64| x + (-x) * dt;
+    let (lo, hi) = (g(v.lo()), g(v.hi()));
+    let pad = |y: f64| 8.0 * f64::EPSILON * y.abs() + 1e-300;
+    Interval::new(lo - pad(lo), hi + pad(hi)).unwrap_or(Interval::ENTIRE)
 }
 
 /// 1.12.1's yaw rate `v·sin β / (L/2)` from the slip angle.

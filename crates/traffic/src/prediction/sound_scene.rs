@@ -9,6 +9,7 @@ use super::affine::{self, AffineCells};
 use super::collision::rectangles_may_touch;
 use super::decide::{self, Agent, LaneSet, Modes, Quantifier, Timers, View};
 use super::geometry;
+use super::impact_pair::ImpactPair;
 use super::interval_scene::{
     FramePredictor, IntervalScene, Tracked, bounds_of, point, sound_box, symmetric,
 };
@@ -74,6 +75,24 @@ pub(super) struct SoundVehicle {
     /// crashed dynamics (no steering, braking by the speed), so that a possible crash does not
     /// end the forms of the others.
     crashed_box: Option<SoundBox>,
+    /// 1.12.1: the tracked index of the vehicle this one forms an [`ImpactPair`] with.
+    partner: Option<usize>,
+    /// 1.12.1: the pair's state, kept by the pair's lower tracked index.
+    pair: Option<Box<ImpactPair>>,
+}
+
+/// The most tracked vehicles the impact pairs are kept for (every scene of the paper has 4).
+const MAX_PAIRED: usize = 16;
+
+/// 1.12.1: ends the [`ImpactPair`] of tracked vehicle `k`, if any (its partner's too).
+pub(super) fn end_pair(tracked: &mut [Tracked], k: usize) {
+    let Some(p) = tracked[k].model.sound().and_then(|ts| ts.partner) else { return };
+    for j in [k, p] {
+        if let Some(ts) = tracked[j].model.sound_mut() {
+            ts.partner = None;
+            ts.pair = None;
+        }
+    }
 }
 
 impl SoundVehicle {
@@ -102,7 +121,7 @@ impl SoundVehicle {
         let crashed_step = |b: SoundBox| {
             let (mut s, _) =
                 sound::kinematics(&b, Interval::ZERO, -b.speed, dt, Profile::V2018, None);
-            s.speed = crashed_speed(b.speed, dt);
+            s.speed = sound::crashed_speed(b.speed, dt);
             s
         };
         let free_new = self.free_box.map(|_| free.unwrap_or(*all));
@@ -155,6 +174,8 @@ impl SoundVehicle {
             crash_hit: false,
             free_box: (!v.crashed).then(|| sound_box(&StateBounds::point(v))),
             crashed_box: v.crashed.then(|| sound_box(&StateBounds::point(v))),
+            partner: None,
+            pair: None,
         }
     }
 }
@@ -433,16 +454,6 @@ struct Decided {
     draw_spread: bool,
 }
 
-/// The speeds after a crashed step (`v + (−v)·dt`, increasing in `v` for `dt < 1`) over a
-/// speed box: the endpoint values, widened by 8 ulps relative (the float rounding of the two
-/// operations) and 1e-300 absolute.
-fn crashed_speed(v: Interval, dt: f64) -> Interval {
-    let g = |x: f64| x + (-x) * dt;
-    let (lo, hi) = (g(v.lo()), g(v.hi()));
-    let pad = |y: f64| 8.0 * f64::EPSILON * y.abs() + 1e-300;
-    Interval::new(lo - pad(lo), hi + pad(hi)).unwrap_or(Interval::ENTIRE)
-}
-
 /// Runs `f` on a buffer of `n` copies of `init`: on the stack for up to 16 elements (every
 /// scene of the paper), on the heap beyond.
 pub(super) fn with_buf<T: Copy, R>(n: usize, init: T, f: impl FnOnce(&mut [T]) -> R) -> R {
@@ -612,7 +623,10 @@ impl IntervalScene {
                         let d = if b.crashed {
                             Decided { modes: b.modes, timer: b.timer, draw_spread: false }
                         } else {
-                            self.decide(k, &me, (&b.modes, &b.timer), agents, &net, &memo)
+                            // (A branch's range holds its trajectories: its own box decides
+                            // where they are, e.g. past the end of their lane.)
+                            let own = affine::cut_box(&me, &b.cells.bounds()).unwrap_or(me);
+                            self.decide(k, &own, (&b.modes, &b.timer), agents, &net, &memo)
                         };
                         (d, b.cells.position_range(), b.crashed)
                     }),
@@ -784,7 +798,32 @@ impl IntervalScene {
         if profile == Profile::V2018 {
             self.crashes_2018(agents, dt);
         }
-        for t in &mut self.tracked {
+        // 1.12.1: where the trajectories of each vehicle of an impact pair may be after the
+        // step (the pairs' displacements are those of the vehicles' boxes, as below).
+        let mut pair_cuts = [None::<([Interval; 2], Option<[Interval; 2]>)>; MAX_PAIRED];
+        for a in 0..self.tracked.len().min(MAX_PAIRED) {
+            let Some(mut pair) =
+                self.tracked[a].model.sound().and_then(|ts| ts.pair.as_deref().copied())
+            else {
+                continue;
+            };
+            let b = pair.partner;
+            let side = |k: usize| {
+                let t = &self.tracked[k];
+                let steering = t.model.sound().map_or(Interval::ENTIRE, |ts| ts.steering);
+                (sound_box(&t.bounds), steering)
+            };
+            let ((ba, sa), (bb, sb)) = (side(a), side(b));
+            if let Some(cut) = pair.step((&ba, sa), (&bb, sb), dt) {
+                let [ca, cb] = cut.positions;
+                let state = |k: usize| cut.state.map(|(h, v)| [h[k], v[k]]);
+                (pair_cuts[a], pair_cuts[b]) = (Some((ca, state(0))), Some((cb, state(1))));
+            }
+            if let Some(p) = self.tracked[a].model.sound_mut().and_then(|ts| ts.pair.as_mut()) {
+                **p = pair;
+            }
+        }
+        for (k, t) in self.tracked.iter_mut().enumerate() {
             let Some(ts) = t.model.sound_mut() else { continue };
             let mut old = sound_box(&t.bounds);
             // 2018: the floors of a crash the test flagged this frame (the crashed part's).
@@ -829,8 +868,17 @@ impl IntervalScene {
                 b.x = b.x.intersect(pb.x).unwrap_or(b.x);
                 b.y = b.y.intersect(pb.y).unwrap_or(b.y);
             }
+            // An impact pair's positions cut the box (both enclose every trajectory's).
+            if let Some(([x, y], state)) = pair_cuts.get(k).copied().flatten() {
+                b.x = b.x.intersect(x).unwrap_or(b.x);
+                b.y = b.y.intersect(y).unwrap_or(b.y);
+                if let Some([h, v]) = state {
+                    b.heading = b.heading.intersect(h).unwrap_or(b.heading);
+                    b.speed = b.speed.intersect(v).unwrap_or(b.speed);
+                }
+            }
             if std::mem::take(&mut ts.crash_step) {
-                b.speed = b.speed.hull(crashed_speed(old.speed, dt));
+                b.speed = b.speed.hull(sound::crashed_speed(old.speed, dt));
             }
             if let Some(floor) = ts.crash_floor.take() {
                 // A 2018 crash after the step sets the speed to the minimum of the two.
@@ -856,6 +904,23 @@ impl IntervalScene {
             ts.lanes = decide::closest_lanes(&net, &b, profile, &ts.lanes, carried);
         }
         if profile == Profile::V1_12 {
+            for a in 0..self.tracked.len().min(MAX_PAIRED) {
+                let Some(b) = self.tracked[a]
+                    .model
+                    .sound()
+                    .and_then(|ts| ts.pair.as_deref())
+                    .map(|p| p.partner)
+                else {
+                    continue;
+                };
+                let (ba, bb) =
+                    (sound_box(&self.tracked[a].bounds), sound_box(&self.tracked[b].bounds));
+                if let Some(pair) =
+                    self.tracked[a].model.sound_mut().and_then(|ts| ts.pair.as_mut())
+                {
+                    pair.settle(&ba, &bb);
+                }
+            }
             self.crashes_1_12(dt);
             self.spawn_crashed();
         }
@@ -929,7 +994,11 @@ impl IntervalScene {
         // Whether some (every) trajectory draws from the random stream in `next_lane`.
         let (mut may_draw, mut sure_draw) = (!prev_modes.complete, prev_modes.complete);
         for &(c, offset) in prev_modes.iter() {
+            // The vehicle's coordinates (carried ones included), cut by those of `me` (a
+            // branch's trajectories are in both).
             let s = view.local(&agents[i], c).0;
+            let s =
+                s.intersect(geometry::local_coordinates(net.lane(c), me.position()).0).unwrap_or(s);
             let switch = net.lane(c).length() - VEHICLE_LENGTH / 2.0;
             let mut drew = false;
             if s.hi() > switch {
@@ -1161,6 +1230,10 @@ impl IntervalScene {
 
     /// 1.12.1 collisions (pairs after every step): a pair whose rectangles may intersect or be
     /// about to may be crashed from now on, with an impact pending for the next step.
+    #[expect(
+        clippy::needless_range_loop,
+        reason = "the pairs a < b index a triangular matrix by both vehicles"
+    )]
     fn crashes_1_12(&mut self, dt: f64) {
         // Every non-ego vehicle is an interval vehicle (the sound predictor refuses others), and
         // a crash with the ego ends the guarantee (the state is terminal then): the pairs are
@@ -1192,17 +1265,42 @@ impl IntervalScene {
             (out, n)
         };
         let n = self.tracked.len();
+        // The bound on the impact of every pair that may touch (a < b), from the pieces, or
+        // from the impact pair the two form.
+        let mut pair_m = [[None::<f64>; MAX_PAIRED]; MAX_PAIRED];
+        let paired = n <= MAX_PAIRED;
+        let boxes = |tracked: &[Tracked], k: usize| sound_box(&tracked[k].bounds);
         with_buf(n, None::<f64>, |hits| {
             for a in 0..n {
                 let (qa, na) = pieces(&self.tracked, a);
                 for b in a + 1..n {
                     let (qb, nb) = pieces(&self.tracked, b);
+                    let mut pair: Option<f64> = None;
                     for pa in &qa[..na] {
                         for pb in &qb[..nb] {
                             if let Some(m) = rectangles_may_touch(pa, pb, 1.0, dt) {
-                                for k in [a, b] {
-                                    hits[k] = Some(hits[k].map_or(m, |h: f64| h.max(m)));
-                                }
+                                pair = Some(pair.map_or(m, |h: f64| h.max(m)));
+                            }
+                        }
+                    }
+                    if !paired {
+                        if let Some(m) = pair {
+                            for k in [a, b] {
+                                hits[k] = Some(hits[k].map_or(m, |h: f64| h.max(m)));
+                            }
+                        }
+                    } else {
+                        pair_m[a][b] = pair;
+                    }
+                }
+            }
+            if paired {
+                self.pair_tests(&mut pair_m, dt, boxes);
+                for a in 0..n {
+                    for b in a + 1..n {
+                        if let Some(m) = pair_m[a][b] {
+                            for k in [a, b] {
+                                hits[k] = Some(hits[k].map_or(m, |h: f64| h.max(m)));
                             }
                         }
                     }
@@ -1216,6 +1314,80 @@ impl IntervalScene {
                 }
             }
         });
+        if !paired {
+            for k in 0..n {
+                end_pair(&mut self.tracked, k);
+            }
+        }
+    }
+
+    /// 1.12.1: the impact pairs at a crash test, given the pieces' impact bounds `pair_m`
+    /// (a < b): each pair's own test replaces its bound; a pair lasts while each of its vehicles
+    /// may touch the other one at most; two vehicles that may touch only each other form one.
+    #[expect(
+        clippy::needless_range_loop,
+        reason = "the pairs a < b index a triangular matrix by both vehicles"
+    )]
+    fn pair_tests(
+        &mut self,
+        pair_m: &mut [[Option<f64>; MAX_PAIRED]; MAX_PAIRED],
+        dt: f64,
+        boxes: impl Fn(&[Tracked], usize) -> SoundBox,
+    ) {
+        let n = self.tracked.len();
+        for a in 0..n {
+            let Some(b) =
+                self.tracked[a].model.sound().and_then(|ts| ts.pair.as_deref()).map(|p| p.partner)
+            else {
+                continue;
+            };
+            let (ba, bb) = (boxes(&self.tracked, a), boxes(&self.tracked, b));
+            if let Some(pair) = self.tracked[a].model.sound_mut().and_then(|ts| ts.pair.as_mut()) {
+                // (A bound of the pieces' test stays one: take the tighter.)
+                pair_m[a][b] = match (pair.test(&ba, &bb, dt), pair_m[a][b]) {
+                    (Some(p), Some(q)) => Some(p.min(q)),
+                    _ => None,
+                };
+            }
+        }
+        let mut touches = [0u64; MAX_PAIRED];
+        for a in 0..n {
+            for b in a + 1..n {
+                if pair_m[a][b].is_some() {
+                    touches[a] |= 1 << b;
+                    touches[b] |= 1 << a;
+                }
+            }
+        }
+        let only =
+            |a: usize, b: usize| touches[a] & !(1u64 << b) == 0 && touches[b] & !(1u64 << a) == 0;
+        for a in 0..n {
+            match self.tracked[a].model.sound().and_then(|ts| ts.partner) {
+                Some(b) if b > a && !only(a, b) => end_pair(&mut self.tracked, a),
+                None if touches[a].count_ones() == 1 => {
+                    let b = touches[a].trailing_zeros() as usize;
+                    let single =
+                        self.tracked[b].model.sound().is_some_and(|ts| ts.partner.is_none());
+                    if b > a && only(a, b) && single {
+                        let (ba, bb) = (boxes(&self.tracked, a), boxes(&self.tracked, b));
+                        let mut pair = ImpactPair::new(b, &ba, &bb);
+                        pair_m[a][b] = match (pair.test(&ba, &bb, dt), pair_m[a][b]) {
+                            (Some(p), Some(q)) => Some(p.min(q)),
+                            _ => None,
+                        };
+                        for (j, p) in [(a, b), (b, a)] {
+                            if let Some(ts) = self.tracked[j].model.sound_mut() {
+                                ts.partner = Some(p);
+                            }
+                        }
+                        if let Some(ts) = self.tracked[a].model.sound_mut() {
+                            ts.pair = Some(Box::new(pair));
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
     }
 }
 

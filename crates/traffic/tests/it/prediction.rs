@@ -163,6 +163,57 @@ fn dense(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
     scene
 }
 
+/// Two linear vehicles about to collide and nothing near them: on a two-lane road, a fast
+/// one 5.5–9 m behind a slow one (rear-end) or in the next lane and cutting in (side), at a
+/// small angle; the ego 60 m behind. Their crash is the only one, so they form an impact pair.
+fn pair(profile: Profile, rng: &mut ChaCha8Rng) -> Scene {
+    let net = Arc::new(RoadNetwork::straight_road(2, 10_000.0, None));
+    let lane = |k: usize| net.lane_index("0", "1", k).expect("lane");
+    let mut scene = Scene::new(net.clone(), profile, SpeedGrid::default(), 0);
+    let mut ego = Vehicle::new(
+        &net,
+        profile,
+        net.lane(lane(0)).position(0.0, 0.0),
+        0.0,
+        10.0,
+        Behavior::Ego { speed_index: 1 },
+    );
+    ego.target_speed = 10.0;
+    scene.push(ego).expect("valid vehicle");
+    let front_lane = rng.random_range(0..2usize);
+    let s_front = 70.0 + rng.random_range(0.0..10.0);
+    let slow = rng.random_range(3.0..12.0);
+    let mut front = Vehicle::new(
+        &net,
+        profile,
+        net.lane(lane(front_lane)).position(s_front, rng.random_range(-0.3..0.3)),
+        rng.random_range(-0.05..0.05),
+        slow,
+        Behavior::Linear(LinearParams::nominal(profile)),
+    );
+    front.target_speed = slow;
+    front.enable_lane_change = false;
+    scene.push(front).expect("valid vehicle");
+    let side = rng.random_bool(0.5);
+    let back_lane = if side { 1 - front_lane } else { front_lane };
+    let mut back = Vehicle::new(
+        &net,
+        profile,
+        net.lane(lane(back_lane)).position(s_front - rng.random_range(5.5..9.0), 0.0),
+        rng.random_range(-0.1..0.1),
+        slow + rng.random_range(3.0..12.0),
+        Behavior::Linear(LinearParams::nominal(profile)),
+    );
+    back.target_speed = back.speed;
+    back.enable_lane_change = false;
+    if side {
+        // Cutting in: its target is the front vehicle's lane.
+        back.target_lane = lane(front_lane);
+    }
+    scene.push(back).expect("valid vehicle");
+    scene
+}
+
 /// The box widened to twice its width about its centre.
 fn wide(b: ParamBox) -> ParamBox {
     let mut out = b;
@@ -406,6 +457,18 @@ proptest! {
         let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let scene = dense(profile, &mut rng);
+        let actions = random_actions(&mut rng, 5);
+        let (_, failure) = run(&scene, &actions, &mut rng, false);
+        prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+    }
+
+    /// Every sampled trajectory of two vehicles that crash into each other (and nothing else)
+    /// stays in the sound bounds for 75 frames, through their repeated impacts.
+    #[test]
+    fn sound_predictor_contains_sampled_pair_crash_trajectories(seed in any::<u64>(), v2018 in any::<bool>()) {
+        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let scene = pair(profile, &mut rng);
         let actions = random_actions(&mut rng, 5);
         let (_, failure) = run(&scene, &actions, &mut rng, false);
         prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
@@ -734,6 +797,108 @@ fn sound_box_widths() {
         }
         assert!(counts.iter().all(|&c| c > 0));
     }
+}
+
+/// Of the 60 pair scenes of `pair_boxes_against_the_sampled_hull`, how many at least keep both
+/// vehicles' sound boxes under [`PAIR_TIGHT`] wide (x and y) at 5 s (measured − 20 %).
+const PAIR_TIGHT_SCENES: usize = 13;
+
+/// The width, m, under which a pair scene's boxes count as kept tight.
+const PAIR_TIGHT: f64 = 5.0;
+
+/// Two vehicles that crash into each other (`pair` scenes, 1.12.1, idle ego, 5 s): every
+/// sampled trajectory in the sound boxes, the median widths of the boxes against the hull of
+/// 100 sampled trajectories at 1, 2, 3 and 5 s (printed), and how many scenes keep both boxes
+/// under a few metres at 5 s (asserted: an impact pair keeps a rear-end's wrecks together,
+/// where inflating each box by the impact bound at every frame grows without end); most
+/// scenes' samples do crash.
+#[test]
+fn pair_boxes_against_the_sampled_hull() {
+    let profile = Profile::V1_12;
+    let marks = [15usize, 30, 45, 75];
+    let theta = ParamBox::nominal(profile);
+    let mut widths: [Vec<f64>; 4] = Default::default();
+    let mut hulls: [Vec<f64>; 4] = Default::default();
+    let (mut crashed_scenes, mut tight_scenes) = (0, 0);
+    let scenes = 60u64;
+    for seed in 0..scenes {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let scene = pair(profile, &mut rng);
+        let mut s =
+            IntervalScene::new(&scene, theta, Predictor::Sound, CollisionTest::Off).expect("scene");
+        let tracked: Vec<usize> = s.interval_vehicles().collect();
+        let mut samples: Vec<Scene> = (0..100)
+            .map(|_| {
+                let mut x = s.nominal().clone();
+                for &i in &tracked {
+                    x.vehicles_mut()[i].behavior = Behavior::Linear(draw_theta(&mut rng, &theta));
+                }
+                x
+            })
+            .collect();
+        let mut frames: Vec<Vec<StateBounds>> = Vec::new();
+        for _ in 0..5 {
+            s.step_decision_with(MetaAction::Idle, FRAMES_PER_DECISION, DT, u32::MAX, |s| {
+                frames.push(tracked.iter().map(|&i| s.bounds(i).expect("bounds")).collect());
+            });
+        }
+        let empty = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+        let mut hull = vec![vec![empty; tracked.len()]; frames.len()];
+        let mut any_crash = false;
+        for x in &mut samples {
+            for (f, frame) in frames.iter().enumerate() {
+                if f % FRAMES_PER_DECISION as usize == 0 {
+                    x.ego_act(MetaAction::Idle);
+                }
+                x.act();
+                x.step(DT).expect("a valid time step");
+                for (k, &i) in tracked.iter().enumerate() {
+                    let v = x.vehicles()[i];
+                    any_crash |= v.crashed;
+                    let h = &mut hull[f][k];
+                    *h = [
+                        h[0].min(v.position.x),
+                        h[1].max(v.position.x),
+                        h[2].min(v.position.y),
+                        h[3].max(v.position.y),
+                    ];
+                    assert!(frame[k].contains(&v), "seed {seed} frame {f} vehicle {i}: outside");
+                }
+            }
+        }
+        crashed_scenes += usize::from(any_crash);
+        let last = &frames[frames.len() - 1];
+        tight_scenes += usize::from(
+            last.iter().all(|b| b.x[1] - b.x[0] < PAIR_TIGHT && b.y[1] - b.y[0] < PAIR_TIGHT),
+        );
+        for (m, &f) in marks.iter().enumerate() {
+            for (b, h) in frames[f - 1].iter().zip(&hull[f - 1]) {
+                widths[m].push((b.x[1] - b.x[0]).max(b.y[1] - b.y[0]));
+                hulls[m].push((h[1] - h[0]).max(h[3] - h[2]));
+            }
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    for (m, &f) in marks.iter().enumerate() {
+        eprintln!(
+            "pair boxes at {:.0} s: median of the larger of x and y widths {:.2} m, sampled {:.2} m",
+            f as f64 / 15.0,
+            median(&mut widths[m]),
+            median(&mut hulls[m])
+        );
+    }
+    eprintln!(
+        "pair scenes: {crashed_scenes} of {scenes} with sampled crashes, {tight_scenes} with both \
+         boxes under {PAIR_TIGHT} m at 5 s"
+    );
+    assert!(crashed_scenes * 2 > scenes as usize, "only {crashed_scenes} of {scenes} crash");
+    assert!(
+        tight_scenes >= PAIR_TIGHT_SCENES,
+        "{tight_scenes} pair scenes kept under {PAIR_TIGHT} m, expected at least {PAIR_TIGHT_SCENES}"
+    );
 }
 
 /// The depth of the uniform per-vehicle refinement measured by `sampled_hull_against_the_boxes`
