@@ -990,15 +990,23 @@ impl IntervalScene {
         // follow_road: trajectories past the switching point of their target take the next
         // lane (every branch the box and a draw allow), the others keep it.
         let (prev_modes, prev_timer) = prev;
+        let whole = &agents[i].bx;
+        let narrower = me.x.lo() > whole.x.lo()
+            || me.x.hi() < whole.x.hi()
+            || me.y.lo() > whole.y.lo()
+            || me.y.hi() < whole.y.hi();
         let mut modes = prev_modes.empty_like();
         // Whether some (every) trajectory draws from the random stream in `next_lane`.
         let (mut may_draw, mut sure_draw) = (!prev_modes.complete, prev_modes.complete);
         for &(c, offset) in prev_modes.iter() {
-            // The vehicle's coordinates (carried ones included), cut by those of `me` (a
-            // branch's trajectories are in both).
+            // The vehicle's coordinates (carried ones included), cut by those of `me` where it
+            // is narrower than the vehicle's box (a branch's trajectories are in both).
             let s = view.local(&agents[i], c).0;
-            let s =
-                s.intersect(geometry::local_coordinates(net.lane(c), me.position()).0).unwrap_or(s);
+            let s = if narrower {
+                s.intersect(geometry::local_coordinates(net.lane(c), me.position()).0).unwrap_or(s)
+            } else {
+                s
+            };
             let switch = net.lane(c).length() - VEHICLE_LENGTH / 2.0;
             let mut drew = false;
             if s.hi() > switch {
