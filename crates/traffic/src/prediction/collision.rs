@@ -160,14 +160,9 @@ mod tests {
     use proptest::prelude::*;
 
     use super::*;
-    use crate::vehicle::Behavior;
 
     fn vehicle(x: f64, y: f64, heading: f64, speed: f64) -> Vehicle {
-        let net = crate::network::RoadNetwork::straight_road(1, 100.0, None);
-        let mut v =
-            Vehicle::new(&net, Profile::V2018, DVec2::new(x, y), heading, speed, Behavior::Idm);
-        v.position = DVec2::new(x, y);
-        v
+        super::super::test_vehicle(Profile::V2018, x, y, heading, speed)
     }
 
     proptest! {

@@ -44,10 +44,8 @@ use crate::vehicle::{LENGTH, WIDTH};
 pub(super) struct ImpactPair {
     /// The tracked index of B.
     pub(super) partner: usize,
-    /// The pair frame's angle: B's heading when the pair formed.
-    angle: f64,
-    /// `(cos, sin)` of `angle`.
-    frame: [f64; 2],
+    /// The frame the differences are also kept in.
+    frame: Frame,
     /// The positions `[x, y]` of A's and of B's free trajectories (`None`: there are none).
     free: Option<[[Interval; 2]; 2]>,
     /// The trajectories impacted before the last step (crashed dynamics in the next one).
@@ -151,33 +149,24 @@ impl Part {
     }
 }
 
-impl ImpactPair {
-    /// A pair formed at a test, from A's and B's boxes then.
-    pub(super) fn new(partner: usize, a: &SoundBox, b: &SoundBox) -> Self {
-        let angle = 0.5 * (b.heading.lo() + b.heading.hi());
-        let angle = if angle.is_finite() { angle } else { 0.0 };
-        let (s, c) = angle.sin_cos();
-        Self {
-            partner,
-            angle,
-            frame: [c, s],
-            free: Some([[a.x, a.y], [b.x, b.y]]),
-            crashed: None,
-            fresh: None,
-            pending: [None, None],
-            slack: None,
-        }
-    }
+/// The pair frame: turned by `angle` (B's heading when the pair formed) from the world frame.
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    angle: f64,
+    /// `(cos, sin)` of `angle`.
+    cs: [f64; 2],
+}
 
+impl Frame {
     /// World → pair frame (padded: the float frame is unit only to rounding).
     fn in_pair(&self, v: [Interval; 2]) -> [Interval; 2] {
-        let [c, s] = self.frame;
+        let [c, s] = self.cs;
         [pad(v[0] * c + v[1] * s), pad(v[1] * c - v[0] * s)]
     }
 
     /// Pair frame → world.
     fn in_world(&self, v: [Interval; 2]) -> [Interval; 2] {
-        let [c, s] = self.frame;
+        let [c, s] = self.cs;
         [pad(v[0] * c - v[1] * s), pad(v[0] * s + v[1] * c)]
     }
 
@@ -189,13 +178,6 @@ impl ImpactPair {
         let world = cut(world, self.in_world(pair));
         let pair = cut(pair, self.in_pair(world));
         Rel { world, pair }
-    }
-
-    /// `v_A·u_A − v_B·u_B` over boxes, world.
-    fn relvel_of(a: &SoundBox, b: &SoundBox) -> [Interval; 2] {
-        let (sa, ca) = a.heading.sin_cos();
-        let (sb, cb) = b.heading.sin_cos();
-        [a.speed * ca - b.speed * cb, a.speed * sa - b.speed * sb]
     }
 
     /// The two views (world, pair frame) of some trajectories.
@@ -226,6 +208,41 @@ impl ImpactPair {
         self.rel(f(w), f(p))
     }
 
+    /// A set of differences from world coordinates.
+    fn rel_of(&self, world: [Interval; 2]) -> Rel {
+        self.rel(world, self.in_pair(world))
+    }
+
+    /// [`separate`] on both views; `None` if no trajectory can be there.
+    fn separated(&self, [w, p]: &[View; 2], slack: f64) -> Option<Rel> {
+        Some(self.rel(separate(w, slack)?, separate(p, slack)?))
+    }
+}
+
+impl ImpactPair {
+    /// A pair formed at a test, from A's and B's boxes then.
+    pub(super) fn new(partner: usize, a: &SoundBox, b: &SoundBox) -> Self {
+        let angle = 0.5 * (b.heading.lo() + b.heading.hi());
+        let angle = if angle.is_finite() { angle } else { 0.0 };
+        let (s, c) = angle.sin_cos();
+        Self {
+            partner,
+            frame: Frame { angle, cs: [c, s] },
+            free: Some([[a.x, a.y], [b.x, b.y]]),
+            crashed: None,
+            fresh: None,
+            pending: [None, None],
+            slack: None,
+        }
+    }
+
+    /// `v_A·u_A − v_B·u_B` over boxes, world.
+    fn relvel_of(a: &SoundBox, b: &SoundBox) -> [Interval; 2] {
+        let (sa, ca) = a.heading.sin_cos();
+        let (sb, cb) = b.heading.sin_cos();
+        [a.speed * ca - b.speed * cb, a.speed * sa - b.speed * sb]
+    }
+
     /// The test of a frame on the pair, with A's and B's boxes `a` and `b` now: the crashed
     /// parts are clamped by the last step's separation and joined, and the impacts the test
     /// may give are recorded for the next step. Returns a bound on the impact of each vehicle
@@ -237,18 +254,18 @@ impl ImpactPair {
             // Every trajectory overlaps by at most the slack on some family: a part with no
             // room left for that holds no trajectory.
             self.crashed = self.crashed.and_then(|mut c| {
-                c.rel = self.separated(&self.part_views(&c), crashed)?;
+                c.rel = self.frame.separated(&self.frame.part_views(&c), crashed)?;
                 Some(c)
             });
             self.fresh = self.fresh.and_then(|mut f| {
-                f.rel = self.separated(&self.part_views(&f), all)?;
+                f.rel = self.frame.separated(&self.frame.part_views(&f), all)?;
                 Some(f)
             });
             self.free = self.free.and_then(|[fa, fb]| {
-                let rel = self.rel_of(sub2(fa, fb));
+                let rel = self.frame.rel_of(sub2(fa, fb));
                 let views =
-                    self.views(&rel, [a.heading, b.heading], [a.speed, b.speed], box_relvel);
-                let rel = self.separated(&views, all)?.world;
+                    self.frame.views(&rel, [a.heading, b.heading], [a.speed, b.speed], box_relvel);
+                let rel = self.frame.separated(&views, all)?.world;
                 // (a = b + R and b = a − R for every free trajectory.)
                 let cut = |x: [Interval; 2], y: [Interval; 2]| {
                     Some([x[0].intersect(y[0])?, x[1].intersect(y[1])?])
@@ -267,16 +284,20 @@ impl ImpactPair {
         // The crashed part's slack: its own if every one of them was crashed in the last step.
         let slack = self.slack.map(|[c, all]| if recent { all } else { c });
         let crashed = self.crashed.and_then(|c| {
-            let views = self.part_views(&c);
+            let views = self.frame.part_views(&c);
             let o = impact(&views[1], slack, dt)?.min(impact(&views[0], slack, dt)?);
-            Some((o, Pending { sum: c.sum, rel: self.both(&views, |v| push(v, o, dt)) }))
+            Some((o, Pending { sum: c.sum, rel: self.frame.both(&views, |v| push(v, o, dt)) }))
         });
         let free_slack = self.slack.map(|s| s[1]);
         let free = self.free.and_then(|[fa, fb]| {
-            let rel = self.rel_of(sub2(fa, fb));
-            let views = self.views(&rel, [a.heading, b.heading], [a.speed, b.speed], box_relvel);
+            let rel = self.frame.rel_of(sub2(fa, fb));
+            let views =
+                self.frame.views(&rel, [a.heading, b.heading], [a.speed, b.speed], box_relvel);
             let o = impact(&views[1], free_slack, dt)?.min(impact(&views[0], free_slack, dt)?);
-            Some((o, Pending { sum: add2(fa, fb), rel: self.both(&views, |v| push(v, o, dt)) }))
+            Some((
+                o,
+                Pending { sum: add2(fa, fb), rel: self.frame.both(&views, |v| push(v, o, dt)) },
+            ))
         });
         self.pending = [crashed.map(|c| c.1), free.map(|f| f.1)];
         let o = match (crashed, free) {
@@ -284,16 +305,6 @@ impl ImpactPair {
             (c, f) => c.map_or(0.0, |c| c.0).max(f.map_or(0.0, |f| f.0)),
         };
         Some(0.5 * o * (1.0 + ROUND_PAD) + SOUND_PAD)
-    }
-
-    /// A set of differences from world coordinates.
-    fn rel_of(&self, world: [Interval; 2]) -> Rel {
-        self.rel(world, self.in_pair(world))
-    }
-
-    /// [`separate`] on both views; `None` if no trajectory can be there.
-    fn separated(&self, [w, p]: &[View; 2], slack: f64) -> Option<Rel> {
-        Some(self.rel(separate(w, slack)?, separate(p, slack)?))
     }
 
     /// Every trajectory's positions are in the vehicles' boxes: cuts the free positions, and
@@ -305,7 +316,7 @@ impl ImpactPair {
         });
         let sum = [a.x + b.x, a.y + b.y];
         let diff = [a.x - b.x, a.y - b.y];
-        let frame = *self;
+        let frame = self.frame;
         for part in [&mut self.crashed, &mut self.fresh].into_iter().flatten() {
             part.sum = [cut(part.sum[0], sum[0]), cut(part.sum[1], sum[1])];
             let world = [cut(part.rel.world[0], diff[0]), cut(part.rel.world[1], diff[1])];
@@ -340,10 +351,10 @@ impl ImpactPair {
                 world[0].intersect(p.rel.world[0] + (ca[0] - cb[0])).unwrap_or(world[0]),
                 world[1].intersect(p.rel.world[1] + (ca[1] - cb[1])).unwrap_or(world[1]),
             ];
-            let pair = add2(p.rel.pair, self.in_pair(moved));
+            let pair = add2(p.rel.pair, self.frame.in_pair(moved));
             Part {
                 sum: [pad(p.sum[0] + ca[0] + cb[0]), pad(p.sum[1] + ca[1] + cb[1])],
-                rel: self.rel(world.map(pad), pair),
+                rel: self.frame.rel(world.map(pad), pair),
                 speed: p.speed.map(|v| sound::crashed_speed(v, dt)),
                 relvel: p.relvel.map(|r| pad(r * (1.0 - dt))),
                 heading: p.heading,
@@ -359,7 +370,7 @@ impl ImpactPair {
             let d = sub2(da, db);
             Part {
                 sum: [pad(p.sum[0] + da[0] + db[0]), pad(p.sum[1] + da[1] + db[1])],
-                rel: self.rel(add2(p.rel.world, d), add2(p.rel.pair, self.in_pair(d))),
+                rel: self.frame.rel(add2(p.rel.world, d), add2(p.rel.pair, self.frame.in_pair(d))),
                 heading: [Interval::ENTIRE; 2],
                 speed: [Interval::ENTIRE; 2],
                 relvel: [Interval::ENTIRE; 2],
@@ -579,19 +590,14 @@ fn contract(rel: [Interval; 2], n: [Interval; 2], c: f64, at_least: bool) -> Opt
 
 #[cfg(test)]
 mod tests {
-    use glam::DVec2;
     use proptest::prelude::*;
 
     use super::*;
     use crate::profile::Profile;
-    use crate::vehicle::{Behavior, Vehicle};
+    use crate::vehicle::Vehicle;
 
     fn vehicle(x: f64, y: f64, heading: f64, speed: f64) -> Vehicle {
-        let net = crate::network::RoadNetwork::straight_road(1, 100.0, None);
-        let mut v =
-            Vehicle::new(&net, Profile::V1_12, DVec2::new(x, y), heading, speed, Behavior::Idm);
-        v.position = DVec2::new(x, y);
-        v
+        super::super::test_vehicle(Profile::V1_12, x, y, heading, speed)
     }
 
     fn point(x: f64) -> Interval {

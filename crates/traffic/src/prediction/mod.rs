@@ -45,6 +45,23 @@ fn test_steered_step(
     veh.position
 }
 
+/// A vehicle of `profile` exactly at `(x, y)` with heading `heading` and speed `speed` (on a
+/// one-lane road, IDM behaviour), for the prediction modules' unit tests.
+#[cfg(test)]
+fn test_vehicle(
+    profile: crate::Profile,
+    x: f64,
+    y: f64,
+    heading: f64,
+    speed: f64,
+) -> crate::Vehicle {
+    let net = crate::network::RoadNetwork::straight_road(1, 100.0, None);
+    let p = glam::DVec2::new(x, y);
+    let mut v = crate::Vehicle::new(&net, profile, p, heading, speed, crate::Behavior::Idm);
+    v.position = p;
+    v
+}
+
 /// The arc the prediction modules' unit tests share: radius 20 from 66° to 24°, around
 /// `center`, in `direction` (±1).
 #[cfg(test)]

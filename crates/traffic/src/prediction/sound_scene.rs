@@ -802,8 +802,8 @@ impl IntervalScene {
         // step (the pairs' displacements are those of the vehicles' boxes, as below).
         let mut pair_cuts = [None::<([Interval; 2], Option<[Interval; 2]>)>; MAX_PAIRED];
         for a in 0..self.tracked.len().min(MAX_PAIRED) {
-            let Some(mut pair) =
-                self.tracked[a].model.sound().and_then(|ts| ts.pair.as_deref().copied())
+            // (Taken out while the two vehicles are read, then put back.)
+            let Some(mut pair) = self.tracked[a].model.sound_mut().and_then(|ts| ts.pair.take())
             else {
                 continue;
             };
@@ -819,8 +819,8 @@ impl IntervalScene {
                 let state = |k: usize| cut.state.map(|(h, v)| [h[k], v[k]]);
                 (pair_cuts[a], pair_cuts[b]) = (Some((ca, state(0))), Some((cb, state(1))));
             }
-            if let Some(p) = self.tracked[a].model.sound_mut().and_then(|ts| ts.pair.as_mut()) {
-                **p = pair;
+            if let Some(ts) = self.tracked[a].model.sound_mut() {
+                ts.pair = Some(pair);
             }
         }
         for (k, t) in self.tracked.iter_mut().enumerate() {
@@ -1277,8 +1277,12 @@ impl IntervalScene {
         // from the impact pair the two form.
         let mut pair_m = [[None::<f64>; MAX_PAIRED]; MAX_PAIRED];
         let paired = n <= MAX_PAIRED;
-        let boxes = |tracked: &[Tracked], k: usize| sound_box(&tracked[k].bounds);
         with_buf(n, None::<f64>, |hits| {
+            let hit = |hits: &mut [Option<f64>], (a, b): (usize, usize), m: f64| {
+                for k in [a, b] {
+                    hits[k] = Some(hits[k].map_or(m, |h: f64| h.max(m)));
+                }
+            };
             for a in 0..n {
                 let (qa, na) = pieces(&self.tracked, a);
                 for b in a + 1..n {
@@ -1291,25 +1295,19 @@ impl IntervalScene {
                             }
                         }
                     }
-                    if !paired {
-                        if let Some(m) = pair {
-                            for k in [a, b] {
-                                hits[k] = Some(hits[k].map_or(m, |h: f64| h.max(m)));
-                            }
-                        }
-                    } else {
-                        pair_m[a][b] = pair;
+                    match pair {
+                        _ if paired => pair_m[a][b] = pair,
+                        Some(m) => hit(hits, (a, b), m),
+                        None => {}
                     }
                 }
             }
             if paired {
-                self.pair_tests(&mut pair_m, dt, boxes);
+                self.pair_tests(&mut pair_m, dt);
                 for a in 0..n {
                     for b in a + 1..n {
                         if let Some(m) = pair_m[a][b] {
-                            for k in [a, b] {
-                                hits[k] = Some(hits[k].map_or(m, |h: f64| h.max(m)));
-                            }
+                            hit(hits, (a, b), m);
                         }
                     }
                 }
@@ -1336,13 +1334,11 @@ impl IntervalScene {
         clippy::needless_range_loop,
         reason = "the pairs a < b index a triangular matrix by both vehicles"
     )]
-    fn pair_tests(
-        &mut self,
-        pair_m: &mut [[Option<f64>; MAX_PAIRED]; MAX_PAIRED],
-        dt: f64,
-        boxes: impl Fn(&[Tracked], usize) -> SoundBox,
-    ) {
+    fn pair_tests(&mut self, pair_m: &mut [[Option<f64>; MAX_PAIRED]; MAX_PAIRED], dt: f64) {
         let n = self.tracked.len();
+        let boxes = |tracked: &[Tracked], k: usize| sound_box(&tracked[k].bounds);
+        // (A bound of the pieces' test stays one: the tighter of the two, none if either is.)
+        let tighter = |p: Option<f64>, q: Option<f64>| Some(p?.min(q?));
         for a in 0..n {
             let Some(b) =
                 self.tracked[a].model.sound().and_then(|ts| ts.pair.as_deref()).map(|p| p.partner)
@@ -1351,11 +1347,7 @@ impl IntervalScene {
             };
             let (ba, bb) = (boxes(&self.tracked, a), boxes(&self.tracked, b));
             if let Some(pair) = self.tracked[a].model.sound_mut().and_then(|ts| ts.pair.as_mut()) {
-                // (A bound of the pieces' test stays one: take the tighter.)
-                pair_m[a][b] = match (pair.test(&ba, &bb, dt), pair_m[a][b]) {
-                    (Some(p), Some(q)) => Some(p.min(q)),
-                    _ => None,
-                };
+                pair_m[a][b] = tighter(pair.test(&ba, &bb, dt), pair_m[a][b]);
             }
         }
         let mut touches = [0u64; MAX_PAIRED];
@@ -1379,10 +1371,7 @@ impl IntervalScene {
                     if b > a && only(a, b) && single {
                         let (ba, bb) = (boxes(&self.tracked, a), boxes(&self.tracked, b));
                         let mut pair = ImpactPair::new(b, &ba, &bb);
-                        pair_m[a][b] = match (pair.test(&ba, &bb, dt), pair_m[a][b]) {
-                            (Some(p), Some(q)) => Some(p.min(q)),
-                            _ => None,
-                        };
+                        pair_m[a][b] = tighter(pair.test(&ba, &bb, dt), pair_m[a][b]);
                         for (j, p) in [(a, b), (b, a)] {
                             if let Some(ts) = self.tracked[j].model.sound_mut() {
                                 ts.partner = Some(p);
