@@ -809,6 +809,34 @@ impl<const M: usize> Affine<M> {
         Ok(())
     }
 
+    /// The two halves of the form over `εᵢ ∈ [−1, 0]` and `εᵢ ∈ [0, 1]`, each read over a new
+    /// `εᵢ' ∈ [−1, 1]` with `εᵢ = (εᵢ' ∓ 1)/2`: `c ∓ aᵢ/2 + (aᵢ/2)·εᵢ' + …`. At every `ε`
+    /// whose `εᵢ ≤ 0` (`≥ 0`) the first (second) half's set at `εᵢ' = 2εᵢ ± 1` contains the
+    /// form's set at `ε` (the shifted centre's rounding, and a halving that underflows, join
+    /// `e`). Splitting every form of a family on the same symbol keeps their correlation: the
+    /// family's set is the union of the two halves' sets. [`Affine::ENTIRE`] gives itself twice.
+    ///
+    /// # Errors
+    /// [`IntervalError::SymbolOutOfRange`] for `i ≥ M`.
+    pub fn split(&self, i: usize) -> Result<[Self; 2], IntervalError> {
+        let Some(&a) = self.a.get(i) else {
+            return Err(IntervalError::SymbolOutOfRange { index: i, capacity: M });
+        };
+        if self.is_entire() || a == 0.0 {
+            return Ok([*self; 2]);
+        }
+        let h = a * 0.5;
+        // Halving is exact when the half is normal; below, it is off by at most 2⁻¹⁰⁷⁵: with
+        // `ε' − 1` of magnitude ≤ 2, and the centre's shift, < the smallest normal.
+        let under = if a.abs() >= 2.0 * f64::MIN_POSITIVE { 0.0 } else { f64::MIN_POSITIVE };
+        let mut coeffs = self.a;
+        coeffs[i] = h;
+        Ok([-h, h].map(|s| {
+            let (c, r) = sum_err(self.c, s);
+            Self::finish(c, coeffs, up_sum(up_sum(self.e, r), under))
+        }))
+    }
+
     /// The first symbol index `≥ from` whose coefficient is 0 in every form, if any.
     #[must_use]
     pub fn free_symbol(forms: &[Self], from: usize) -> Option<usize> {
@@ -901,6 +929,22 @@ mod tests {
         assert_eq!((p.center(), p.coeffs(), p.range()), (5.0, &[0.0, 0.0], iv(5.0, 5.0)));
         let f = Affine::<2>::from_interval(iv(0.1, 0.3)).expect("bounded");
         assert!(f.range().contains_interval(iv(0.1, 0.3)));
+    }
+
+    #[test]
+    fn split_halves_exactly_and_covers_underflow() {
+        let f = sym(1, 2.0, 4.0).shift(0.5);
+        let [lo, hi] = f.split(1).expect("in range");
+        assert_eq!((lo.center(), lo.coeffs()[1], lo.error()), (3.0, 0.5, 0.0));
+        assert_eq!((hi.center(), hi.coeffs()[1], hi.error()), (4.0, 0.5, 0.0));
+        assert_eq!(f.split(0).expect("unused symbol"), [f; 2]);
+        assert_eq!(f.split(4), Err(IntervalError::SymbolOutOfRange { index: 4, capacity: 4 }));
+        // The smallest subnormal coefficient: its half rounds, and the error term covers it.
+        let tiny = Affine::<4>::finish(1.0, [f64::from_bits(1), 0.0, 0.0, 0.0], 0.0);
+        for half in tiny.split(0).expect("in range") {
+            assert!(half.error() >= f64::MIN_POSITIVE);
+        }
+        assert_eq!(Affine::<4>::ENTIRE.split(2).expect("in range"), [Affine::ENTIRE; 2]);
     }
 
     #[test]

@@ -400,6 +400,54 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4096))]
+
+    /// Splitting a form on a symbol: at every point `ε` of the box, the half on `εᵢ`'s side,
+    /// read at `εᵢ' = 2εᵢ ± 1` (exact rationals), contains the form's exact set at `ε` (both
+    /// halves at `εᵢ = 0`); a symbol the form does not use gives the form twice.
+    #[test]
+    fn splitting_a_symbol_keeps_every_point(
+        f in formula(),
+        ranges in ranges(),
+        eps in [coordinate(), coordinate(), coordinate()],
+        i in 0usize..8,
+    ) {
+        let mut ctx = setup(ranges, eps);
+        let form = run(&f, &mut ctx)?.0;
+        let halves = form.split(i).expect("a symbol of the form");
+        let at: Vec<Q> = ctx.eps.iter().map(|x| exact(*x)).collect();
+        let Some((lo, hi)) = exact_set_at(&form, &at) else { return Ok(()) };
+        let two = exact(2.0);
+        for (k, half) in halves.iter().enumerate() {
+            let side = if k == 0 { ctx.eps[i] <= 0.0 } else { ctx.eps[i] >= 0.0 };
+            if !side {
+                continue;
+            }
+            let mut moved = at.clone();
+            moved[i] = &two * &at[i] + exact(if k == 0 { 1.0 } else { -1.0 });
+            let (hl, hh) = exact_set_at(half, &moved).expect("a bounded form splits bounded");
+            prop_assert!(hl <= lo && hi <= hh, "half {k} of {form:?} on symbol {i}: {half:?}");
+        }
+        if form.coeffs()[i] == 0.0 {
+            prop_assert_eq!(halves, [form; 2]);
+        }
+    }
+}
+
+/// [`exact_set`] at a rational point.
+fn exact_set_at(f: &Form, eps: &[Q]) -> Option<(Q, Q)> {
+    if f.is_entire() {
+        return None;
+    }
+    let mut v = exact(f.center());
+    for (a, x) in f.coeffs().iter().zip(eps) {
+        v += exact(*a) * x;
+    }
+    let e = exact(f.error());
+    Some((&v - &e, v + e))
+}
+
 /// The domain refusals do not swallow the test: over many formulas most nodes run their
 /// operation.
 #[test]
