@@ -435,6 +435,35 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4096))]
+
+    /// `recip` and `div` of forms whose range has one sign (positive or negative, narrow or
+    /// wide, one or two symbols, with an error term): the random formulas above mostly reach
+    /// them with ranges around 0, where they refuse.
+    #[test]
+    fn reciprocals_enclose_on_ranges_of_one_sign(
+        (lo0, w0) in (0.05..50.0f64, 0.0..60.0f64),
+        (lo1, w1) in (0.0..5.0f64, 0.0..5.0f64),
+        spread in 0.0..1.0f64,
+        negative in any::<bool>(),
+        eps in [coordinate(), coordinate(), coordinate()],
+        t in 0.0..=1.0f64,
+    ) {
+        let mut ctx = setup([(lo0, w0), (lo1, w1), (-1.0, 2.0)], eps);
+        let sum = Formula::AddInterval(
+            Box::new(Formula::Add(Box::new(Formula::Sym(0)), Box::new(Formula::Sym(1)))),
+            0.0,
+            spread,
+            t,
+        );
+        let x = if negative { Formula::Neg(Box::new(sum)) } else { sum };
+        run(&Formula::Recip(Box::new(x.clone())), &mut ctx)?;
+        run(&Formula::Div(Box::new(Formula::Sym(2)), Box::new(x)), &mut ctx)?;
+        prop_assert_eq!(ctx.refused, 0);
+    }
+}
+
 /// [`exact_set`] at a rational point.
 fn exact_set_at(f: &Form, eps: &[Q]) -> Option<(Q, Q)> {
     if f.is_entire() {
