@@ -917,6 +917,10 @@ const Y_WIDTH_CEILINGS: [[f64; 3]; 2] = [[1.2, 6.7, 24.8], [0.1, 0.15, 0.37]];
 /// other vehicles it sees are wider there than in the unrefined scene.
 const REFINED_CEILINGS: [[f64; 3]; 2] = [[1.4, 11.2, 43.6], [0.1, 0.17, 8.3]];
 
+/// The tightness target (issue 13): mean widths at most this many times the sampled hull's,
+/// asserted where it is met (1.12.1; 2018 is bounded by the ceilings above).
+const TARGET_RATIO: f64 = 2.0;
+
 /// Per frame (3 decisions, idle ego), per tracked vehicle: the hull of the vehicle's boxes over
 /// the pieces of a uniform refinement in which every vehicle's box is cut into `2^depth` parts,
 /// each part's scene giving that vehicle's box; `None` once the ego may have crashed or left
@@ -1108,6 +1112,16 @@ fn sampled_hull_against_the_boxes() {
             assert!(w[1] <= ceiling, "{profile:?} at {f} frames: sound x {} > {ceiling}", w[1]);
             let ceiling = Y_WIDTH_CEILINGS[usize::from(profile == Profile::V1_12)][m];
             assert!(w[9] <= ceiling, "{profile:?} at {f} frames: sound y {} > {ceiling}", w[9]);
+            if profile == Profile::V1_12 {
+                // The issue's tightness target, met in 1.12.1: the mean x and y widths at most
+                // TARGET_RATIO times the sampled hull's.
+                for (what, sound, sampled) in [("x", w[1], w[0]), ("y", w[9], w[8])] {
+                    assert!(
+                        sound <= TARGET_RATIO * sampled,
+                        "1.12.1 at {f} frames: sound {what} {sound} > {TARGET_RATIO} × {sampled}"
+                    );
+                }
+            }
             let refined_ceiling = REFINED_CEILINGS[usize::from(profile == Profile::V1_12)][m];
             assert!(
                 w[6] <= refined_ceiling,
