@@ -30,7 +30,8 @@ enum Task {
         /// `table1-fair` (equal budgets and discounts), `irc-split` (IRC over partitions of Θ,
         /// 1.12.1), `irc-refine` (IRC with lazy per-vehicle refinement, 1.12.1) or
         /// `table1-combined` (routes and θ both unknown: robust to one, the other
-        /// or both, 1.12.1).
+        /// or both, 1.12.1) or `sampled-behaviour` (DROP over sampled θ beside sound IRC,
+        /// 1.12.1).
         #[arg(long)]
         config: Option<String>,
         /// Episodes per agent (default: the config's, 100 for Table 1).

@@ -18,6 +18,7 @@
 //! | `sound-interval-random-routes` | both ambiguities, robust to θ only: the sound interval scene of a copy with the next branches redrawn at random |
 //! | `sound-interval-route-branches` | both ambiguities, robust to both: the sound interval scenes of the M = 2 route-branch copies, the planner robust over both |
 //! | `interval-route-branches` | the same on the authors' observer (not an enclosure) |
+//! | `sampled-behaviour` | M copies (the agent's `samples`, default 16), in each of which every linear vehicle's parameters are redrawn uniformly in the box: DROP robust over a finite sample of Θ, each sample predicted exactly (no bound for the θ between them) |
 //!
 //! The planner (OPD for one model, DROP for two) plays the root child with the largest robust
 //! u-value, ties going to the first action in the environment's order. IRC runs the `irc`
@@ -194,6 +195,8 @@ pub struct Agent {
     split: Option<crate::ParamSplit>,
     behaviour_box: ParamBox,
     rng: SceneRng,
+    /// `sampled-behaviour`: the models drawn per decision.
+    samples: usize,
     models: Vec<Scene>,
     /// IRC: the interval states of the last decision (one, or the parts of Θ).
     states: Vec<IntervalScene>,
@@ -233,7 +236,8 @@ impl Agent {
             | ModelSet::RouteBranches
             | ModelSet::RandomBehaviour
             | ModelSet::RandomRoutesAndBehaviour
-            | ModelSet::RouteBranchesRandomBehaviour => None,
+            | ModelSet::RouteBranchesRandomBehaviour
+            | ModelSet::SampledBehaviour => None,
         };
         // The authors' interval planner steps a possibly crashed state again, as their
         // deterministic planner does (`TerminalLeaves::Step`, the planner's default); on the
@@ -264,6 +268,7 @@ impl Agent {
             split: ep.agent.split,
             behaviour_box,
             rng: SceneRng::seed_from_u64(splitmix64(ep.seed ^ AGENT_SALT)),
+            samples: ep.agent.sample_count().unwrap_or(1),
             models: Vec::with_capacity(2),
             states: Vec::new(),
         })
@@ -296,6 +301,12 @@ impl Agent {
             ModelSet::RouteBranchesRandomBehaviour => {
                 let drawn = scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box)?;
                 self.models.extend([drawn.with_route_branch(0), drawn.with_route_branch(1)]);
+            }
+            ModelSet::SampledBehaviour => {
+                for _ in 0..self.samples {
+                    self.models
+                        .push(scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box)?);
+                }
             }
             // The interval agents' point scenes (below) are not models of a point planner.
             ModelSet::IntervalBehaviour
@@ -498,6 +509,46 @@ mod tests {
             decisions: config.experiment.decisions,
         };
         RoundaboutRunner.run(&ep)
+    }
+
+    #[test]
+    fn a_sampled_behaviour_agent_plans_over_its_draws_of_the_box() {
+        let text = "[experiment]\nname = 's'\nepisodes = 1\nseed = 3\nprofile = 'v1.12'\n\
+                    decisions = 11\n[[agent]]\nname = 'S'\nplanner = 'drop'\n\
+                    models = 'sampled-behaviour'\nsamples = 5\nbudget = 75\ngamma = 0.9\n";
+        let config = ExperimentConfig::from_toml_str(text, "sampled").expect("valid");
+        let agent = &config.agents[0];
+        let ep = Episode { agent, profile: Profile::V1_12, index: 0, seed: 11, decisions: 11 };
+        let env = RoundaboutRunner::environment(ep.profile, ep.decisions).expect("environment");
+        let scene = env.reset(ep.seed);
+        let theta = ParamBox::nominal(ep.profile);
+        let plan = |scene: &Scene| {
+            let mut a = Agent::new(&ep, &env).expect("agent");
+            let d = a.decide(scene).expect("plan");
+            (d.action, d.value, a.models().to_vec())
+        };
+        let (action, value, models) = plan(&scene);
+        assert_eq!(models.len(), 5);
+        let linear = |m: &Scene| -> Vec<traffic::LinearParams> {
+            m.vehicles()
+                .iter()
+                .filter_map(|v| match v.behavior {
+                    traffic::Behavior::Linear(p) => Some(p),
+                    _ => None,
+                })
+                .collect()
+        };
+        assert!(!linear(&scene).is_empty());
+        for m in &models {
+            assert!(linear(m).iter().all(|p| theta.contains(p)));
+            assert_eq!(m.vehicles().len(), scene.vehicles().len());
+        }
+        // Five draws, not one copied five times.
+        assert!(models.windows(2).all(|w| linear(&w[0]) != linear(&w[1])));
+        // A pure function of the episode's seed.
+        let again = plan(&scene);
+        assert_eq!((again.0, again.1.to_bits()), (action, value.to_bits()));
+        assert!(again.2.iter().zip(&models).all(|(a, b)| linear(a) == linear(b)));
     }
 
     #[test]

@@ -38,7 +38,7 @@ pub fn config_argument(arg: &str, cwd: &Path) -> String {
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ExperimentArgs {
     /// A config file, or a built-in name (`table1`, `table1-fair`, `irc-split`, `irc-refine`,
-    /// `table1-combined`); `None` =
+    /// `table1-combined`, `sampled-behaviour`); `None` =
     /// [`DEFAULT_CONFIG`].
     pub config: Option<String>,
     /// Overrides `experiment.episodes`.

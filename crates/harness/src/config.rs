@@ -17,7 +17,7 @@
 //! models = "true"       # "true" | "random-routes" | "route-branches" | "random-behaviour"
 //!                       # | "interval-behaviour" | "sound-interval-behaviour"
 //!                       # | both ambiguities: "random-routes-and-behaviour" (opd)
-//!                       # | "route-branches-random-behaviour" (drop)
+//!                       # | "route-branches-random-behaviour" | "sampled-behaviour" (drop)
 //!                       # | "sound-interval-random-routes" | "sound-interval-route-branches"
 //!                       # | "interval-route-branches" (irc)
 //! budget = 75
@@ -27,6 +27,8 @@
 //! paper = { worst = 9.83, mean = 10.84, std = 0.16 } # optional reference numbers
 //! split = { parameter = "theta_b[1]", parts = 3 }       # optional, irc only: plan robustly
 //!                       # over the parts^4 pieces of Θ ("theta_a[0..2]" | "theta_b[0..1]", 1-8)
+//! samples = 16          # optional, "sampled-behaviour" only: models drawn per decision
+//!                       # (1 to MAX_SAMPLES, default DEFAULT_SAMPLES)
 //! refine = { rounds = 4, pieces = 16 } # optional, sound irc only: refine per vehicle where a
 //!                       # possible crash decides the plan's bound, up to `rounds` times
 //! ```
@@ -75,13 +77,17 @@ pub const IRC_REFINE_TOML: &str = include_str!("../experiments/irc-refine.toml")
 /// Oracle; robust to the routes only, to θ only, and to both.
 pub const TABLE1_COMBINED_TOML: &str = include_str!("../experiments/table1-combined.toml");
 
+/// DROP over a finite sample of Θ (1.12.1), beside the Oracle and sound IRC.
+pub const SAMPLED_BEHAVIOUR_TOML: &str = include_str!("../experiments/sampled-behaviour.toml");
+
 /// The built-in configs, by name.
-pub const BUILTIN_CONFIGS: [(&str, &str); 5] = [
+pub const BUILTIN_CONFIGS: [(&str, &str); 6] = [
     ("table1", TABLE1_TOML),
     ("table1-fair", TABLE1_FAIR_TOML),
     ("irc-split", IRC_SPLIT_TOML),
     ("irc-refine", IRC_REFINE_TOML),
     ("table1-combined", TABLE1_COMBINED_TOML),
+    ("sampled-behaviour", SAMPLED_BEHAVIOUR_TOML),
 ];
 
 /// Which planner an agent runs, by its config name (`opd`, `drop`, `irc`); the planners
@@ -130,6 +136,10 @@ pub enum ModelSet {
     /// The same on the authors' observer (tighter, not an enclosure): the interval scenes of
     /// the route-branch models, predicted as the authors did.
     IntervalRouteBranches,
+    /// M models, each a copy in which every linear vehicle's behaviour parameters are redrawn
+    /// from their box (DROP robust over a finite sample of Θ: each sampled model is predicted
+    /// exactly, but the θ between the samples are not covered, so no bound holds for them).
+    SampledBehaviour,
 }
 
 /// The unit of an agent's budget.
@@ -207,6 +217,7 @@ named_enum!(ModelSet, |s: &str| ConfigError::UnknownModelSet { agent: String::ne
     SoundIntervalRandomRoutes => "sound-interval-random-routes",
     SoundIntervalRouteBranches => "sound-interval-route-branches",
     IntervalRouteBranches => "interval-route-branches",
+    SampledBehaviour => "sampled-behaviour",
 });
 named_enum!(BudgetUnit, |s: &str| ConfigError::UnknownBudgetUnit { agent: String::new(), value: s.into() }, {
     Authors => "authors",
@@ -263,7 +274,12 @@ impl PlannerKind {
                 )
             }
             Self::Drop => {
-                matches!(models, ModelSet::RouteBranches | ModelSet::RouteBranchesRandomBehaviour)
+                matches!(
+                    models,
+                    ModelSet::RouteBranches
+                        | ModelSet::RouteBranchesRandomBehaviour
+                        | ModelSet::SampledBehaviour
+                )
             }
             Self::Irc => matches!(
                 models,
@@ -281,7 +297,9 @@ impl PlannerKind {
             Self::Opd => {
                 "\"true\", \"random-routes\", \"random-behaviour\" or \"random-routes-and-behaviour\""
             }
-            Self::Drop => "\"route-branches\" or \"route-branches-random-behaviour\"",
+            Self::Drop => {
+                "\"route-branches\", \"route-branches-random-behaviour\" or \"sampled-behaviour\""
+            }
             Self::Irc => {
                 "\"interval-behaviour\", \"sound-interval-behaviour\", \"sound-interval-random-routes\", \"sound-interval-route-branches\" or \"interval-route-branches\""
             }
@@ -337,6 +355,12 @@ pub struct ParamSplit {
     pub parts: usize,
 }
 
+/// The most models a `"sampled-behaviour"` agent may draw per decision.
+pub const MAX_SAMPLES: usize = 256;
+/// The models a `"sampled-behaviour"` agent draws per decision when its config gives no
+/// `samples`.
+pub const DEFAULT_SAMPLES: usize = 16;
+
 /// The most refinement rounds an IRC agent's `refine` may ask for.
 pub const MAX_REFINE_ROUNDS: usize = 16;
 /// The most pieces an IRC agent's `refine` may ask for.
@@ -391,6 +415,9 @@ pub struct AgentSpec {
     pub split: Option<ParamSplit>,
     /// Sound IRC only: lazy per-vehicle refinement of Θ (none: plan on the state as given).
     pub refine: Option<ParamRefine>,
+    /// `"sampled-behaviour"` only: the models drawn per decision, in `1..=MAX_SAMPLES` (none:
+    /// [`DEFAULT_SAMPLES`]).
+    pub samples: Option<usize>,
 }
 
 impl AgentSpec {
@@ -398,6 +425,13 @@ impl AgentSpec {
     #[must_use]
     pub fn profile_or(&self, default: Profile) -> Profile {
         self.profile.unwrap_or(default)
+    }
+
+    /// The models a `"sampled-behaviour"` agent draws per decision: its `samples`, else
+    /// [`DEFAULT_SAMPLES`] (`None` for the other model sets).
+    #[must_use]
+    pub fn sample_count(&self) -> Option<usize> {
+        (self.models == ModelSet::SampledBehaviour).then(|| self.samples.unwrap_or(DEFAULT_SAMPLES))
     }
 }
 
@@ -475,6 +509,8 @@ struct RawAgent {
     split: Option<RawSplit>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     refine: Option<RawRefine>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    samples: Option<u64>,
 }
 
 /// A name must be non-empty, free of control characters, and without leading or trailing
@@ -535,6 +571,7 @@ impl RawConfig {
                     refine: a
                         .refine
                         .map(|r| RawRefine { rounds: r.rounds as u64, pieces: r.pieces as u64 }),
+                    samples: a.sample_count().map(|m| m as u64),
                 })
                 .collect(),
         }
@@ -596,6 +633,18 @@ impl RawAgent {
                 })
             }
         };
+        let samples = match self.samples {
+            None => None,
+            Some(value) => Some(
+                usize::try_from(value).ok().filter(|m| (1..=MAX_SAMPLES).contains(m)).ok_or_else(
+                    || ConfigError::SamplesOutOfRange {
+                        agent: agent.clone(),
+                        value,
+                        max: MAX_SAMPLES,
+                    },
+                )?,
+            ),
+        };
         Ok(AgentSpec {
             name: agent,
             planner,
@@ -606,6 +655,7 @@ impl RawAgent {
             paper: self.paper,
             split,
             refine,
+            samples,
         })
     }
 }
@@ -631,8 +681,8 @@ impl ExperimentConfig {
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
-    /// A built-in config by name (`table1`, `table1-fair`, `irc-split`, `irc-refine` or
-    /// `table1-combined`, see
+    /// A built-in config by name (`table1`, `table1-fair`, `irc-split`, `irc-refine`,
+    /// `table1-combined` or `sampled-behaviour`, see
     /// [`BUILTIN_CONFIGS`]).
     ///
     /// # Errors
@@ -776,6 +826,19 @@ impl ExperimentConfig {
                     split: a.split.is_some(),
                 });
             }
+            if a.samples.is_some() && a.models != ModelSet::SampledBehaviour {
+                return Err(ConfigError::SamplesNeedSampledModels {
+                    agent: a.name.clone(),
+                    models: a.models.name(),
+                });
+            }
+            if a.samples.is_some_and(|m| !(1..=MAX_SAMPLES).contains(&m)) {
+                return Err(ConfigError::SamplesOutOfRange {
+                    agent: a.name.clone(),
+                    value: a.samples.unwrap_or(0) as u64,
+                    max: MAX_SAMPLES,
+                });
+            }
             if !(a.gamma > 0.0 && a.gamma < 1.0) {
                 return Err(ConfigError::GammaOutOfRange { agent: a.name.clone(), gamma: a.gamma });
             }
@@ -823,8 +886,8 @@ impl ExperimentConfig {
     /// run after a code change never resumes or merges the records of another build), episodes,
     /// master seed, decisions, and per agent (in order) its name, planner,
     /// models, budget in **expansions** (so `75` authors' = `15` expansions), γ (its bits) and its
-    /// effective profile (override or experiment default), and its split and refinement if it
-    /// has them. Not
+    /// effective profile (override or experiment default), and its split, refinement and
+    /// sample count if it has them. Not
     /// hashed: the experiment's name and
     /// the paper's reference numbers, which do not change any episode.
     #[must_use]
@@ -855,6 +918,9 @@ impl ExperimentConfig {
             }
             if let Some(r) = a.refine {
                 text.push_str(&format!(",refine={}/{}", r.rounds, r.pieces));
+            }
+            if let Some(m) = a.sample_count() {
+                text.push_str(&format!(",samples={m}"));
             }
         }
         format!("{:016x}", fnv1a64(text.as_bytes()))
@@ -911,6 +977,7 @@ mod tests {
                 (PlannerKind::Opd, ModelSet::RandomRoutesAndBehaviour),
                 (PlannerKind::Drop, ModelSet::RouteBranches),
                 (PlannerKind::Drop, ModelSet::RouteBranchesRandomBehaviour),
+                (PlannerKind::Drop, ModelSet::SampledBehaviour),
                 (PlannerKind::Irc, ModelSet::IntervalBehaviour),
                 (PlannerKind::Irc, ModelSet::SoundIntervalBehaviour),
                 (PlannerKind::Irc, ModelSet::SoundIntervalRandomRoutes),

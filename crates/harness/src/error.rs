@@ -71,6 +71,26 @@ pub enum ConfigError {
         /// Its planner.
         planner: &'static str,
     },
+    /// A `samples` count out of its range.
+    #[error("agent {agent:?}.samples = {value}: expected 1 to {max}")]
+    SamplesOutOfRange {
+        /// The agent.
+        agent: String,
+        /// The count given.
+        value: u64,
+        /// The most allowed ([`crate::MAX_SAMPLES`]).
+        max: usize,
+    },
+    /// A `samples` count on an agent whose models are not `"sampled-behaviour"`.
+    #[error(
+        "agent {agent:?} has samples but models {models:?}: only \"sampled-behaviour\" agents draw a sample of models"
+    )]
+    SamplesNeedSampledModels {
+        /// The agent.
+        agent: String,
+        /// Its model set.
+        models: &'static str,
+    },
     /// A `refine` setting out of its range.
     #[error("agent {agent:?}.refine.{key} = {value}: expected {lo} to {hi}")]
     RefineOutOfRange {
@@ -146,7 +166,7 @@ pub enum ConfigError {
          \"random-routes\", \"route-branches\", \"random-behaviour\", \"interval-behaviour\", \
          \"sound-interval-behaviour\", \"random-routes-and-behaviour\", \
          \"route-branches-random-behaviour\", \"sound-interval-random-routes\", \
-         \"sound-interval-route-branches\", \"interval-route-branches\""
+         \"sound-interval-route-branches\", \"interval-route-branches\", \"sampled-behaviour\""
     )]
     UnknownModelSet {
         /// The agent.

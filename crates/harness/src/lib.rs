@@ -92,11 +92,12 @@ pub use args::{
     config_argument, default_out_dir, experiment, merge_shards,
 };
 pub use config::{
-    AUTHORS_ACTIONS, AgentBudget, AgentSpec, BUILTIN_CONFIGS, BudgetUnit, ExperimentConfig,
-    ExperimentSettings, IRC_REFINE_TOML, IRC_SPLIT_TOML, MAX_DECISIONS, MAX_EPISODES,
-    MAX_EXPANSIONS, MAX_REFINE_PIECES, MAX_REFINE_ROUNDS, MAX_SPLIT_PARTS, ModelSet, Overrides,
-    PaperReference, ParamRefine, ParamSplit, PlannerKind, SOURCE_ID, TABLE1_COMBINED_TOML,
-    TABLE1_FAIR_TOML, TABLE1_TOML, parse_profile, profile_name,
+    AUTHORS_ACTIONS, AgentBudget, AgentSpec, BUILTIN_CONFIGS, BudgetUnit, DEFAULT_SAMPLES,
+    ExperimentConfig, ExperimentSettings, IRC_REFINE_TOML, IRC_SPLIT_TOML, MAX_DECISIONS,
+    MAX_EPISODES, MAX_EXPANSIONS, MAX_REFINE_PIECES, MAX_REFINE_ROUNDS, MAX_SAMPLES,
+    MAX_SPLIT_PARTS, ModelSet, Overrides, PaperReference, ParamRefine, ParamSplit, PlannerKind,
+    SAMPLED_BEHAVIOUR_TOML, SOURCE_ID, TABLE1_COMBINED_TOML, TABLE1_FAIR_TOML, TABLE1_TOML,
+    parse_profile, profile_name,
 };
 pub use episode::{Episode, EpisodeOutcome, EpisodeRunner, episode_seed, splitmix64};
 pub use error::{ConfigError, HarnessError};

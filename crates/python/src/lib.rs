@@ -373,9 +373,10 @@ struct Planner {
 impl Planner {
     /// An agent: `planner` ("opd", "drop", "irc"), `models` (a model set name of the harness
     /// configs), `budget` in `budget_unit` ("authors": expansions × 5, or "expansions"),
-    /// discount `gamma`, seed of the agent's own model draws, optional IRC refinement.
+    /// discount `gamma`, seed of the agent's own model draws, optional IRC refinement, and
+    /// the models a "sampled-behaviour" agent draws per decision.
     #[new]
-    #[pyo3(signature = (planner, models, budget, gamma, budget_unit, seed, refine_rounds=None, refine_pieces=None))]
+    #[pyo3(signature = (planner, models, budget, gamma, budget_unit, seed, refine_rounds=None, refine_pieces=None, samples=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         planner: &str,
@@ -386,6 +387,7 @@ impl Planner {
         seed: u64,
         refine_rounds: Option<u64>,
         refine_pieces: Option<u64>,
+        samples: Option<u64>,
     ) -> PyResult<Self> {
         let mut agent = toml::Table::new();
         agent.insert("name".into(), "python".into());
@@ -407,6 +409,11 @@ impl Planner {
                 refine.insert(key.into(), v.into());
             }
             agent.insert("refine".into(), refine.into());
+        }
+        if let Some(m) = samples {
+            let m = i64::try_from(m)
+                .map_err(|_| PyValueError::new_err(format!("samples {m}: too large")))?;
+            agent.insert("samples".into(), m.into());
         }
         let mut experiment = toml::Table::new();
         experiment.insert("name".into(), "python".into());

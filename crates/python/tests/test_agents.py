@@ -12,6 +12,7 @@ AGENTS = {
     "opd-oracle": lambda: OPD(budget=50),
     "opd-nominal": lambda: OPD(budget=50, gamma=0.8, models="random-routes", seed=3),
     "drop": lambda: DROP(budget=50),
+    "drop-sampled": lambda: DROP(budget=50, models="sampled-behaviour", samples=4, seed=3),
     "irc-observer": lambda: IRC(budget=25, predictor="observer"),
     "irc-sound": lambda: IRC(budget=25, predictor="sound"),
 }
@@ -44,6 +45,16 @@ def test_agents_are_deterministic():
     assert a == b
 
 
+def test_drop_over_sampled_behaviours_is_deterministic():
+    env = gymnasium.make(robust_control.ENV_ID,
+                         config={"other_vehicles_type": robust_control.LINEAR_VEHICLE})
+    env.reset(seed=11)
+    a = DROP(budget=50, models="sampled-behaviour", samples=4, seed=3).plan(env)
+    b = DROP(budget=50, models="sampled-behaviour", samples=4, seed=3).plan(env)
+    assert a == b
+    assert 0 <= a.action < 5 and 0.0 <= a.value <= 1.0 / (1.0 - 0.9)
+
+
 @pytest.mark.parametrize("make, word", [
     (lambda: OPD(budget=0), "budget"),
     (lambda: OPD(gamma=1.5), "gamma"),
@@ -53,6 +64,8 @@ def test_agents_are_deterministic():
     (lambda: DROP(budget_unit="seconds"), "seconds"),
     (lambda: IRC(predictor="oracle"), "oracle"),
     (lambda: IRC(predictor="sound", refine=(0, 8)), "rounds"),
+    (lambda: DROP(models="sampled-behaviour", samples=0), "samples"),
+    (lambda: DROP(samples=4), "samples"),
 ])
 def test_bad_agent_settings(make, word):
     with pytest.raises(ValueError, match=word):

@@ -2,8 +2,8 @@
 //! error variant and that the message names the offending key or value (and the file).
 
 use harness::{
-    BudgetUnit, ConfigError, ExperimentConfig, HarnessError, MAX_DECISIONS, MAX_EPISODES,
-    MAX_EXPANSIONS, ModelSet, Overrides, PlannerKind,
+    BudgetUnit, ConfigError, DEFAULT_SAMPLES, ExperimentConfig, HarnessError, MAX_DECISIONS,
+    MAX_EPISODES, MAX_EXPANSIONS, MAX_SAMPLES, ModelSet, Overrides, PlannerKind,
 };
 use proptest::prelude::*;
 use traffic::Profile;
@@ -565,6 +565,56 @@ fn bad_splits_are_errors_naming_the_value() {
     assert!(matches!(e, ConfigError::Toml { .. }), "{e:?}");
 }
 
+/// BASE with a third agent, DROP over a sample of behaviour models, carrying `extra` lines.
+fn with_sampled(extra: &str) -> String {
+    format!(
+        "{BASE}\n[[agent]]\nname = \"S\"\nplanner = \"drop\"\nmodels = \"sampled-behaviour\"\nbudget = 75\ngamma = 0.9\n{extra}\n"
+    )
+}
+
+#[test]
+fn a_sampled_behaviour_agent_draws_its_samples() {
+    let default = parse(&with_sampled("")).expect("valid");
+    let s = default.agent("S").expect("agent");
+    assert_eq!(
+        (s.models, s.samples, s.sample_count()),
+        (ModelSet::SampledBehaviour, None, Some(DEFAULT_SAMPLES))
+    );
+    assert_eq!(default.agent("A").and_then(harness::AgentSpec::sample_count), None);
+    // The default and the same count written out are one run; another count is another.
+    let written = parse(&with_sampled(&format!("samples = {DEFAULT_SAMPLES}"))).expect("valid");
+    assert_eq!(written.fingerprint(), default.fingerprint());
+    let eight = parse(&with_sampled("samples = 8")).expect("valid");
+    assert_eq!(eight.agent("S").and_then(harness::AgentSpec::sample_count), Some(8));
+    assert_ne!(eight.fingerprint(), default.fingerprint());
+    // It round-trips (the normalised TOML writes the count out).
+    let back = parse(&eight.to_toml()).expect("normalised");
+    assert_eq!(back.agent("S").and_then(harness::AgentSpec::sample_count), Some(8));
+    assert_eq!(back.fingerprint(), eight.fingerprint());
+    // Only DROP plans over it.
+    let (e, message) = config_error(&with_sampled("").replace(
+        "planner = \"drop\"\nmodels = \"sampled",
+        "planner = \"opd\"\nmodels = \"sampled",
+    ));
+    assert!(matches!(e, ConfigError::IncompatibleModels { .. }), "{e:?}");
+    assert!(message.contains("sampled-behaviour"), "{message}");
+}
+
+#[test]
+fn bad_sample_counts_are_errors_naming_the_value() {
+    for value in [0, MAX_SAMPLES as u64 + 1] {
+        let (e, message) = config_error(&with_sampled(&format!("samples = {value}")));
+        assert_eq!(
+            e,
+            ConfigError::SamplesOutOfRange { agent: "S".into(), value, max: MAX_SAMPLES }
+        );
+        assert!(message.contains(&format!("samples = {value}")), "{message}");
+    }
+    let (e, message) = config_error(&replaced("gamma = 0.9", "gamma = 0.9\nsamples = 4"));
+    assert_eq!(e, ConfigError::SamplesNeedSampledModels { agent: "A".into(), models: "true" });
+    assert!(message.contains("\"sampled-behaviour\""), "{message}");
+}
+
 #[test]
 fn a_sound_irc_agent_may_refine() {
     let c = parse(&with_irc("refine = { rounds = 4, pieces = 16 }")).expect("valid");
@@ -624,6 +674,24 @@ fn the_combined_config_has_one_agent_per_ambiguity() {
             (PlannerKind::Irc, ModelSet::SoundIntervalRandomRoutes),
             (PlannerKind::Irc, ModelSet::IntervalRouteBranches),
             (PlannerKind::Irc, ModelSet::SoundIntervalRouteBranches),
+        ]
+    );
+    assert!(c.agents.iter().all(|a| a.budget.expansions() == 15 && a.gamma == 0.9));
+}
+
+#[test]
+fn the_sampled_behaviour_config_sets_drop_over_draws_beside_sound_irc() {
+    let c = ExperimentConfig::builtin("sampled-behaviour").expect("built-in parses");
+    assert_eq!(c.experiment.profile, Profile::V1_12);
+    let rows: Vec<(PlannerKind, ModelSet, Option<usize>)> =
+        c.agents.iter().map(|a| (a.planner, a.models, a.sample_count())).collect();
+    assert_eq!(
+        rows,
+        [
+            (PlannerKind::Opd, ModelSet::True, None),
+            (PlannerKind::Irc, ModelSet::SoundIntervalBehaviour, None),
+            (PlannerKind::Drop, ModelSet::SampledBehaviour, Some(8)),
+            (PlannerKind::Drop, ModelSet::SampledBehaviour, Some(16)),
         ]
     );
     assert!(c.agents.iter().all(|a| a.budget.expansions() == 15 && a.gamma == 0.9));

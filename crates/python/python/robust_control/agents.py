@@ -53,6 +53,8 @@ class Agent:
         budget_unit: ``"authors"`` (rl-agents' budget: expansions × 5 actions) or ``"expansions"``.
         seed: seed of the agent's own draws (random routes or behaviours).
         refine: sound IRC only: ``(rounds, pieces)`` of lazy per-vehicle refinement of Θ.
+        samples: ``models="sampled-behaviour"`` only: the behaviour models drawn in the box per
+            decision (default 16).
     """
 
     def __init__(
@@ -64,9 +66,12 @@ class Agent:
         budget_unit: str = "authors",
         seed: int = 0,
         refine: Optional[Tuple[int, int]] = None,
+        samples: Optional[int] = None,
     ):
         rounds, pieces = refine if refine is not None else (None, None)
-        self._planner = _core.Planner(planner, models, budget, gamma, budget_unit, seed, rounds, pieces)
+        self._planner = _core.Planner(
+            planner, models, budget, gamma, budget_unit, seed, rounds, pieces, samples
+        )
 
     def plan(self, env) -> Plan:
         """Plans in ``env``'s current scene (the env is not changed)."""
@@ -90,7 +95,10 @@ class OPD(Agent):
 
 
 class DROP(Agent):
-    """Deterministic robust optimistic planning (Algorithm 1) over the route branches (M = 2)."""
+    """Deterministic robust optimistic planning (Algorithm 1) over a finite set of models: the
+    route branches (M = 2, the default), or ``models="sampled-behaviour"``: ``samples`` copies
+    with the behaviour parameters drawn in their box at each decision (robust to those draws
+    only, not a bound over the box)."""
 
     def __init__(self, budget: int = 50, gamma: float = 0.9, models: str = "route-branches", **kwargs):
         super().__init__("drop", models, budget, gamma, **kwargs)
