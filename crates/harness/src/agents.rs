@@ -18,6 +18,7 @@
 //! | `sound-interval-random-routes` | both ambiguities, robust to θ only: the sound interval scene of a copy with the next branches redrawn at random |
 //! | `sound-interval-route-branches` | both ambiguities, robust to both: the sound interval scenes of the M = 2 route-branch copies, the planner robust over both |
 //! | `interval-route-branches` | the same on the authors' observer (not an enclosure) |
+//! | `route-branches-sampled-behaviour` | both ambiguities, robust to both by sampling: the M = 2 route-branch copies of each of the `samples` draws (2·`samples` models) |
 //! | `sampled-behaviour` | M copies (the agent's `samples`, default 16), in each of which every linear vehicle's parameters are redrawn uniformly in the box: DROP robust over a finite sample of Θ, each sample predicted exactly (no bound for the θ between them) |
 //!
 //! The planner (OPD for one model, DROP for two) plays the root child with the largest robust
@@ -237,7 +238,8 @@ impl Agent {
             | ModelSet::RandomBehaviour
             | ModelSet::RandomRoutesAndBehaviour
             | ModelSet::RouteBranchesRandomBehaviour
-            | ModelSet::SampledBehaviour => None,
+            | ModelSet::SampledBehaviour
+            | ModelSet::RouteBranchesSampledBehaviour => None,
         };
         // The authors' interval planner steps a possibly crashed state again, as their
         // deterministic planner does (`TerminalLeaves::Step`, the planner's default); on the
@@ -306,6 +308,13 @@ impl Agent {
                 for _ in 0..self.samples {
                     self.models
                         .push(scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box)?);
+                }
+            }
+            ModelSet::RouteBranchesSampledBehaviour => {
+                for _ in 0..self.samples {
+                    let drawn =
+                        scene.with_resampled_behaviors(&mut self.rng, &self.behaviour_box)?;
+                    self.models.extend([drawn.with_route_branch(0), drawn.with_route_branch(1)]);
                 }
             }
             // The interval agents' point scenes (below) are not models of a point planner.
@@ -549,6 +558,27 @@ mod tests {
         let again = plan(&scene);
         assert_eq!((again.0, again.1.to_bits()), (action, value.to_bits()));
         assert!(again.2.iter().zip(&models).all(|(a, b)| linear(a) == linear(b)));
+        // Both ambiguities: each draw's two route branches, which share its θ.
+        let both = ExperimentConfig::from_toml_str(
+            &text.replace("'sampled-behaviour'", "'route-branches-sampled-behaviour'"),
+            "sampled",
+        )
+        .expect("valid");
+        let ep = Episode { agent: &both.agents[0], ..ep };
+        let mut a = Agent::new(&ep, &env).expect("agent");
+        a.decide(&scene).expect("plan");
+        let pairs = a.models();
+        assert_eq!(pairs.len(), 10);
+        for pair in pairs.chunks(2) {
+            assert_eq!(linear(&pair[0]), linear(&pair[1]));
+            assert!(linear(&pair[0]).iter().all(|p| theta.contains(p)));
+        }
+        assert!(
+            pairs
+                .chunks(2)
+                .zip(pairs.chunks(2).skip(1))
+                .all(|(x, y)| linear(&x[0]) != linear(&y[0]))
+        );
     }
 
     #[test]

@@ -17,7 +17,8 @@
 //! models = "true"       # "true" | "random-routes" | "route-branches" | "random-behaviour"
 //!                       # | "interval-behaviour" | "sound-interval-behaviour"
 //!                       # | both ambiguities: "random-routes-and-behaviour" (opd)
-//!                       # | "route-branches-random-behaviour" | "sampled-behaviour" (drop)
+//!                       # | "route-branches-random-behaviour" | "sampled-behaviour"
+//!                       # | "route-branches-sampled-behaviour" (drop)
 //!                       # | "sound-interval-random-routes" | "sound-interval-route-branches"
 //!                       # | "interval-route-branches" (irc)
 //! budget = 75
@@ -27,7 +28,7 @@
 //! paper = { worst = 9.83, mean = 10.84, std = 0.16 } # optional reference numbers
 //! split = { parameter = "theta_b[1]", parts = 3 }       # optional, irc only: plan robustly
 //!                       # over the parts^4 pieces of Θ ("theta_a[0..2]" | "theta_b[0..1]", 1-8)
-//! samples = 16          # optional, "sampled-behaviour" only: models drawn per decision
+//! samples = 16          # optional, sampled-behaviour sets only: θ draws per decision
 //!                       # (1 to MAX_SAMPLES, default DEFAULT_SAMPLES)
 //! refine = { rounds = 4, pieces = 16 } # optional, sound irc only: refine per vehicle where a
 //!                       # possible crash decides the plan's bound, up to `rounds` times
@@ -140,6 +141,10 @@ pub enum ModelSet {
     /// from their box (DROP robust over a finite sample of Θ: each sampled model is predicted
     /// exactly, but the θ between the samples are not covered, so no bound holds for them).
     SampledBehaviour,
+    /// Both ambiguities, robust to both by sampling: the M = 2 route-branch models of each of
+    /// `samples` copies whose behaviour parameters are drawn from their box (2·`samples`
+    /// models; robust to the draws, not guaranteed over Θ).
+    RouteBranchesSampledBehaviour,
 }
 
 /// The unit of an agent's budget.
@@ -218,6 +223,7 @@ named_enum!(ModelSet, |s: &str| ConfigError::UnknownModelSet { agent: String::ne
     SoundIntervalRouteBranches => "sound-interval-route-branches",
     IntervalRouteBranches => "interval-route-branches",
     SampledBehaviour => "sampled-behaviour",
+    RouteBranchesSampledBehaviour => "route-branches-sampled-behaviour",
 });
 named_enum!(BudgetUnit, |s: &str| ConfigError::UnknownBudgetUnit { agent: String::new(), value: s.into() }, {
     Authors => "authors",
@@ -279,6 +285,7 @@ impl PlannerKind {
                     ModelSet::RouteBranches
                         | ModelSet::RouteBranchesRandomBehaviour
                         | ModelSet::SampledBehaviour
+                        | ModelSet::RouteBranchesSampledBehaviour
                 )
             }
             Self::Irc => matches!(
@@ -298,7 +305,7 @@ impl PlannerKind {
                 "\"true\", \"random-routes\", \"random-behaviour\" or \"random-routes-and-behaviour\""
             }
             Self::Drop => {
-                "\"route-branches\", \"route-branches-random-behaviour\" or \"sampled-behaviour\""
+                "\"route-branches\", \"route-branches-random-behaviour\", \"sampled-behaviour\" or \"route-branches-sampled-behaviour\""
             }
             Self::Irc => {
                 "\"interval-behaviour\", \"sound-interval-behaviour\", \"sound-interval-random-routes\", \"sound-interval-route-branches\" or \"interval-route-branches\""
@@ -355,9 +362,10 @@ pub struct ParamSplit {
     pub parts: usize,
 }
 
-/// The most models a `"sampled-behaviour"` agent may draw per decision.
+/// The most θ draws a sampled-behaviour agent may make per decision.
 pub const MAX_SAMPLES: usize = 256;
-/// The models a `"sampled-behaviour"` agent draws per decision when its config gives no
+/// The θ draws a sampled-behaviour agent (`"sampled-behaviour"`,
+/// `"route-branches-sampled-behaviour"`) makes per decision when its config gives no
 /// `samples`.
 pub const DEFAULT_SAMPLES: usize = 16;
 
@@ -415,8 +423,8 @@ pub struct AgentSpec {
     pub split: Option<ParamSplit>,
     /// Sound IRC only: lazy per-vehicle refinement of Θ (none: plan on the state as given).
     pub refine: Option<ParamRefine>,
-    /// `"sampled-behaviour"` only: the models drawn per decision, in `1..=MAX_SAMPLES` (none:
-    /// [`DEFAULT_SAMPLES`]).
+    /// Sampled-behaviour model sets only: the θ draws per decision, in `1..=MAX_SAMPLES`
+    /// (none: [`DEFAULT_SAMPLES`]).
     pub samples: Option<usize>,
 }
 
@@ -427,11 +435,20 @@ impl AgentSpec {
         self.profile.unwrap_or(default)
     }
 
-    /// The models a `"sampled-behaviour"` agent draws per decision: its `samples`, else
+    /// The θ draws a sampled-behaviour agent makes per decision: its `samples`, else
     /// [`DEFAULT_SAMPLES`] (`None` for the other model sets).
     #[must_use]
     pub fn sample_count(&self) -> Option<usize> {
-        (self.models == ModelSet::SampledBehaviour).then(|| self.samples.unwrap_or(DEFAULT_SAMPLES))
+        self.models.is_sampled().then(|| self.samples.unwrap_or(DEFAULT_SAMPLES))
+    }
+}
+
+impl ModelSet {
+    /// Whether the agent draws `samples` copies of θ per decision (`"sampled-behaviour"`,
+    /// `"route-branches-sampled-behaviour"`).
+    #[must_use]
+    pub fn is_sampled(self) -> bool {
+        matches!(self, Self::SampledBehaviour | Self::RouteBranchesSampledBehaviour)
     }
 }
 
@@ -826,7 +843,7 @@ impl ExperimentConfig {
                     split: a.split.is_some(),
                 });
             }
-            if a.samples.is_some() && a.models != ModelSet::SampledBehaviour {
+            if a.samples.is_some() && !a.models.is_sampled() {
                 return Err(ConfigError::SamplesNeedSampledModels {
                     agent: a.name.clone(),
                     models: a.models.name(),
@@ -978,6 +995,7 @@ mod tests {
                 (PlannerKind::Drop, ModelSet::RouteBranches),
                 (PlannerKind::Drop, ModelSet::RouteBranchesRandomBehaviour),
                 (PlannerKind::Drop, ModelSet::SampledBehaviour),
+                (PlannerKind::Drop, ModelSet::RouteBranchesSampledBehaviour),
                 (PlannerKind::Irc, ModelSet::IntervalBehaviour),
                 (PlannerKind::Irc, ModelSet::SoundIntervalBehaviour),
                 (PlannerKind::Irc, ModelSet::SoundIntervalRandomRoutes),

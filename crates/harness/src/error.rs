@@ -81,9 +81,9 @@ pub enum ConfigError {
         /// The most allowed ([`crate::MAX_SAMPLES`]).
         max: usize,
     },
-    /// A `samples` count on an agent whose models are not `"sampled-behaviour"`.
+    /// A `samples` count on an agent whose models are not a sampled-behaviour set.
     #[error(
-        "agent {agent:?} has samples but models {models:?}: only \"sampled-behaviour\" agents draw a sample of models"
+        "agent {agent:?} has samples but models {models:?}: only \"sampled-behaviour\" and \"route-branches-sampled-behaviour\" agents draw θ"
     )]
     SamplesNeedSampledModels {
         /// The agent.
@@ -166,7 +166,8 @@ pub enum ConfigError {
          \"random-routes\", \"route-branches\", \"random-behaviour\", \"interval-behaviour\", \
          \"sound-interval-behaviour\", \"random-routes-and-behaviour\", \
          \"route-branches-random-behaviour\", \"sound-interval-random-routes\", \
-         \"sound-interval-route-branches\", \"interval-route-branches\", \"sampled-behaviour\""
+         \"sound-interval-route-branches\", \"interval-route-branches\", \"sampled-behaviour\", \
+         \"route-branches-sampled-behaviour\""
     )]
     UnknownModelSet {
         /// The agent.

@@ -13,6 +13,8 @@ AGENTS = {
     "opd-nominal": lambda: OPD(budget=50, gamma=0.8, models="random-routes", seed=3),
     "drop": lambda: DROP(budget=50),
     "drop-sampled": lambda: DROP(budget=50, models="sampled-behaviour", samples=4, seed=3),
+    "drop-sampled-routes": lambda: DROP(budget=50, models="route-branches-sampled-behaviour",
+                                        samples=2, seed=3),
     "irc-observer": lambda: IRC(budget=25, predictor="observer"),
     "irc-sound": lambda: IRC(budget=25, predictor="sound"),
 }

@@ -591,6 +591,18 @@ fn a_sampled_behaviour_agent_draws_its_samples() {
     let back = parse(&eight.to_toml()).expect("normalised");
     assert_eq!(back.agent("S").and_then(harness::AgentSpec::sample_count), Some(8));
     assert_eq!(back.fingerprint(), eight.fingerprint());
+    // Both ambiguities take the same count.
+    let both = parse(&with_sampled("samples = 4").replace(
+        "models = \"sampled-behaviour\"",
+        "models = \"route-branches-sampled-behaviour\"",
+    ))
+    .expect("valid");
+    let s = both.agent("S").expect("agent");
+    assert_eq!((s.models, s.sample_count()), (ModelSet::RouteBranchesSampledBehaviour, Some(4)));
+    assert_ne!(
+        both.fingerprint(),
+        parse(&with_sampled("samples = 4")).expect("valid").fingerprint()
+    );
     // Only DROP plans over it.
     let (e, message) = config_error(&with_sampled("").replace(
         "planner = \"drop\"\nmodels = \"sampled",
@@ -674,6 +686,7 @@ fn the_combined_config_has_one_agent_per_ambiguity() {
             (PlannerKind::Irc, ModelSet::SoundIntervalRandomRoutes),
             (PlannerKind::Irc, ModelSet::IntervalRouteBranches),
             (PlannerKind::Irc, ModelSet::SoundIntervalRouteBranches),
+            (PlannerKind::Drop, ModelSet::RouteBranchesSampledBehaviour),
         ]
     );
     assert!(c.agents.iter().all(|a| a.budget.expansions() == 15 && a.gamma == 0.9));

@@ -98,7 +98,8 @@ class DROP(Agent):
     """Deterministic robust optimistic planning (Algorithm 1) over a finite set of models: the
     route branches (M = 2, the default), or ``models="sampled-behaviour"``: ``samples`` copies
     with the behaviour parameters drawn in their box at each decision (robust to those draws
-    only, not a bound over the box)."""
+    only, not a bound over the box), or ``"route-branches-sampled-behaviour"``: both route
+    branches of each draw."""
 
     def __init__(self, budget: int = 50, gamma: float = 0.9, models: str = "route-branches", **kwargs):
         super().__init__("drop", models, budget, gamma, **kwargs)
