@@ -520,11 +520,17 @@ proptest! {
     }
 }
 
+/// BASE with a third agent `name` (`planner`, `models`, budget 75, γ 0.9) carrying `extra`
+/// lines.
+fn with_agent(name: &str, planner: &str, models: &str, extra: &str) -> String {
+    format!(
+        "{BASE}\n[[agent]]\nname = \"{name}\"\nplanner = \"{planner}\"\nmodels = \"{models}\"\nbudget = 75\ngamma = 0.9\n{extra}\n"
+    )
+}
+
 /// BASE with a third agent, an IRC one, carrying `extra` lines.
 fn with_irc(extra: &str) -> String {
-    format!(
-        "{BASE}\n[[agent]]\nname = \"C\"\nplanner = \"irc\"\nmodels = \"sound-interval-behaviour\"\nbudget = 75\ngamma = 0.9\n{extra}\n"
-    )
+    with_agent("C", "irc", "sound-interval-behaviour", extra)
 }
 
 #[test]
@@ -567,9 +573,7 @@ fn bad_splits_are_errors_naming_the_value() {
 
 /// BASE with a third agent, DROP over a sample of behaviour models, carrying `extra` lines.
 fn with_sampled(extra: &str) -> String {
-    format!(
-        "{BASE}\n[[agent]]\nname = \"S\"\nplanner = \"drop\"\nmodels = \"sampled-behaviour\"\nbudget = 75\ngamma = 0.9\n{extra}\n"
-    )
+    with_agent("S", "drop", "sampled-behaviour", extra)
 }
 
 #[test]
