@@ -849,10 +849,10 @@ impl ExperimentConfig {
                     models: a.models.name(),
                 });
             }
-            if a.samples.is_some_and(|m| !(1..=MAX_SAMPLES).contains(&m)) {
+            if let Some(m) = a.samples.filter(|m| !(1..=MAX_SAMPLES).contains(m)) {
                 return Err(ConfigError::SamplesOutOfRange {
                     agent: a.name.clone(),
-                    value: a.samples.unwrap_or(0) as u64,
+                    value: m as u64,
                     max: MAX_SAMPLES,
                 });
             }

@@ -424,6 +424,23 @@ fn run_prepared(
     (tally, None)
 }
 
+/// The soundness check of one generated scene: `make`'s scene in the profile `v2018` picks,
+/// from the stream of `seed`, with 5 random ego actions; every sampled trajectory must stay in
+/// the sound bounds (see [`run`]).
+fn contains_sampled_trajectories(
+    seed: u64,
+    v2018: bool,
+    make: fn(Profile, &mut ChaCha8Rng) -> Scene,
+) -> Result<(), TestCaseError> {
+    let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let scene = make(profile, &mut rng);
+    let actions = random_actions(&mut rng, 5);
+    let (_, failure) = run(&scene, &actions, &mut rng, false);
+    prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
 
@@ -442,36 +459,21 @@ proptest! {
     /// branches) stays in the sound bounds for 75 frames.
     #[test]
     fn sound_predictor_contains_sampled_fork_trajectories(seed in any::<u64>(), v2018 in any::<bool>()) {
-        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let scene = fork(profile, &mut rng);
-        let actions = random_actions(&mut rng, 5);
-        let (_, failure) = run(&scene, &actions, &mut rng, false);
-        prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+        contains_sampled_trajectories(seed, v2018, fork)?;
     }
 
     /// Every sampled trajectory of a dense road, where vehicles crash into each other, stays
     /// in the sound bounds for 75 frames.
     #[test]
     fn sound_predictor_contains_sampled_crashing_trajectories(seed in any::<u64>(), v2018 in any::<bool>()) {
-        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let scene = dense(profile, &mut rng);
-        let actions = random_actions(&mut rng, 5);
-        let (_, failure) = run(&scene, &actions, &mut rng, false);
-        prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+        contains_sampled_trajectories(seed, v2018, dense)?;
     }
 
     /// Every sampled trajectory of two vehicles that crash into each other (and nothing else)
     /// stays in the sound bounds for 75 frames, through their repeated impacts.
     #[test]
     fn sound_predictor_contains_sampled_pair_crash_trajectories(seed in any::<u64>(), v2018 in any::<bool>()) {
-        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let scene = pair(profile, &mut rng);
-        let actions = random_actions(&mut rng, 5);
-        let (_, failure) = run(&scene, &actions, &mut rng, false);
-        prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+        contains_sampled_trajectories(seed, v2018, pair)?;
     }
 
     /// With a parameter box twice as wide, every sampled roundabout trajectory stays in the
@@ -503,12 +505,7 @@ proptest! {
     /// Every sampled straight-road trajectory stays in the sound bounds for 75 frames.
     #[test]
     fn sound_predictor_contains_sampled_straight_road_trajectories(seed in any::<u64>(), v2018 in any::<bool>()) {
-        let profile = if v2018 { Profile::V2018 } else { Profile::V1_12 };
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let scene = straight(profile, &mut rng);
-        let actions = random_actions(&mut rng, 5);
-        let (_, failure) = run(&scene, &actions, &mut rng, false);
-        prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
+        contains_sampled_trajectories(seed, v2018, straight)?;
     }
 }
 
